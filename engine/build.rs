@@ -1,0 +1,162 @@
+//! Wraps rules/policy.dl into an `ascent!` program. The rules file's text
+//! starts on line 1 of the generated file, so compiler errors point at the
+//! same line numbers as rules/policy.dl. Also generates, from the `relation`
+//! declarations, the by-name access the fixture runner and the knowledge
+//! queries use (`rows`, `push_rows`).
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+fn main() {
+    let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
+    let rules_path = std::env::var("GEOSEM_POLICY")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| manifest.join("../rules/policy.dl"));
+    println!("cargo:rerun-if-changed={}", rules_path.display());
+    println!("cargo:rerun-if-env-changed=GEOSEM_POLICY");
+    let rules = match std::fs::read_to_string(&rules_path) {
+        Ok(r) => r,
+        Err(e) => fail(&format!("{}: cannot read the policy: {e}", rules_path.display())),
+    };
+    let relations = match parse_relations(&rules) {
+        Ok(r) => r,
+        Err((line, msg)) => fail(&format!("{}:{line}: {msg}", rules_path.display())),
+    };
+    if let Err((line, msg)) = lint(&rules) {
+        fail(&format!("{}:{line}: {msg}", rules_path.display()));
+    }
+    let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
+    let program = format!("ascent::ascent! {{ pub struct PolicyProgram; {rules}\n}}\n");
+    write(&out.join("policy.rs"), &program);
+
+    let mut gen = String::new();
+    gen.push_str("impl PolicyProgram {\n");
+    gen.push_str("    /// Every relation of rules/policy.dl with its arity.\n");
+    gen.push_str("    pub const RELATIONS: &'static [(&'static str, usize)] = &[\n");
+    for (name, arity, _) in &relations {
+        let _ = writeln!(gen, "        ({name:?}, {arity}),");
+    }
+    gen.push_str("    ];\n\n");
+    gen.push_str("    /// The tuples of a relation, each column formatted as text.\n");
+    gen.push_str("    pub fn rows(&self, name: &str) -> Option<Vec<Vec<String>>> {\n        match name {\n");
+    for (name, arity, _) in &relations {
+        let cols: Vec<String> = (0..*arity).map(|i| format!("crate::policy::FactFmt::fact_fmt(&t.{i})")).collect();
+        let _ = writeln!(
+            gen,
+            "            {name:?} => Some(self.{name}.iter().map(|t| vec![{}]).collect()),",
+            cols.join(", ")
+        );
+    }
+    gen.push_str("            _ => None,\n        }\n    }\n\n");
+    gen.push_str("    /// Add rows (from a SPARQL query or a fixture) to a relation.\n");
+    gen.push_str("    pub fn push_rows(&mut self, name: &str, rows: &[Vec<geosem_knowledge::Value>]) -> Result<(), crate::policy::RowError> {\n        match name {\n");
+    for (name, arity, _) in &relations {
+        let cols: Vec<String> = (0..*arity).map(|i| format!("crate::policy::FromValue::from_value(&row[{i}], {i})?")).collect();
+        let _ = writeln!(
+            gen,
+            "            {name:?} => {{ for row in rows {{ if row.len() != {arity} {{ return Err(crate::policy::RowError::Arity {{ expected: {arity}, found: row.len() }}); }} self.{name}.push(({},)); }} Ok(()) }}",
+            cols.join(", ")
+        );
+    }
+    gen.push_str("            _ => Err(crate::policy::RowError::UnknownRelation(name.to_string())),\n        }\n    }\n}\n");
+    write(&out.join("relations.rs"), &gen);
+}
+
+fn write(path: &std::path::Path, text: &str) {
+    if let Err(e) = std::fs::write(path, text) {
+        fail(&format!("{}: cannot write: {e}", path.display()));
+    }
+}
+
+fn fail(msg: &str) -> ! {
+    println!("cargo:warning={msg}");
+    eprintln!("error: {msg}");
+    std::process::exit(1);
+}
+
+/// `relation name(T1, T2, ...);` declarations: (name, arity, line).
+fn parse_relations(rules: &str) -> Result<Vec<(String, usize, usize)>, (usize, String)> {
+    let mut out = Vec::new();
+    for (i, raw) in rules.lines().enumerate() {
+        let line = raw.split("//").next().unwrap_or("").trim();
+        let rest = match line.strip_prefix("relation ").or_else(|| line.strip_prefix("lattice ")) {
+            Some(r) => r.trim(),
+            None => continue,
+        };
+        let Some(open) = rest.find('(') else {
+            return Err((i + 1, format!("relation declaration without a column list: `{line}`")));
+        };
+        let name = rest[..open].trim().to_string();
+        if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+            return Err((i + 1, format!("bad relation name `{name}`")));
+        }
+        let Some(close) = rest.rfind(')') else {
+            return Err((i + 1, format!("relation `{name}`: missing `)`")));
+        };
+        let cols = &rest[open + 1..close];
+        let mut depth = 0i32;
+        let mut arity = if cols.trim().is_empty() { 0 } else { 1 };
+        for c in cols.chars() {
+            match c {
+                '(' | '<' | '[' => depth += 1,
+                ')' | '>' | ']' => depth -= 1,
+                ',' if depth == 0 => arity += 1,
+                _ => {}
+            }
+        }
+        if cols.trim_end().ends_with(',') {
+            arity -= 1;
+        }
+        if arity == 0 {
+            return Err((
+                i + 1,
+                format!("relation `{name}` has no columns: ascent warns on nullary relations; give it a column (e.g. `{name}(i64)`)"),
+            ));
+        }
+        if out.iter().any(|(n, _, _): &(String, usize, usize)| *n == name) {
+            return Err((i + 1, format!("relation `{name}` is declared twice")));
+        }
+        out.push((name, arity, i + 1));
+    }
+    Ok(out)
+}
+
+/// Known bad spots of the ascent macro, caught with a line number:
+/// an aggregated variable that does not appear in the `in rel(..)` clause
+/// makes the macro panic without saying where.
+fn lint(rules: &str) -> Result<(), (usize, String)> {
+    for (i, raw) in rules.lines().enumerate() {
+        let line = raw.split("//").next().unwrap_or("");
+        let mut rest = line;
+        while let Some(pos) = rest.find("agg ") {
+            let clause = &rest[pos..];
+            let Some(eq) = clause.find('=') else { break };
+            let Some(in_pos) = clause.find(" in ") else {
+                return Err((i + 1, "aggregate without `in relation(..)`".into()));
+            };
+            let call = &clause[eq + 1..in_pos];
+            let arg = call
+                .find('(')
+                .and_then(|o| call.rfind(')').map(|c| call[o + 1..c].trim().to_string()))
+                .unwrap_or_default();
+            let target = &clause[in_pos + 4..];
+            let target = match target.find(')') {
+                Some(c) => &target[..=c],
+                None => target,
+            };
+            for var in arg.split(',').map(str::trim).filter(|v| !v.is_empty()) {
+                let bound = target
+                    .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+                    .any(|tok| tok == var);
+                if !bound {
+                    return Err((
+                        i + 1,
+                        format!("aggregated variable `{var}` does not appear in `{}`", target.trim()),
+                    ));
+                }
+            }
+            rest = &clause[in_pos + 4..];
+        }
+    }
+    Ok(())
+}

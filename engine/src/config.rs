@@ -1,0 +1,139 @@
+//! Engine configuration: actuation steps, the scene layout and the
+//! parameters the rules read through `param(name, value)`.
+
+use crate::scene::SceneLayout;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Everything the engine needs besides knowledge and rules. Every field has
+/// a default; a YAML file may set any subset (`deny_unknown_fields`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EngineConfig {
+    /// Forward/backward step, metres (M in the paper).
+    pub step_m: f64,
+    /// Rotation step in degrees: 45 (8 headings) or 90 (4 headings).
+    pub rotation_deg: u32,
+    /// Camera horizontal field of view, degrees (for scan coverage).
+    pub hfov_deg: f64,
+    /// The scene areas.
+    pub layout: SceneLayout,
+    /// A location scanned within this many metres makes a new scan unneeded.
+    pub scan_radius_m: f64,
+    /// Event-time window of recent detections, seconds.
+    pub window_s: f64,
+    /// How many decisions a glimpse of the target is remembered.
+    pub target_memory_steps: u32,
+    /// How many locations back "recent path" reaches for the landmark trend.
+    pub landmark_history: usize,
+    /// Values the rules read as `param(name, value)`.
+    pub params: BTreeMap<String, f64>,
+}
+
+impl Default for EngineConfig {
+    fn default() -> Self {
+        let params = [
+            ("found_confidence", 0.5),
+            ("glimpse_confidence", 0.3),
+            ("found_distance", 1.2),
+            ("obstacle_near", 0.45),
+            ("clearance", 0.5),
+            ("zone_low", 0.2),
+            ("zone_unknown", 0.5),
+            ("alpha", 1.0),
+            ("beta", 1.0),
+            ("landmark_drop", 0.5),
+            ("landmark_window", 6.0),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
+        EngineConfig {
+            step_m: 0.25,
+            rotation_deg: 45,
+            hfov_deg: 70.0,
+            layout: SceneLayout::default(),
+            scan_radius_m: 1.0,
+            window_s: 10.0,
+            target_memory_steps: 8,
+            landmark_history: 12,
+            params,
+        }
+    }
+}
+
+/// A configuration file could not be used.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ConfigError {
+    #[error("{path}: cannot read: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}: {message}")]
+    Parse { path: String, message: String },
+    #[error("{path}: {field}: {message}")]
+    Invalid {
+        path: String,
+        field: String,
+        message: String,
+    },
+}
+
+impl EngineConfig {
+    /// Headings in a full turn.
+    pub fn headings(&self) -> u8 {
+        (360 / self.rotation_deg.max(1)) as u8
+    }
+
+    pub fn from_yaml_str(path: &str, text: &str) -> Result<Self, ConfigError> {
+        let mut cfg: EngineConfig = serde_saphyr::from_str(text).map_err(|e| ConfigError::Parse {
+            path: path.to_string(),
+            message: e.to_string(),
+        })?;
+        // A file that sets some params keeps the defaults of the others.
+        let defaults = EngineConfig::default().params;
+        for (k, v) in defaults {
+            cfg.params.entry(k).or_insert(v);
+        }
+        cfg.validate(path)?;
+        Ok(cfg)
+    }
+
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::from_yaml_str(&path.display().to_string(), &text)
+    }
+
+    pub fn validate(&self, path: &str) -> Result<(), ConfigError> {
+        let bad = |field: &str, message: &str| ConfigError::Invalid {
+            path: path.to_string(),
+            field: field.to_string(),
+            message: message.to_string(),
+        };
+        if !(self.step_m.is_finite() && self.step_m > 0.0) {
+            return Err(bad("step_m", "must be a positive number of metres"));
+        }
+        if !matches!(self.rotation_deg, 45 | 90) {
+            return Err(bad("rotation_deg", "must be 45 or 90 (the GeoSem lattice)"));
+        }
+        if self.layout.areas.is_empty() {
+            return Err(bad("layout.areas", "needs at least one area"));
+        }
+        if !self.layout.areas.iter().any(|a| a.name == "middle") {
+            return Err(bad("layout.areas", "needs an area named `middle` (the way ahead)"));
+        }
+        for (k, v) in &self.params {
+            if !v.is_finite() {
+                return Err(bad(&format!("params.{k}"), "must be a finite number"));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,455 @@
+//! The engine: one call per frame. It keeps the stream state and the GeoSem
+//! map, turns the frame into a fact snapshot, runs the rules and returns the
+//! decision with its explanation.
+
+use crate::config::EngineConfig;
+use crate::facts::{evaluate, AreaDetection, Candidate, FactError, KnowledgeRows, Snapshot};
+use crate::map::{GeoSemMap, Plan};
+use crate::perception::{DetectError, Detector, FreeSpaceEstimator};
+use crate::queries::QuerySet;
+use crate::scene::SceneLayout;
+use crate::stream::DetectionWindow;
+use crate::types::{Action, Observation, Outcome, Pose, RgbImage};
+use geosem_knowledge::{Knowledge, KnowledgeError};
+use std::collections::{HashMap, VecDeque};
+use std::fmt;
+
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum EngineError {
+    #[error(transparent)]
+    Knowledge(#[from] KnowledgeError),
+    #[error(transparent)]
+    Facts(#[from] FactError),
+    #[error(transparent)]
+    Config(#[from] crate::config::ConfigError),
+    #[error("the rules proposed no action (rules/policy.dl needs a fallback candidate)")]
+    NoCandidate,
+    #[error("rule `{rule}` proposed `{action}`, which is neither an action nor a plan (bypass, backtrack)")]
+    UnknownAction { rule: String, action: String },
+}
+
+/// The explanation of a decision: the rule that chose it, the facts it
+/// used, and the runners-up.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Explanation {
+    pub rule: String,
+    pub priority: i64,
+    pub because: String,
+    /// Detections of this frame with their area and RP to the target.
+    pub detections: Vec<(String, f64, String, f64)>,
+    /// The believed zone, if any, and P(target in it).
+    pub zone: Option<(String, f64)>,
+    pub landmark: f64,
+    pub pose: Pose,
+    /// Other candidates, best first (at most three).
+    pub runners_up: Vec<Candidate>,
+    /// A plan step: which plan it belongs to.
+    pub plan: Option<String>,
+}
+
+/// The next action and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Decision {
+    pub action: Action,
+    pub rule: String,
+    pub why: Explanation,
+}
+
+impl fmt::Display for Decision {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let w = &self.why;
+        write!(f, "{:<14} [{}] {}", self.action.name(), w.rule, w.because)?;
+        if let Some((z, p)) = &w.zone {
+            write!(f, "; zone {z} (P {p:.2})")?;
+        }
+        if !w.detections.is_empty() {
+            let objs: Vec<String> = w
+                .detections
+                .iter()
+                .map(|(c, conf, a, rp)| format!("{c} {conf:.2}@{a} RP {rp:.2}"))
+                .collect();
+            write!(f, "; sees {}", objs.join(", "))?;
+        }
+        Ok(())
+    }
+}
+
+/// Image to observation: the detector, the free-space estimator and the layout.
+pub struct Perception {
+    pub detector: Box<dyn Detector>,
+    pub free_space: Box<dyn FreeSpaceEstimator>,
+    pub layout: SceneLayout,
+}
+
+impl Perception {
+    pub fn new(detector: Box<dyn Detector>, free_space: Box<dyn FreeSpaceEstimator>, layout: SceneLayout) -> Self {
+        Perception {
+            detector,
+            free_space,
+            layout,
+        }
+    }
+
+    pub fn observe(&mut self, image: &RgbImage, time: f64) -> Result<Observation, DetectError> {
+        let detections = self.detector.detect(image)?;
+        let free_space = self.free_space.estimate(image, &self.layout);
+        Ok(Observation {
+            time,
+            image_size: image.dimensions(),
+            detections,
+            free_space,
+        })
+    }
+}
+
+/// The reasoning core of one episode.
+pub struct Engine {
+    config: EngineConfig,
+    knowledge: Knowledge,
+    queries: QuerySet,
+    target: String,
+    rows: KnowledgeRows,
+    /// RP per class, read back from the rules for explanations.
+    map: GeoSemMap,
+    window: DetectionWindow,
+    plan: Option<Plan>,
+    last_action: Option<Action>,
+    steps: u64,
+    steps_since_backtrack: i64,
+    /// Semantic landmark scores of the recent path (one per new location).
+    history: VecDeque<((i32, i32), f64)>,
+    /// Where the target was last glimpsed: location, heading, decision number.
+    target_seen_at: Option<((i32, i32), u8, u64)>,
+}
+
+impl Engine {
+    pub fn new(
+        config: EngineConfig,
+        knowledge: Knowledge,
+        queries: QuerySet,
+        target: &str,
+    ) -> Result<Engine, EngineError> {
+        config.validate("engine config")?;
+        let rows = queries.rows_for(&knowledge, target)?;
+        let map = GeoSemMap::new(config.headings(), config.step_m);
+        let window = DetectionWindow::new(config.window_s);
+        Ok(Engine {
+            config,
+            knowledge,
+            queries,
+            target: target.to_string(),
+            rows,
+            map,
+            window,
+            plan: None,
+            last_action: None,
+            steps: 0,
+            steps_since_backtrack: 0,
+            history: VecDeque::new(),
+            target_seen_at: None,
+        })
+    }
+
+    /// The embedded rules, queries, ontology and default configuration.
+    pub fn with_defaults(target: &str) -> Result<Engine, EngineError> {
+        Engine::new(EngineConfig::default(), Knowledge::embedded()?, QuerySet::embedded()?, target)
+    }
+
+    pub fn config(&self) -> &EngineConfig {
+        &self.config
+    }
+    pub fn map(&self) -> &GeoSemMap {
+        &self.map
+    }
+    pub fn pose(&self) -> Pose {
+        self.map.pose()
+    }
+    pub fn target(&self) -> &str {
+        &self.target
+    }
+    pub fn knowledge(&self) -> &Knowledge {
+        &self.knowledge
+    }
+    pub fn knowledge_mut(&mut self) -> &mut Knowledge {
+        &mut self.knowledge
+    }
+    pub fn layout(&self) -> &SceneLayout {
+        &self.config.layout
+    }
+    pub fn window(&self) -> &DetectionWindow {
+        &self.window
+    }
+
+    /// Re-run the knowledge queries (after the store changed).
+    pub fn refresh_knowledge(&mut self) -> Result<(), EngineError> {
+        self.rows = self.queries.rows_for(&self.knowledge, &self.target)?;
+        Ok(())
+    }
+
+    /// Override the knowledge rows directly (no-knowledge ablations).
+    pub fn set_knowledge_rows(&mut self, rows: KnowledgeRows) {
+        self.rows = rows;
+    }
+    pub fn knowledge_rows(&self) -> &KnowledgeRows {
+        &self.rows
+    }
+
+    /// Decide the next action for what was perceived after the last action
+    /// ended with `outcome`.
+    pub fn decide(&mut self, obs: &Observation, outcome: Outcome) -> Result<Decision, EngineError> {
+        // 1. The outcome of the last action moves the pose (dead reckoning).
+        if let Some(last) = self.last_action {
+            self.map.apply(last, outcome);
+            if outcome == Outcome::Blocked {
+                self.plan = None;
+            }
+        }
+        self.steps += 1;
+        self.steps_since_backtrack += 1;
+        let pose = self.map.pose();
+        let here = (pose.x, pose.y);
+
+        // 2. The frame, in scene areas.
+        let layout = &self.config.layout;
+        let detections: Vec<AreaDetection> = obs
+            .detections
+            .iter()
+            .filter(|d| d.confidence.is_finite())
+            .filter_map(|d| {
+                let a = layout.area_of(&d.bbox, obs.image_size)?;
+                Some(AreaDetection {
+                    class: d.class.clone(),
+                    confidence: d.confidence.clamp(0.0, 1.0) as f64,
+                    area: layout.areas[a].name.clone(),
+                    x: (d.bbox.center().0 / obs.image_size.0.max(1) as f32) as f64,
+                })
+            })
+            .collect();
+        let free: std::collections::BTreeMap<String, f64> = layout
+            .areas
+            .iter()
+            .enumerate()
+            .map(|(i, a)| {
+                let d = obs.free_space.per_area.get(i).copied().unwrap_or(f32::INFINITY);
+                let d = if d.is_nan() { 0.0 } else { d.max(0.0) };
+                (a.name.clone(), d as f64)
+            })
+            .collect();
+        self.window.push(obs.time, &obs.detections);
+        let objects: Vec<(String, f32)> = detections.iter().map(|d| (d.class.clone(), d.confidence as f32)).collect();
+        let free_ahead = free.get("middle").copied().unwrap_or(0.0);
+        self.map.record_view(&objects, 0.0, free_ahead);
+
+        // 3. The snapshot.
+        let snap = self.snapshot(detections, free, outcome);
+        let eval = evaluate(&snap, &self.rows, &self.config.params)?;
+        let winner = eval.winner().cloned().ok_or(EngineError::NoCandidate)?;
+
+        // 4. Remember what this view says about its heading.
+        let best_area = eval
+            .program
+            .best_area
+            .iter()
+            .map(|(_, s)| s.0)
+            .fold(0.0, f64::max);
+        self.map.record_view(&[], best_area, free_ahead);
+        let semantic = eval.scalar("semantic").unwrap_or(0.0);
+        let landmark = eval.scalar("landmark").unwrap_or(0.0);
+        self.map.record_landmark(landmark, semantic);
+        if self.history.back().map(|(c, _)| *c) != Some(here) {
+            self.history.push_back((here, semantic));
+            while self.history.len() > self.config.landmark_history {
+                self.history.pop_front();
+            }
+        } else if let Some(last) = self.history.back_mut() {
+            last.1 = last.1.max(semantic);
+        }
+        if !eval.program.target_glimpse.is_empty() {
+            self.target_seen_at = Some((here, pose.heading, self.steps));
+        }
+
+        // 5. The action, expanding plans.
+        let (action, plan_kind) = self.resolve(&winner, &eval)?;
+        self.last_action = Some(action);
+        let rp: HashMap<&str, f64> = eval.program.rp.iter().map(|(c, r)| (*c, r.0)).collect();
+        let why = Explanation {
+            rule: winner.rule.clone(),
+            priority: winner.priority,
+            because: winner.because.clone(),
+            detections: snap
+                .detections
+                .iter()
+                .map(|d| (d.class.clone(), d.confidence, d.area.clone(), rp.get(d.class.as_str()).copied().unwrap_or(0.0)))
+                .collect(),
+            zone: eval.program.zone_relation.first().map(|(z, p)| (z.to_string(), p.0)),
+            landmark,
+            pose,
+            runners_up: eval.candidates.iter().skip(1).take(3).cloned().collect(),
+            plan: plan_kind,
+        };
+        Ok(Decision {
+            action,
+            rule: winner.rule,
+            why,
+        })
+    }
+
+    fn snapshot(
+        &self,
+        detections: Vec<AreaDetection>,
+        free: std::collections::BTreeMap<String, f64>,
+        outcome: Outcome,
+    ) -> Snapshot {
+        let pose = self.map.pose();
+        let here = (pose.x, pose.y);
+        let layout = &self.config.layout;
+        let clearance = self.config.params.get("clearance").copied().unwrap_or(0.5);
+        let frontier = self.map.frontier(clearance);
+        let dist = self.map_distances();
+        let backtrack_candidates = frontier
+            .iter()
+            .filter_map(|&(at, h, score)| {
+                let len = *dist.get(&at)? as i64;
+                Some((at.0 as i64, at.1 as i64, h as i64, score, len))
+            })
+            .collect();
+        let target_memory = match self.target_seen_at {
+            Some((at, h, step))
+                if at == here
+                    && h != pose.heading
+                    && self.steps - step <= self.config.target_memory_steps as u64 =>
+            {
+                Some(self.map.turn_toward(h).name().to_string())
+            }
+            _ => None,
+        };
+        let recent_landmark = self
+            .history
+            .iter()
+            .filter(|(c, _)| *c != here)
+            .map(|(_, s)| *s)
+            .fold(None, |m: Option<f64>, s| Some(m.map_or(s, |m| m.max(s))));
+        let scan = self.map.scan_state(self.config.scan_radius_m);
+        let best_heading = if scan.0 == scan.1 {
+            self.map
+                .best_heading_here()
+                .map(|(h, s)| (self.map.turn_toward(h).name().to_string(), s))
+        } else {
+            None
+        };
+        Snapshot {
+            target: self.target.clone(),
+            detections,
+            areas: layout
+                .areas
+                .iter()
+                .map(|a| (a.name.clone(), a.toward.name().to_string()))
+                .collect(),
+            free,
+            last: self
+                .last_action
+                .map(|a| (a.name().to_string(), outcome.name().to_string())),
+            scan,
+            plan_step: self
+                .plan
+                .as_ref()
+                .and_then(|p| p.steps.front().map(|a| (a.name().to_string(), p.kind.clone()))),
+            target_memory,
+            recent_landmark,
+            steps_since_backtrack: self.steps_since_backtrack,
+            backtrack_candidates,
+            best_heading,
+            ahead_visited: self.map.ahead_visited(),
+            frontier: frontier.len() as i64,
+        }
+    }
+
+    /// BFS distances over the travelled graph from the current location.
+    fn map_distances(&self) -> HashMap<(i32, i32), usize> {
+        let mut out = HashMap::new();
+        for (&at, c) in self.map.cells() {
+            if c.visits == 0 {
+                continue;
+            }
+            if let Some(p) = self.map.path_to(at) {
+                out.insert(at, p.len() - 1);
+            }
+        }
+        out
+    }
+
+    /// Turn the winning candidate into an action, starting or following a plan.
+    fn resolve(&mut self, winner: &Candidate, eval: &crate::facts::Evaluation) -> Result<(Action, Option<String>), EngineError> {
+        if winner.rule.starts_with("continue_") {
+            if let Some(plan) = &mut self.plan {
+                let kind = plan.kind.clone();
+                if let Some(a) = plan.steps.pop_front() {
+                    if plan.steps.is_empty() {
+                        self.plan = None;
+                    }
+                    return Ok((a, Some(kind)));
+                }
+            }
+            self.plan = None;
+        } else if winner.priority > 70 {
+            // A higher rule (the target, a restricted zone) overrides a plan.
+            self.plan = None;
+        }
+        let plan = match winner.action.as_str() {
+            "bypass" => {
+                let free_of = |name: &str| {
+                    eval.program
+                        .free
+                        .iter()
+                        .find(|(a, _)| *a == name)
+                        .map(|(_, d)| d.0)
+                        .unwrap_or(0.0)
+                };
+                Some(self.map.bypass_plan(free_of("left") >= free_of("right")))
+            }
+            "backtrack" => {
+                // Among the best candidates, the nearest.
+                let best = eval
+                    .program
+                    .best_backtrack
+                    .iter()
+                    .filter_map(|(x, y, h, _)| {
+                        eval.program
+                            .backtrack_candidate
+                            .iter()
+                            .find(|c| c.0 == *x && c.1 == *y && c.2 == *h)
+                            .map(|c| (c.4, *x, *y, *h))
+                    })
+                    .min();
+                self.steps_since_backtrack = 0;
+                best.and_then(|(_, x, y, h)| self.map.backtrack_plan((x as i32, y as i32), h as u8))
+            }
+            name => {
+                return match Action::from_name(name) {
+                    Some(a) => Ok((a, None)),
+                    None => Err(EngineError::UnknownAction {
+                        rule: winner.rule.clone(),
+                        action: name.to_string(),
+                    }),
+                }
+            }
+        };
+        match plan {
+            Some(mut p) => {
+                let kind = p.kind.clone();
+                match p.steps.pop_front() {
+                    Some(a) => {
+                        if !p.steps.is_empty() {
+                            self.plan = Some(p);
+                        }
+                        Ok((a, Some(kind)))
+                    }
+                    None => Ok((Action::RotateLeft, Some(kind))),
+                }
+            }
+            // No way back along the travelled path: turn and look again.
+            None => Ok((Action::RotateLeft, None)),
+        }
+    }
+}

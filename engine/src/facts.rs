@@ -1,0 +1,205 @@
+//! The snapshot of facts one decision sees, and its evaluation: the engine
+//! builds a [`Snapshot`] from the frame and the GeoSem map; fixtures write one
+//! by hand. [`evaluate`] loads it and the knowledge rows into a fresh ascent
+//! program, runs it, and picks the winning candidate.
+
+use crate::policy::{intern, PolicyProgram, RowError, F};
+use crate::types::Action;
+use geosem_knowledge::Value;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// A detection placed in a scene area.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AreaDetection {
+    pub class: String,
+    pub confidence: f64,
+    pub area: String,
+    /// Centre of the box across the image, 0..1 (for explanations).
+    #[serde(default = "half")]
+    pub x: f64,
+}
+
+fn half() -> f64 {
+    0.5
+}
+
+/// The facts of one decision, apart from knowledge.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Snapshot {
+    pub target: String,
+    pub detections: Vec<AreaDetection>,
+    /// Scene areas left to right with the action that heads into each.
+    pub areas: Vec<(String, String)>,
+    /// Free space per area, metres.
+    pub free: BTreeMap<String, f64>,
+    /// The last action and its outcome (`start`, `moved`, `blocked`).
+    pub last: Option<(String, String)>,
+    /// (headings seen here, headings in a full turn, scanned nearby 0/1).
+    pub scan: (i64, i64, i64),
+    pub plan_step: Option<(String, String)>,
+    pub target_memory: Option<String>,
+    pub recent_landmark: Option<f64>,
+    pub steps_since_backtrack: i64,
+    /// (x, y, heading, score, path length)
+    pub backtrack_candidates: Vec<(i64, i64, i64, f64, i64)>,
+    pub best_heading: Option<(String, f64)>,
+    pub ahead_visited: bool,
+    pub frontier: i64,
+}
+
+impl Default for Snapshot {
+    fn default() -> Self {
+        Snapshot {
+            target: String::new(),
+            detections: Vec::new(),
+            areas: vec![
+                ("left".into(), "rotate_left".into()),
+                ("middle".into(), "forward".into()),
+                ("right".into(), "rotate_right".into()),
+            ],
+            free: [("left", 3.0), ("middle", 3.0), ("right", 3.0)]
+                .into_iter()
+                .map(|(k, v)| (k.to_string(), v))
+                .collect(),
+            last: None,
+            scan: (1, 8, 1),
+            plan_step: None,
+            target_memory: None,
+            recent_landmark: None,
+            steps_since_backtrack: 0,
+            backtrack_candidates: Vec::new(),
+            best_heading: None,
+            ahead_visited: false,
+            frontier: 10,
+        }
+    }
+}
+
+/// The knowledge side of the facts: rows per relation, from the queries
+/// (and, in fixtures, overrides).
+pub type KnowledgeRows = BTreeMap<String, Vec<Vec<Value>>>;
+
+/// One candidate action the rules proposed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Candidate {
+    pub priority: i64,
+    /// An action name, or a pseudo-action (`bypass`, `backtrack`).
+    pub action: String,
+    pub rule: String,
+    pub score: f64,
+    pub because: String,
+}
+
+/// What one run of the rules produced.
+pub struct Evaluation {
+    pub program: PolicyProgram,
+    /// Every candidate, best first.
+    pub candidates: Vec<Candidate>,
+}
+
+impl Evaluation {
+    pub fn winner(&self) -> Option<&Candidate> {
+        self.candidates.first()
+    }
+    /// The single value of a one-column numeric relation (`landmark`, `semantic`).
+    pub fn scalar(&self, relation: &str) -> Option<f64> {
+        let rows = self.program.rows(relation)?;
+        rows.first()?.first()?.parse().ok()
+    }
+}
+
+/// A relation fact could not be loaded.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum FactError {
+    #[error("relation `{relation}`: {source}")]
+    Row {
+        relation: String,
+        #[source]
+        source: RowError,
+    },
+}
+
+/// Build the program from the facts, run it, rank the candidates.
+pub fn evaluate(
+    snap: &Snapshot,
+    knowledge: &KnowledgeRows,
+    params: &BTreeMap<String, f64>,
+) -> Result<Evaluation, FactError> {
+    let mut p = PolicyProgram::default();
+    let s = |x: &str| intern(x);
+    p.target.push((s(&snap.target),));
+    for (i, d) in snap.detections.iter().enumerate() {
+        p.det.push((i as i64, s(&d.class), F(d.confidence), s(&d.area), F(d.x)));
+    }
+    for (i, (name, toward)) in snap.areas.iter().enumerate() {
+        p.area.push((s(name), i as i64, s(toward)));
+    }
+    for (a, d) in &snap.free {
+        p.free.push((s(a), F(*d)));
+    }
+    if let Some((a, o)) = &snap.last {
+        p.last.push((s(a), s(o)));
+    }
+    for (k, v) in params {
+        p.param.push((s(k), F(*v)));
+    }
+    p.scan.push(snap.scan);
+    if let Some((a, plan)) = &snap.plan_step {
+        p.plan_step.push((s(a), s(plan)));
+    }
+    if let Some(a) = &snap.target_memory {
+        p.target_memory.push((s(a),));
+    }
+    if let Some(b) = snap.recent_landmark {
+        p.recent_landmark.push((F(b),));
+    }
+    p.steps_since_backtrack.push((snap.steps_since_backtrack,));
+    for &(x, y, h, score, len) in &snap.backtrack_candidates {
+        p.backtrack_candidate.push((x, y, h, F(score), len));
+    }
+    if let Some((a, score)) = &snap.best_heading {
+        p.best_heading.push((s(a), F(*score)));
+    }
+    p.ahead_visited.push((snap.ahead_visited as i64,));
+    p.frontier.push((snap.frontier,));
+    for (relation, rows) in knowledge {
+        p.push_rows(relation, rows).map_err(|source| FactError::Row {
+            relation: relation.clone(),
+            source,
+        })?;
+    }
+    p.run();
+    let mut candidates: Vec<Candidate> = p
+        .candidate
+        .iter()
+        .map(|(priority, action, rule, score, because)| Candidate {
+            priority: *priority,
+            action: action.to_string(),
+            rule: rule.to_string(),
+            score: score.0,
+            because: because.clone(),
+        })
+        .collect();
+    // Highest priority, then highest score; the rest by name so a tie is
+    // settled the same way every run.
+    candidates.sort_by(|a, b| {
+        b.priority
+            .cmp(&a.priority)
+            .then(b.score.total_cmp(&a.score))
+            .then(a.rule.cmp(&b.rule))
+            .then(a.action.cmp(&b.action))
+    });
+    Ok(Evaluation {
+        program: p,
+        candidates,
+    })
+}
+
+/// Parse a rule's action name; pseudo-actions are not actions.
+pub fn action_of(name: &str) -> Option<Action> {
+    Action::from_name(name)
+}

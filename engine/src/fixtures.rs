@@ -1,0 +1,1 @@
+//! Rule unit tests on YAML fact fixtures.

@@ -1,0 +1,32 @@
+//! geosem-engine: the reasoning core of geosem.
+//!
+//! Give it what the robot perceived in a frame (an [`Observation`], or an RGB
+//! image through a [`Perception`]) and the outcome of the last action; get
+//! back a [`Decision`]: the next discrete action and why it was chosen. The
+//! policy is data: Datalog rules (`rules/policy.dl`, compiled by `build.rs`)
+//! over facts about detections, zones, the GeoSem map and the knowledge
+//! relations that SPARQL queries (`rules/queries/*.rq`) read from the
+//! ontology. The engine knows nothing of simulators or ROS.
+
+pub mod config;
+pub mod engine;
+pub mod facts;
+pub mod fixtures;
+pub mod map;
+pub mod perception;
+pub mod policy;
+pub mod queries;
+pub mod scene;
+pub mod stream;
+pub mod types;
+
+pub use config::{ConfigError, EngineConfig};
+pub use engine::{Decision, Engine, EngineError, Explanation, Perception};
+pub use facts::{evaluate, Candidate, Evaluation, KnowledgeRows, Snapshot};
+pub use map::GeoSemMap;
+pub use perception::{DetectError, Detector, DetectorChain, FreeSpaceEstimator};
+pub use queries::QuerySet;
+pub use scene::{SceneArea, SceneLayout};
+pub use stream::{DetectionWindow, FilterStats, FrameFilter};
+pub use types::{Action, BBox, Detection, FreeSpace, Observation, Outcome, Pose, RgbImage, StopReason};
+pub use geosem_knowledge as knowledge;

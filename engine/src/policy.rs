@@ -1,0 +1,200 @@
+//! The compiled policy: `rules/policy.dl` wrapped into an ascent program by
+//! `build.rs`, plus the value types and helpers the rules use, and by-name
+//! access to every relation (for fixtures and knowledge queries).
+
+use geosem_knowledge::Value;
+use std::cmp::Ordering;
+use std::hash::{Hash, Hasher};
+
+/// Symbols in rules: interned strings, so literals like `"forward"` match
+/// and joins compare pointers' worth of data. The vocabulary (classes, zones,
+/// areas, actions, rule names) is finite, so interning never grows unbounded.
+pub type Sym = &'static str;
+/// Free text in a relation (explanations).
+pub type Text = String;
+
+/// The interned copy of `s`.
+pub fn intern(s: &str) -> Sym {
+    use std::collections::HashSet;
+    use std::sync::{Mutex, OnceLock};
+    static POOL: OnceLock<Mutex<HashSet<&'static str>>> = OnceLock::new();
+    let pool = POOL.get_or_init(|| Mutex::new(HashSet::new()));
+    let mut pool = match pool.lock() {
+        Ok(p) => p,
+        Err(poisoned) => poisoned.into_inner(),
+    };
+    if let Some(found) = pool.get(s) {
+        return found;
+    }
+    let leaked: &'static str = Box::leak(s.to_string().into_boxed_str());
+    pool.insert(leaked);
+    leaked
+}
+
+/// A float that can live in a Datalog relation: total order, equality and
+/// hashing by value (`-0.0 == 0.0`; every NaN equal to every NaN).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct F(pub f64);
+
+impl F {
+    fn key(self) -> u64 {
+        if self.0 == 0.0 {
+            0
+        } else if self.0.is_nan() {
+            u64::MAX
+        } else {
+            self.0.to_bits()
+        }
+    }
+}
+impl PartialEq for F {
+    fn eq(&self, other: &Self) -> bool {
+        self.key() == other.key()
+    }
+}
+impl Eq for F {}
+impl Hash for F {
+    fn hash<H: Hasher>(&self, state: &mut H) {
+        self.key().hash(state)
+    }
+}
+impl PartialOrd for F {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for F {
+    fn cmp(&self, other: &Self) -> Ordering {
+        if self == other {
+            Ordering::Equal
+        } else {
+            self.0.total_cmp(&other.0)
+        }
+    }
+}
+impl std::ops::Add for F {
+    type Output = F;
+    fn add(self, o: F) -> F {
+        F(self.0 + o.0)
+    }
+}
+impl std::iter::Sum for F {
+    fn sum<I: Iterator<Item = F>>(iter: I) -> F {
+        F(iter.map(|f| f.0).sum())
+    }
+}
+
+/// Two decimals, for explanations.
+pub fn fmt2(f: F) -> String {
+    if f.0.is_infinite() {
+        "inf".into()
+    } else {
+        format!("{:.2}", f.0)
+    }
+}
+
+/// How a column value is printed in fixtures and `rows`.
+pub trait FactFmt {
+    fn fact_fmt(&self) -> String;
+}
+impl FactFmt for String {
+    fn fact_fmt(&self) -> String {
+        self.clone()
+    }
+}
+impl FactFmt for &'static str {
+    fn fact_fmt(&self) -> String {
+        self.to_string()
+    }
+}
+impl FactFmt for F {
+    fn fact_fmt(&self) -> String {
+        if self.0.is_infinite() {
+            "inf".into()
+        } else {
+            // Up to 3 decimals, trailing zeros cut: fixtures compare text.
+            let s = format!("{:.3}", self.0);
+            let s = s.trim_end_matches('0').trim_end_matches('.');
+            if s == "-0" {
+                "0".into()
+            } else {
+                s.to_string()
+            }
+        }
+    }
+}
+impl FactFmt for i64 {
+    fn fact_fmt(&self) -> String {
+        self.to_string()
+    }
+}
+
+/// A row value could not fill a relation column.
+#[derive(Debug, thiserror::Error, PartialEq)]
+#[non_exhaustive]
+pub enum RowError {
+    #[error("no relation `{0}` is declared in rules/policy.dl")]
+    UnknownRelation(String),
+    #[error("a row has {found} columns, the relation has {expected}")]
+    Arity { expected: usize, found: usize },
+    #[error("column {column}: expected {expected}, found {found:?}")]
+    Type {
+        column: usize,
+        expected: &'static str,
+        found: String,
+    },
+}
+
+/// Conversion of a query or fixture value into a column type.
+pub trait FromValue: Sized {
+    fn from_value(v: &Value, column: usize) -> Result<Self, RowError>;
+}
+impl FromValue for String {
+    fn from_value(v: &Value, column: usize) -> Result<Self, RowError> {
+        match v {
+            Value::Name(s) | Value::Text(s) => Ok(s.clone()),
+            Value::Number(n) => Ok(n.to_string()),
+            Value::Unbound => Err(RowError::Type {
+                column,
+                expected: "a name",
+                found: "unbound".into(),
+            }),
+        }
+    }
+}
+impl FromValue for &'static str {
+    fn from_value(v: &Value, column: usize) -> Result<Self, RowError> {
+        String::from_value(v, column).map(|s| intern(&s))
+    }
+}
+impl FromValue for F {
+    fn from_value(v: &Value, column: usize) -> Result<Self, RowError> {
+        v.as_f64().map(F).ok_or_else(|| RowError::Type {
+            column,
+            expected: "a number",
+            found: format!("{v:?}"),
+        })
+    }
+}
+impl FromValue for i64 {
+    fn from_value(v: &Value, column: usize) -> Result<Self, RowError> {
+        match v.as_f64() {
+            Some(n) if n.fract() == 0.0 && n.abs() < 9.0e15 => Ok(n as i64),
+            _ => Err(RowError::Type {
+                column,
+                expected: "an integer",
+                found: format!("{v:?}"),
+            }),
+        }
+    }
+}
+
+#[allow(clippy::all, unused, non_snake_case, non_camel_case_types)]
+mod program {
+    use super::{fmt2, intern, Sym, Text, F};
+    use ascent::aggregators::{count, max, min, sum};
+    include!(concat!(env!("OUT_DIR"), "/policy.rs"));
+    include!(concat!(env!("OUT_DIR"), "/relations.rs"));
+}
+
+pub use program::PolicyProgram;

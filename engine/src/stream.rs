@@ -1,0 +1,175 @@
+//! Stream state between frames: the frame filter (newest frame wins,
+//! frames that arrive while a decision runs are dropped and counted) and an
+//! event-time window of recent detections. The rules see one consistent
+//! snapshot per decision; what accumulates over time lives here and in the
+//! GeoSem map.
+
+use crate::types::Detection;
+use std::collections::VecDeque;
+
+/// Newest-wins frame slot. A producer (camera callback) `offer`s frames; the
+/// decision loop `take`s the newest when it is ready. Every frame replaced
+/// before it was taken is counted as dropped.
+#[derive(Debug)]
+pub struct FrameFilter<T> {
+    slot: Option<T>,
+    busy: bool,
+    received: u64,
+    dropped: u64,
+    processed: u64,
+}
+
+impl<T> Default for FrameFilter<T> {
+    fn default() -> Self {
+        FrameFilter {
+            slot: None,
+            busy: false,
+            received: 0,
+            dropped: 0,
+            processed: 0,
+        }
+    }
+}
+
+/// Counters of a [`FrameFilter`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct FilterStats {
+    pub received: u64,
+    pub dropped: u64,
+    pub processed: u64,
+}
+
+impl<T> FrameFilter<T> {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// A new frame arrived. While a decision runs (`begin` without `end`),
+    /// or when an untaken frame waits, the older one is dropped.
+    pub fn offer(&mut self, frame: T) {
+        self.received += 1;
+        if self.slot.replace(frame).is_some() {
+            self.dropped += 1;
+        }
+    }
+
+    /// Take the newest frame if the decision loop is idle.
+    pub fn take(&mut self) -> Option<T> {
+        if self.busy {
+            return None;
+        }
+        let f = self.slot.take()?;
+        self.busy = true;
+        self.processed += 1;
+        Some(f)
+    }
+
+    /// The decision for the taken frame is done.
+    pub fn done(&mut self) {
+        self.busy = false;
+    }
+
+    pub fn is_busy(&self) -> bool {
+        self.busy
+    }
+
+    pub fn stats(&self) -> FilterStats {
+        FilterStats {
+            received: self.received,
+            dropped: self.dropped,
+            processed: self.processed,
+        }
+    }
+}
+
+/// Detections of the last `length` seconds of event time.
+#[derive(Debug, Clone)]
+pub struct DetectionWindow {
+    length: f64,
+    items: VecDeque<(f64, Detection)>,
+}
+
+impl DetectionWindow {
+    pub fn new(length: f64) -> Self {
+        DetectionWindow {
+            length,
+            items: VecDeque::new(),
+        }
+    }
+
+    /// Add a frame's detections at event time `t`, dropping what fell out of
+    /// the window. Frames out of order (older than the newest) are accepted
+    /// but expire by their own time.
+    pub fn push(&mut self, t: f64, detections: &[Detection]) {
+        for d in detections {
+            self.items.push_back((t, d.clone()));
+        }
+        let newest = self.items.iter().map(|(t, _)| *t).fold(f64::NEG_INFINITY, f64::max);
+        self.items.retain(|(ti, _)| newest - ti <= self.length);
+    }
+
+    pub fn iter(&self) -> impl Iterator<Item = &(f64, Detection)> {
+        self.items.iter()
+    }
+
+    /// The best confidence per class within the window.
+    pub fn best_per_class(&self) -> Vec<(String, f32)> {
+        let mut best: std::collections::BTreeMap<&str, f32> = Default::default();
+        for (_, d) in &self.items {
+            let e = best.entry(d.class.as_str()).or_insert(0.0);
+            if d.confidence > *e {
+                *e = d.confidence;
+            }
+        }
+        best.into_iter().map(|(k, v)| (k.to_string(), v)).collect()
+    }
+
+    pub fn len(&self) -> usize {
+        self.items.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.items.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::types::BBox;
+
+    #[test]
+    fn newest_frame_wins_and_drops_are_counted() {
+        let mut f = FrameFilter::new();
+        f.offer(1);
+        f.offer(2);
+        assert_eq!(f.take(), Some(2));
+        f.offer(3); // arrives while deciding
+        f.offer(4);
+        assert_eq!(f.take(), None, "busy: no frame until done");
+        f.done();
+        assert_eq!(f.take(), Some(4));
+        assert_eq!(
+            f.stats(),
+            FilterStats {
+                received: 4,
+                dropped: 2,
+                processed: 2
+            }
+        );
+    }
+
+    #[test]
+    fn window_expires_by_event_time() {
+        let d = Detection {
+            class: "Cup".into(),
+            confidence: 0.5,
+            bbox: BBox::new(0.0, 0.0, 1.0, 1.0),
+        };
+        let mut w = DetectionWindow::new(2.0);
+        w.push(0.0, std::slice::from_ref(&d));
+        w.push(1.0, &[Detection { confidence: 0.9, ..d.clone() }]);
+        assert_eq!(w.best_per_class(), vec![("Cup".to_string(), 0.9)]);
+        w.push(2.5, &[]);
+        assert_eq!(w.len(), 1, "the detection at t=0 fell out of the 2 s window");
+    }
+}

@@ -1,0 +1,193 @@
+//! SPARQL query files: parsed once (a syntax error names file, line and
+//! column), run with `?target` bound, rows converted to plain values.
+
+use crate::error::{KnowledgeError, Location};
+use crate::store::Knowledge;
+use crate::local_name;
+use oxigraph::model::{NamedNode, Term, Variable};
+use oxigraph::sparql::{PreparedSparqlQuery, QueryResults, SparqlEvaluator};
+use std::path::{Path, PathBuf};
+
+/// A value of a result row: IRIs in the geosem namespace become their local
+/// name (`Cup`), numbers stay numbers.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    Name(String),
+    Number(f64),
+    Text(String),
+    Unbound,
+}
+
+impl Value {
+    pub fn as_str(&self) -> Option<&str> {
+        match self {
+            Value::Name(s) | Value::Text(s) => Some(s),
+            _ => None,
+        }
+    }
+    pub fn as_f64(&self) -> Option<f64> {
+        match self {
+            Value::Number(n) => Some(*n),
+            Value::Text(s) => s.parse().ok(),
+            _ => None,
+        }
+    }
+}
+
+pub type Row = Vec<Value>;
+
+/// A parsed query file.
+#[derive(Clone)]
+pub struct QueryFile {
+    pub name: String,
+    pub path: PathBuf,
+    pub text: String,
+    /// The projected variables, in order: the columns of every row.
+    pub variables: Vec<String>,
+    prepared: PreparedSparqlQuery,
+}
+
+impl std::fmt::Debug for QueryFile {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("QueryFile")
+            .field("name", &self.name)
+            .field("path", &self.path)
+            .field("variables", &self.variables)
+            .finish()
+    }
+}
+
+/// Turn oxigraph's "error at L:C: ..." into a located error.
+pub(crate) fn syntax_error(path: &Path, message: &str) -> KnowledgeError {
+    let mut location = Location::file(path);
+    if let Some(rest) = message.strip_prefix("error at ") {
+        if let Some((pos, _)) = rest.split_once(':').and_then(|(l, r)| {
+            r.split_once(':').map(|(c, _)| ((l, c), ()))
+        }) {
+            if let (Ok(l), Ok(c)) = (pos.0.trim().parse(), pos.1.trim().parse()) {
+                location = Location::at(path, l, c);
+            }
+        }
+    }
+    KnowledgeError::Sparql {
+        location,
+        message: message.to_string(),
+    }
+}
+
+impl QueryFile {
+    /// Parse a SELECT query. `name` is what the engine matches on (the file stem).
+    pub fn parse(path: &Path, text: &str) -> Result<QueryFile, KnowledgeError> {
+        let parsed = spargebra::SparqlParser::new()
+            .parse_query(text)
+            .map_err(|e| syntax_error(path, &e.to_string()))?;
+        let variables = projected_variables(&parsed).ok_or_else(|| KnowledgeError::Query {
+            location: Location::file(path),
+            message: "only `SELECT ?a ?b ...` queries with explicit variables can feed the rules".into(),
+        })?;
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let prepared = SparqlEvaluator::new().for_query(parsed);
+        Ok(QueryFile {
+            name,
+            path: path.to_path_buf(),
+            text: text.to_string(),
+            variables,
+            prepared,
+        })
+    }
+
+    pub fn load(path: &Path) -> Result<QueryFile, KnowledgeError> {
+        let text = std::fs::read_to_string(path).map_err(|source| KnowledgeError::Io {
+            location: Location::file(path),
+            source,
+        })?;
+        QueryFile::parse(path, &text)
+    }
+
+    /// Run on the store with the given variables bound to geosem-namespace IRIs.
+    pub fn run(&self, knowledge: &Knowledge, bind: &[(&str, &str)]) -> Result<Vec<Row>, KnowledgeError> {
+        let mut prepared = self.prepared.clone();
+        for (var, local) in bind {
+            let iri = NamedNode::new(crate::gs(local)).map_err(|e| KnowledgeError::Query {
+                location: Location::file(&self.path),
+                message: format!("cannot bind ?{var} to {local:?}: {e}"),
+            })?;
+            let v = Variable::new(*var).map_err(|e| KnowledgeError::Query {
+                location: Location::file(&self.path),
+                message: e.to_string(),
+            })?;
+            prepared = prepared.substitute_variable(v, iri);
+        }
+        let eval_err = |e: String| KnowledgeError::Evaluation {
+            location: Location::file(&self.path),
+            message: e,
+        };
+        let results = prepared
+            .on_store(knowledge.store())
+            .execute()
+            .map_err(|e| eval_err(e.to_string()))?;
+        let QueryResults::Solutions(solutions) = results else {
+            return Err(KnowledgeError::Query {
+                location: Location::file(&self.path),
+                message: "expected a SELECT query".into(),
+            });
+        };
+        let mut rows = Vec::new();
+        for s in solutions {
+            let s = s.map_err(|e| eval_err(e.to_string()))?;
+            let row = self
+                .variables
+                .iter()
+                .map(|v| match s.get(v.as_str()) {
+                    None => Value::Unbound,
+                    Some(t) => to_value(t),
+                })
+                .collect();
+            rows.push(row);
+        }
+        Ok(rows)
+    }
+}
+
+fn to_value(t: &Term) -> Value {
+    match t {
+        Term::NamedNode(n) => Value::Name(local_name(n.as_str()).to_string()),
+        Term::BlankNode(b) => Value::Text(format!("_:{}", b.as_str())),
+        Term::Literal(l) => match l.value().parse::<f64>() {
+            Ok(n) if is_numeric(l.datatype().as_str()) => Value::Number(n),
+            _ => Value::Text(l.value().to_string()),
+        },
+        #[allow(unreachable_patterns)]
+        _ => Value::Text(t.to_string()),
+    }
+}
+
+fn is_numeric(dt: &str) -> bool {
+    dt.strip_prefix("http://www.w3.org/2001/XMLSchema#").is_some_and(|l| {
+        matches!(l, "double" | "float" | "decimal" | "integer" | "int" | "long" | "nonNegativeInteger")
+    })
+}
+
+/// The projected variables of a SELECT, in order, from the parsed algebra.
+fn projected_variables(query: &spargebra::Query) -> Option<Vec<String>> {
+    use spargebra::algebra::GraphPattern;
+    let spargebra::Query::Select { pattern, .. } = query else {
+        return None;
+    };
+    let mut p = pattern;
+    loop {
+        match p {
+            GraphPattern::Project { variables, .. } => {
+                return Some(variables.iter().map(|v| v.as_str().to_string()).collect())
+            }
+            GraphPattern::Distinct { inner }
+            | GraphPattern::Reduced { inner }
+            | GraphPattern::Slice { inner, .. }
+            | GraphPattern::OrderBy { inner, .. } => p = inner,
+            _ => return None,
+        }
+    }
+}

@@ -1,0 +1,144 @@
+//! The store: load Turtle files atomically (a file that fails to parse adds
+//! nothing), run prepared queries and updates.
+
+use crate::error::{KnowledgeError, Location};
+use oxigraph::io::{RdfFormat, RdfParser};
+use oxigraph::model::{GraphName, Quad};
+use oxigraph::sparql::SparqlEvaluator;
+use oxigraph::store::Store;
+use std::path::{Path, PathBuf};
+
+/// One loaded source file, kept for `explain` and error messages.
+#[derive(Debug, Clone)]
+pub struct SourceFile {
+    pub path: PathBuf,
+    pub triples: usize,
+}
+
+/// The knowledge store.
+#[derive(Clone)]
+pub struct Knowledge {
+    store: Store,
+    sources: Vec<SourceFile>,
+}
+
+/// The ontology shipped with geosem, embedded so the binary runs anywhere.
+const EMBEDDED: &[(&str, &str)] = &[
+    ("ontology/core.ttl", include_str!("../../ontology/core.ttl")),
+    ("ontology/office.ttl", include_str!("../../ontology/office.ttl")),
+    ("ontology/procthor.ttl", include_str!("../../ontology/procthor.ttl")),
+];
+
+impl Knowledge {
+    /// An empty store.
+    pub fn empty() -> Result<Self, KnowledgeError> {
+        Ok(Knowledge {
+            store: Store::new().map_err(|e| KnowledgeError::Store(e.to_string()))?,
+            sources: Vec::new(),
+        })
+    }
+
+    /// The embedded default ontology (`ontology/*.ttl` at build time).
+    pub fn embedded() -> Result<Self, KnowledgeError> {
+        let mut k = Knowledge::empty()?;
+        for (name, text) in EMBEDDED {
+            k.load_turtle(Path::new(name), text)?;
+        }
+        Ok(k)
+    }
+
+    /// Every `*.ttl` file of a directory, in name order.
+    pub fn load_dir(dir: &Path) -> Result<Self, KnowledgeError> {
+        let mut k = Knowledge::empty()?;
+        let entries = std::fs::read_dir(dir).map_err(|source| KnowledgeError::Io {
+            location: Location::file(dir),
+            source,
+        })?;
+        let mut files: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "ttl"))
+            .collect();
+        files.sort();
+        for f in files {
+            k.load_file(&f)?;
+        }
+        Ok(k)
+    }
+
+    /// Load one Turtle file into the default graph.
+    pub fn load_file(&mut self, path: &Path) -> Result<(), KnowledgeError> {
+        let text = std::fs::read_to_string(path).map_err(|source| KnowledgeError::Io {
+            location: Location::file(path),
+            source,
+        })?;
+        self.load_turtle(path, &text)
+    }
+
+    /// Parse `text` whole before inserting anything, so a syntax error leaves
+    /// the store as it was.
+    pub fn load_turtle(&mut self, path: &Path, text: &str) -> Result<(), KnowledgeError> {
+        let quads = parse_turtle(path, text, GraphName::DefaultGraph)?;
+        let n = quads.len();
+        self.store
+            .extend(quads)
+            .map_err(|e| KnowledgeError::Store(e.to_string()))?;
+        self.sources.push(SourceFile {
+            path: path.to_path_buf(),
+            triples: n,
+        });
+        Ok(())
+    }
+
+    /// The underlying oxigraph store.
+    pub fn store(&self) -> &Store {
+        &self.store
+    }
+
+    pub fn sources(&self) -> &[SourceFile] {
+        &self.sources
+    }
+
+    /// Run a SPARQL UPDATE (used by online learning).
+    pub fn update(&self, origin: &Path, sparql: &str) -> Result<(), KnowledgeError> {
+        let prepared = SparqlEvaluator::new()
+            .parse_update(sparql)
+            .map_err(|e| crate::query::syntax_error(origin, &e.to_string()))?;
+        prepared
+            .on_store(&self.store)
+            .execute()
+            .map_err(|e| KnowledgeError::Evaluation {
+                location: Location::file(origin),
+                message: e.to_string(),
+            })
+    }
+}
+
+/// Parse Turtle into quads of `graph`; errors carry the 1-based line and column.
+pub(crate) fn parse_turtle(
+    path: &Path,
+    text: &str,
+    graph: GraphName,
+) -> Result<Vec<Quad>, KnowledgeError> {
+    let parser = RdfParser::from_format(RdfFormat::Turtle)
+        .with_default_graph(graph)
+        .for_slice(text.as_bytes());
+    let mut quads = Vec::new();
+    for q in parser {
+        match q {
+            Ok(q) => quads.push(q),
+            Err(e) => {
+                // Parsing a slice can only fail on syntax: the error is an
+                // `RdfSyntaxError` with a 0-based position range.
+                let location = match e.location() {
+                    Some(r) => Location::at(path, r.start.line + 1, r.start.column + 1),
+                    None => Location::file(path),
+                };
+                return Err(KnowledgeError::Turtle {
+                    location,
+                    message: e.to_string(),
+                });
+            }
+        }
+    }
+    Ok(quads)
+}
