@@ -1,1 +1,399 @@
-//! Rule unit tests on YAML fact fixtures.
+//! Rule unit tests on YAML fact fixtures (`rules/tests/*.yaml`): each case
+//! gives the facts of one decision and the action, rule and relations the
+//! rules must derive from them. `geosem rules test DIR` and `cargo test`
+//! both run them; a failure prints expected and actual side by side.
+//!
+//! ```yaml
+//! cases:
+//!   - name: target visible at once -> stop
+//!     facts:                     # a Snapshot; every field has a default
+//!       target: Orange
+//!       detections: [{class: Orange, confidence: 0.9, area: middle}]
+//!       free: {left: 3.0, middle: 0.9, right: 3.0}
+//!     knowledge:                 # optional: more Turtle, or rows replaced
+//!       turtle: "..."
+//!       rows: {zone_low: []}
+//!     params: {found_distance: 1.2}
+//!     expect:
+//!       action: stop_found
+//!       rule: target_found
+//!       relations: {target_close: [[0, middle, 0.9]]}   # exactly these rows
+//!       contains: {rel: [[colocated, Apple, 0.6]]}       # at least these rows
+//!       absent: {removed: [[middle, "*"]]}               # none of these ("*": any)
+//! ```
+
+use crate::facts::{evaluate, KnowledgeRows, Snapshot};
+use crate::queries::QuerySet;
+use crate::EngineConfig;
+use geosem_knowledge::{Knowledge, Value};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// A fixture file could not be used.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum FixtureError {
+    #[error("{path}: cannot read: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}: {message}")]
+    Yaml { path: PathBuf, message: String },
+    #[error("{path}:{line}: case `{case}`: {message}")]
+    Case {
+        path: PathBuf,
+        line: usize,
+        case: String,
+        message: String,
+    },
+    #[error("{0}")]
+    Knowledge(#[from] geosem_knowledge::KnowledgeError),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FixtureFile {
+    cases: Vec<Case>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Case {
+    name: String,
+    #[serde(default)]
+    facts: Snapshot,
+    #[serde(default)]
+    knowledge: KnowledgeOverride,
+    #[serde(default)]
+    params: BTreeMap<String, f64>,
+    expect: Expect,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct KnowledgeOverride {
+    #[serde(default)]
+    turtle: Option<String>,
+    #[serde(default)]
+    rows: BTreeMap<String, Vec<Vec<Cell>>>,
+}
+
+/// A cell of an expected row: text or number, compared as text or with a
+/// tolerance of 0.005 when both sides are numbers.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+enum Cell {
+    Num(f64),
+    Text(String),
+}
+
+impl Cell {
+    fn text(&self) -> String {
+        match self {
+            Cell::Num(n) => crate::policy::FactFmt::fact_fmt(&crate::policy::F(*n)),
+            Cell::Text(s) => s.clone(),
+        }
+    }
+    fn value(&self) -> Value {
+        match self {
+            Cell::Num(n) => Value::Number(*n),
+            Cell::Text(s) => Value::Name(s.clone()),
+        }
+    }
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Expect {
+    #[serde(default)]
+    action: Option<String>,
+    #[serde(default)]
+    rule: Option<String>,
+    #[serde(default)]
+    relations: BTreeMap<String, Vec<Vec<Cell>>>,
+    #[serde(default)]
+    contains: BTreeMap<String, Vec<Vec<Cell>>>,
+    #[serde(default)]
+    absent: BTreeMap<String, Vec<Vec<Cell>>>,
+}
+
+/// One expectation that did not hold.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mismatch {
+    pub what: String,
+    pub expected: Vec<String>,
+    pub actual: Vec<String>,
+}
+
+/// The result of one case.
+#[derive(Debug, Clone)]
+pub struct CaseResult {
+    pub file: PathBuf,
+    pub line: usize,
+    pub name: String,
+    pub mismatches: Vec<Mismatch>,
+    pub micros: u128,
+}
+
+impl CaseResult {
+    pub fn passed(&self) -> bool {
+        self.mismatches.is_empty()
+    }
+}
+
+/// Where the knowledge of the cases comes from.
+pub struct FixtureContext {
+    pub ontology_dir: Option<PathBuf>,
+    pub queries_dir: Option<PathBuf>,
+    pub config: EngineConfig,
+}
+
+impl Default for FixtureContext {
+    fn default() -> Self {
+        FixtureContext {
+            ontology_dir: None,
+            queries_dir: None,
+            config: EngineConfig::default(),
+        }
+    }
+}
+
+impl FixtureContext {
+    fn knowledge(&self) -> Result<Knowledge, FixtureError> {
+        Ok(match &self.ontology_dir {
+            Some(d) => Knowledge::load_dir(d)?,
+            None => Knowledge::embedded()?,
+        })
+    }
+    fn queries(&self) -> Result<QuerySet, FixtureError> {
+        Ok(match &self.queries_dir {
+            Some(d) => QuerySet::load_dir(d)?,
+            None => QuerySet::embedded()?,
+        })
+    }
+}
+
+/// Every `*.yaml` in `dir` (or `dir` itself when it is a file), in name order.
+pub fn fixture_files(dir: &Path) -> Result<Vec<PathBuf>, FixtureError> {
+    if dir.is_file() {
+        return Ok(vec![dir.to_path_buf()]);
+    }
+    let entries = std::fs::read_dir(dir).map_err(|source| FixtureError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml" || x == "yml"))
+        .collect();
+    files.sort();
+    Ok(files)
+}
+
+/// Run every case of one fixture file.
+pub fn run_file(path: &Path, ctx: &FixtureContext) -> Result<Vec<CaseResult>, FixtureError> {
+    let text = std::fs::read_to_string(path).map_err(|source| FixtureError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    run_text(path, &text, ctx)
+}
+
+/// Run the cases of a fixture given as text (`path` names it in messages).
+pub fn run_text(path: &Path, text: &str, ctx: &FixtureContext) -> Result<Vec<CaseResult>, FixtureError> {
+    let file: FixtureFile = serde_saphyr::from_str(text).map_err(|e| FixtureError::Yaml {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let base = ctx.knowledge()?;
+    let queries = ctx.queries()?;
+    let mut results = Vec::new();
+    let mut rows_cache: BTreeMap<String, KnowledgeRows> = BTreeMap::new();
+    for case in file.cases {
+        let line = line_of(text, &case.name);
+        let case_err = |message: String| FixtureError::Case {
+            path: path.to_path_buf(),
+            line,
+            case: case.name.clone(),
+            message,
+        };
+        if case.facts.target.is_empty() {
+            return Err(case_err("facts.target: every case needs a target class".into()));
+        }
+        let start = std::time::Instant::now();
+        let mut rows = match &case.knowledge.turtle {
+            Some(ttl) => {
+                // A store of its own, so the override cannot leak into other cases.
+                let mut k = ctx.knowledge()?;
+                k.load_turtle(&path.with_extension("yaml#knowledge.turtle"), ttl)
+                    .map_err(|e| case_err(e.to_string()))?;
+                queries.rows_for(&k, &case.facts.target)?
+            }
+            None => match rows_cache.get(&case.facts.target) {
+                Some(r) => r.clone(),
+                None => {
+                    let r = queries.rows_for(&base, &case.facts.target)?;
+                    rows_cache.insert(case.facts.target.clone(), r.clone());
+                    r
+                }
+            },
+        };
+        for (rel, given) in &case.knowledge.rows {
+            if !crate::PolicyRelations::has(rel) {
+                return Err(case_err(format!("knowledge.rows: no relation `{rel}` in rules/policy.dl")));
+            }
+            rows.insert(rel.clone(), given.iter().map(|r| r.iter().map(Cell::value).collect()).collect());
+        }
+        let mut params = ctx.config.params.clone();
+        for (k, v) in &case.params {
+            params.insert(k.clone(), *v);
+        }
+        let eval = evaluate(&case.facts, &rows, &params).map_err(|e| case_err(e.to_string()))?;
+        let mut mismatches = Vec::new();
+        let winner = eval.winner();
+        if let Some(a) = &case.expect.action {
+            let got = winner.map(|w| w.action.clone()).unwrap_or_else(|| "(none)".into());
+            if *a != got {
+                mismatches.push(Mismatch {
+                    what: "action".into(),
+                    expected: vec![a.clone()],
+                    actual: vec![format!("{got}  (rule {})", winner.map(|w| w.rule.as_str()).unwrap_or("-"))],
+                });
+            }
+        }
+        if let Some(r) = &case.expect.rule {
+            let got = winner.map(|w| w.rule.clone()).unwrap_or_else(|| "(none)".into());
+            if *r != got {
+                mismatches.push(Mismatch {
+                    what: "rule".into(),
+                    expected: vec![r.clone()],
+                    actual: vec![format!("{got}: {}", winner.map(|w| w.because.as_str()).unwrap_or(""))],
+                });
+            }
+        }
+        let relation_rows = |name: &str| -> Result<Vec<Vec<String>>, FixtureError> {
+            eval.program
+                .rows(name)
+                .ok_or_else(|| case_err(format!("expect: no relation `{name}` in rules/policy.dl")))
+        };
+        for (name, want) in &case.expect.relations {
+            let mut got = relation_rows(name)?;
+            got.sort();
+            let mut want_txt: Vec<Vec<String>> = want.iter().map(|r| r.iter().map(Cell::text).collect()).collect();
+            want_txt.sort();
+            let same = got.len() == want_txt.len() && want_txt.iter().all(|w| got.iter().any(|g| row_matches(w, g)));
+            if !same {
+                mismatches.push(Mismatch {
+                    what: format!("relation {name}"),
+                    expected: want_txt.iter().map(|r| fmt_row(r)).collect(),
+                    actual: got.iter().map(|r| fmt_row(r)).collect(),
+                });
+            }
+        }
+        for (name, want) in &case.expect.contains {
+            let got = relation_rows(name)?;
+            let missing: Vec<Vec<String>> = want
+                .iter()
+                .map(|r| r.iter().map(Cell::text).collect::<Vec<_>>())
+                .filter(|w| !got.iter().any(|g| row_matches(w, g)))
+                .collect();
+            if !missing.is_empty() {
+                let mut actual: Vec<String> = got.iter().map(|r| fmt_row(r)).collect();
+                actual.sort();
+                mismatches.push(Mismatch {
+                    what: format!("relation {name} contains"),
+                    expected: missing.iter().map(|r| fmt_row(r)).collect(),
+                    actual,
+                });
+            }
+        }
+        for (name, banned) in &case.expect.absent {
+            let got = relation_rows(name)?;
+            let present: Vec<String> = got
+                .iter()
+                .filter(|g| banned.iter().any(|b| row_matches(&b.iter().map(Cell::text).collect::<Vec<_>>(), g)))
+                .map(|r| fmt_row(r))
+                .collect();
+            if !present.is_empty() {
+                mismatches.push(Mismatch {
+                    what: format!("relation {name} must not contain"),
+                    expected: banned.iter().map(|r| fmt_row(&r.iter().map(Cell::text).collect::<Vec<_>>())).collect(),
+                    actual: present,
+                });
+            }
+        }
+        results.push(CaseResult {
+            file: path.to_path_buf(),
+            line,
+            name: case.name,
+            mismatches,
+            micros: start.elapsed().as_micros(),
+        });
+    }
+    Ok(results)
+}
+
+fn row_matches(want: &[String], got: &[String]) -> bool {
+    want.len() == got.len()
+        && want.iter().zip(got).all(|(w, g)| {
+            w == "*"
+                || w == g
+                || match (w.parse::<f64>(), g.parse::<f64>()) {
+                    (Ok(a), Ok(b)) => (a - b).abs() <= 0.005,
+                    _ => false,
+                }
+        })
+}
+
+fn fmt_row(r: &[String]) -> String {
+    format!("({})", r.join(", "))
+}
+
+/// The 1-based line of `name: <case name>` in the fixture text.
+fn line_of(text: &str, name: &str) -> usize {
+    text.lines()
+        .position(|l| {
+            let t = l.trim_start().trim_start_matches("- ").trim_start();
+            t.strip_prefix("name:")
+                .map(|v| v.trim().trim_matches(|c| c == '"' || c == '\'') == name)
+                .unwrap_or(false)
+        })
+        .map(|i| i + 1)
+        .unwrap_or(0)
+}
+
+/// The report `geosem rules test` prints: one line per case; for a failure,
+/// expected and actual side by side.
+pub fn render_report(results: &[CaseResult]) -> String {
+    let mut out = String::new();
+    for r in results {
+        let status = if r.passed() { "PASS" } else { "FAIL" };
+        let _ = writeln!(
+            out,
+            "{status}  {}:{}  {}  ({} us)",
+            r.file.display(),
+            r.line,
+            r.name,
+            r.micros
+        );
+        for m in &r.mismatches {
+            let width = m.expected.iter().map(|s| s.len()).max().unwrap_or(0).max(8);
+            let _ = writeln!(out, "      {}:", m.what);
+            let _ = writeln!(out, "        {:<width$} | actual", "expected");
+            let n = m.expected.len().max(m.actual.len());
+            for i in 0..n {
+                let e = m.expected.get(i).map(String::as_str).unwrap_or("");
+                let a = m.actual.get(i).map(String::as_str).unwrap_or("");
+                let mark = if e == a { " " } else { "≠" };
+                let _ = writeln!(out, "      {mark} {e:<width$} | {a}");
+            }
+        }
+    }
+    let failed = results.iter().filter(|r| !r.passed()).count();
+    let _ = writeln!(out, "{} passed, {} failed", results.len() - failed, failed);
+    out
+}

@@ -30,3 +30,11 @@ pub use scene::{SceneArea, SceneLayout};
 pub use stream::{DetectionWindow, FilterStats, FrameFilter};
 pub use types::{Action, BBox, Detection, FreeSpace, Observation, Outcome, Pose, RgbImage, StopReason};
 pub use geosem_knowledge as knowledge;
+
+/// Names of the relations of rules/policy.dl.
+pub struct PolicyRelations;
+impl PolicyRelations {
+    pub fn has(name: &str) -> bool {
+        policy::PolicyProgram::RELATIONS.iter().any(|(n, _)| *n == name)
+    }
+}

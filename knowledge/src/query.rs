@@ -2,8 +2,8 @@
 //! column), run with `?target` bound, rows converted to plain values.
 
 use crate::error::{KnowledgeError, Location};
-use crate::store::Knowledge;
 use crate::local_name;
+use crate::store::Knowledge;
 use oxigraph::model::{NamedNode, Term, Variable};
 use oxigraph::sparql::{PreparedSparqlQuery, QueryResults, SparqlEvaluator};
 use std::path::{Path, PathBuf};
@@ -44,6 +44,7 @@ pub struct QueryFile {
     pub text: String,
     /// The projected variables, in order: the columns of every row.
     pub variables: Vec<String>,
+    parsed: spargebra::Query,
     prepared: PreparedSparqlQuery,
 }
 
@@ -61,9 +62,10 @@ impl std::fmt::Debug for QueryFile {
 pub(crate) fn syntax_error(path: &Path, message: &str) -> KnowledgeError {
     let mut location = Location::file(path);
     if let Some(rest) = message.strip_prefix("error at ") {
-        if let Some((pos, _)) = rest.split_once(':').and_then(|(l, r)| {
-            r.split_once(':').map(|(c, _)| ((l, c), ()))
-        }) {
+        if let Some((pos, _)) = rest
+            .split_once(':')
+            .and_then(|(l, r)| r.split_once(':').map(|(c, _)| ((l, c), ())))
+        {
             if let (Ok(l), Ok(c)) = (pos.0.trim().parse(), pos.1.trim().parse()) {
                 location = Location::at(path, l, c);
             }
@@ -83,18 +85,20 @@ impl QueryFile {
             .map_err(|e| syntax_error(path, &e.to_string()))?;
         let variables = projected_variables(&parsed).ok_or_else(|| KnowledgeError::Query {
             location: Location::file(path),
-            message: "only `SELECT ?a ?b ...` queries with explicit variables can feed the rules".into(),
+            message: "only `SELECT ?a ?b ...` queries with explicit variables can feed the rules"
+                .into(),
         })?;
         let name = path
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
-        let prepared = SparqlEvaluator::new().for_query(parsed);
+        let prepared = SparqlEvaluator::new().for_query(parsed.clone());
         Ok(QueryFile {
             name,
             path: path.to_path_buf(),
             text: text.to_string(),
             variables,
+            parsed,
             prepared,
         })
     }
@@ -108,19 +112,32 @@ impl QueryFile {
     }
 
     /// Run on the store with the given variables bound to geosem-namespace IRIs.
-    pub fn run(&self, knowledge: &Knowledge, bind: &[(&str, &str)]) -> Result<Vec<Row>, KnowledgeError> {
-        let mut prepared = self.prepared.clone();
-        for (var, local) in bind {
-            let iri = NamedNode::new(crate::gs(local)).map_err(|e| KnowledgeError::Query {
-                location: Location::file(&self.path),
-                message: format!("cannot bind ?{var} to {local:?}: {e}"),
-            })?;
-            let v = Variable::new(*var).map_err(|e| KnowledgeError::Query {
-                location: Location::file(&self.path),
-                message: e.to_string(),
-            })?;
-            prepared = prepared.substitute_variable(v, iri);
-        }
+    pub fn run(
+        &self,
+        knowledge: &Knowledge,
+        bind: &[(&str, &str)],
+    ) -> Result<Vec<Row>, KnowledgeError> {
+        // oxigraph substitutes only projected variables; `?target` is used
+        // inside the pattern, so bind it with a VALUES block in the algebra.
+        let prepared = if bind.is_empty() {
+            self.prepared.clone()
+        } else {
+            let mut vars = Vec::new();
+            let mut row = Vec::new();
+            for (var, local) in bind {
+                let iri = NamedNode::new(crate::gs(local)).map_err(|e| KnowledgeError::Query {
+                    location: Location::file(&self.path),
+                    message: format!("cannot bind ?{var} to {local:?}: {e}"),
+                })?;
+                let v = Variable::new(*var).map_err(|e| KnowledgeError::Query {
+                    location: Location::file(&self.path),
+                    message: e.to_string(),
+                })?;
+                vars.push(v);
+                row.push(Some(spargebra::term::GroundTerm::NamedNode(iri)));
+            }
+            SparqlEvaluator::new().for_query(bind_values(&self.parsed, vars, row))
+        };
         let eval_err = |e: String| KnowledgeError::Evaluation {
             location: Location::file(&self.path),
             message: e,
@@ -166,9 +183,92 @@ fn to_value(t: &Term) -> Value {
 }
 
 fn is_numeric(dt: &str) -> bool {
-    dt.strip_prefix("http://www.w3.org/2001/XMLSchema#").is_some_and(|l| {
-        matches!(l, "double" | "float" | "decimal" | "integer" | "int" | "long" | "nonNegativeInteger")
-    })
+    dt.strip_prefix("http://www.w3.org/2001/XMLSchema#")
+        .is_some_and(|l| {
+            matches!(
+                l,
+                "double" | "float" | "decimal" | "integer" | "int" | "long" | "nonNegativeInteger"
+            )
+        })
+}
+
+/// The query with `VALUES (vars) { (row) }` joined under its projection.
+fn bind_values(
+    query: &spargebra::Query,
+    variables: Vec<Variable>,
+    row: Vec<Option<spargebra::term::GroundTerm>>,
+) -> spargebra::Query {
+    use spargebra::algebra::GraphPattern;
+    fn inject(p: &GraphPattern, values: &GraphPattern) -> GraphPattern {
+        match p {
+            GraphPattern::Project { inner, variables } => GraphPattern::Project {
+                inner: Box::new(inject(inner, values)),
+                variables: variables.clone(),
+            },
+            GraphPattern::Distinct { inner } => GraphPattern::Distinct {
+                inner: Box::new(inject(inner, values)),
+            },
+            GraphPattern::Reduced { inner } => GraphPattern::Reduced {
+                inner: Box::new(inject(inner, values)),
+            },
+            GraphPattern::Slice {
+                inner,
+                start,
+                length,
+            } => GraphPattern::Slice {
+                inner: Box::new(inject(inner, values)),
+                start: *start,
+                length: *length,
+            },
+            GraphPattern::OrderBy { inner, expression } => GraphPattern::OrderBy {
+                inner: Box::new(inject(inner, values)),
+                expression: expression.clone(),
+            },
+            // Below grouping and its BINDs, where ?target is in scope.
+            GraphPattern::Group {
+                inner,
+                variables,
+                aggregates,
+            } => GraphPattern::Group {
+                inner: Box::new(inject(inner, values)),
+                variables: variables.clone(),
+                aggregates: aggregates.clone(),
+            },
+            GraphPattern::Extend {
+                inner,
+                variable,
+                expression,
+            } => GraphPattern::Extend {
+                inner: Box::new(inject(inner, values)),
+                variable: variable.clone(),
+                expression: expression.clone(),
+            },
+            GraphPattern::Filter { expr, inner } => GraphPattern::Filter {
+                expr: expr.clone(),
+                inner: Box::new(inject(inner, values)),
+            },
+            other => GraphPattern::Join {
+                left: Box::new(values.clone()),
+                right: Box::new(other.clone()),
+            },
+        }
+    }
+    let values = GraphPattern::Values {
+        variables,
+        bindings: vec![row],
+    };
+    match query {
+        spargebra::Query::Select {
+            dataset,
+            pattern,
+            base_iri,
+        } => spargebra::Query::Select {
+            dataset: dataset.clone(),
+            pattern: inject(pattern, &values),
+            base_iri: base_iri.clone(),
+        },
+        other => other.clone(),
+    }
 }
 
 /// The projected variables of a SELECT, in order, from the parsed algebra.
