@@ -8,7 +8,8 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 fn main() {
-    let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
+    let manifest =
+        PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
     let rules_path = std::env::var("GEOSEM_POLICY")
         .map(PathBuf::from)
         .unwrap_or_else(|_| manifest.join("../rules/policy.dl"));
@@ -16,7 +17,10 @@ fn main() {
     println!("cargo:rerun-if-env-changed=GEOSEM_POLICY");
     let rules = match std::fs::read_to_string(&rules_path) {
         Ok(r) => r,
-        Err(e) => fail(&format!("{}: cannot read the policy: {e}", rules_path.display())),
+        Err(e) => fail(&format!(
+            "{}: cannot read the policy: {e}",
+            rules_path.display()
+        )),
     };
     let relations = match parse_relations(&rules) {
         Ok(r) => r,
@@ -38,9 +42,13 @@ fn main() {
     }
     gen.push_str("    ];\n\n");
     gen.push_str("    /// The tuples of a relation, each column formatted as text.\n");
-    gen.push_str("    pub fn rows(&self, name: &str) -> Option<Vec<Vec<String>>> {\n        match name {\n");
+    gen.push_str(
+        "    pub fn rows(&self, name: &str) -> Option<Vec<Vec<String>>> {\n        match name {\n",
+    );
     for (name, arity, _) in &relations {
-        let cols: Vec<String> = (0..*arity).map(|i| format!("crate::policy::FactFmt::fact_fmt(&t.{i})")).collect();
+        let cols: Vec<String> = (0..*arity)
+            .map(|i| format!("crate::policy::FactFmt::fact_fmt(&t.{i})"))
+            .collect();
         let _ = writeln!(
             gen,
             "            {name:?} => Some(self.{name}.iter().map(|t| vec![{}]).collect()),",
@@ -51,7 +59,9 @@ fn main() {
     gen.push_str("    /// Add rows (from a SPARQL query or a fixture) to a relation.\n");
     gen.push_str("    pub fn push_rows(&mut self, name: &str, rows: &[Vec<geosem_knowledge::Value>]) -> Result<(), crate::policy::RowError> {\n        match name {\n");
     for (name, arity, _) in &relations {
-        let cols: Vec<String> = (0..*arity).map(|i| format!("crate::policy::FromValue::from_value(&row[{i}], {i})?")).collect();
+        let cols: Vec<String> = (0..*arity)
+            .map(|i| format!("crate::policy::FromValue::from_value(&row[{i}], {i})?"))
+            .collect();
         let _ = writeln!(
             gen,
             "            {name:?} => {{ for row in rows {{ if row.len() != {arity} {{ return Err(crate::policy::RowError::Arity {{ expected: {arity}, found: row.len() }}); }} self.{name}.push(({},)); }} Ok(()) }}",
@@ -74,17 +84,28 @@ fn fail(msg: &str) -> ! {
     std::process::exit(1);
 }
 
-/// `relation name(T1, T2, ...);` declarations: (name, arity, line).
-fn parse_relations(rules: &str) -> Result<Vec<(String, usize, usize)>, (usize, String)> {
+/// A relation declaration: (name, arity, line).
+type Declaration = (String, usize, usize);
+/// An error at a line of the rules file.
+type LineError = (usize, String);
+
+/// `relation name(T1, T2, ...);` declarations.
+fn parse_relations(rules: &str) -> Result<Vec<Declaration>, LineError> {
     let mut out = Vec::new();
     for (i, raw) in rules.lines().enumerate() {
         let line = raw.split("//").next().unwrap_or("").trim();
-        let rest = match line.strip_prefix("relation ").or_else(|| line.strip_prefix("lattice ")) {
+        let rest = match line
+            .strip_prefix("relation ")
+            .or_else(|| line.strip_prefix("lattice "))
+        {
             Some(r) => r.trim(),
             None => continue,
         };
         let Some(open) = rest.find('(') else {
-            return Err((i + 1, format!("relation declaration without a column list: `{line}`")));
+            return Err((
+                i + 1,
+                format!("relation declaration without a column list: `{line}`"),
+            ));
         };
         let name = rest[..open].trim().to_string();
         if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
@@ -113,7 +134,10 @@ fn parse_relations(rules: &str) -> Result<Vec<(String, usize, usize)>, (usize, S
                 format!("relation `{name}` has no columns: ascent warns on nullary relations; give it a column (e.g. `{name}(i64)`)"),
             ));
         }
-        if out.iter().any(|(n, _, _): &(String, usize, usize)| *n == name) {
+        if out
+            .iter()
+            .any(|(n, _, _): &(String, usize, usize)| *n == name)
+        {
             return Err((i + 1, format!("relation `{name}` is declared twice")));
         }
         out.push((name, arity, i + 1));
@@ -124,7 +148,7 @@ fn parse_relations(rules: &str) -> Result<Vec<(String, usize, usize)>, (usize, S
 /// Known bad spots of the ascent macro, caught with a line number:
 /// an aggregated variable that does not appear in the `in rel(..)` clause
 /// makes the macro panic without saying where.
-fn lint(rules: &str) -> Result<(), (usize, String)> {
+fn lint(rules: &str) -> Result<(), LineError> {
     for (i, raw) in rules.lines().enumerate() {
         let line = raw.split("//").next().unwrap_or("");
         let mut rest = line;
@@ -151,7 +175,10 @@ fn lint(rules: &str) -> Result<(), (usize, String)> {
                 if !bound {
                     return Err((
                         i + 1,
-                        format!("aggregated variable `{var}` does not appear in `{}`", target.trim()),
+                        format!(
+                            "aggregated variable `{var}` does not appear in `{}`",
+                            target.trim()
+                        ),
                     ));
                 }
             }

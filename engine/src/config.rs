@@ -45,6 +45,9 @@ impl Default for EngineConfig {
             ("beta", 1.0),
             ("landmark_drop", 0.5),
             ("landmark_window", 6.0),
+            // Half a 45 degree turn with a 70 degree camera, in image widths;
+            // the engine sets it from rotation_deg and hfov_deg.
+            ("turn_threshold", 0.32),
         ]
         .into_iter()
         .map(|(k, v)| (k.to_string(), v))
@@ -90,10 +93,11 @@ impl EngineConfig {
     }
 
     pub fn from_yaml_str(path: &str, text: &str) -> Result<Self, ConfigError> {
-        let mut cfg: EngineConfig = serde_saphyr::from_str(text).map_err(|e| ConfigError::Parse {
-            path: path.to_string(),
-            message: e.to_string(),
-        })?;
+        let mut cfg: EngineConfig =
+            serde_saphyr::from_str(text).map_err(|e| ConfigError::Parse {
+                path: path.to_string(),
+                message: e.to_string(),
+            })?;
         // A file that sets some params keeps the defaults of the others.
         let defaults = EngineConfig::default().params;
         for (k, v) in defaults {
@@ -127,7 +131,10 @@ impl EngineConfig {
             return Err(bad("layout.areas", "needs at least one area"));
         }
         if !self.layout.areas.iter().any(|a| a.name == "middle") {
-            return Err(bad("layout.areas", "needs an area named `middle` (the way ahead)"));
+            return Err(bad(
+                "layout.areas",
+                "needs an area named `middle` (the way ahead)",
+            ));
         }
         for (k, v) in &self.params {
             if !v.is_finite() {

@@ -83,7 +83,11 @@ pub struct Perception {
 }
 
 impl Perception {
-    pub fn new(detector: Box<dyn Detector>, free_space: Box<dyn FreeSpaceEstimator>, layout: SceneLayout) -> Self {
+    pub fn new(
+        detector: Box<dyn Detector>,
+        free_space: Box<dyn FreeSpaceEstimator>,
+        layout: SceneLayout,
+    ) -> Self {
         Perception {
             detector,
             free_space,
@@ -131,6 +135,13 @@ impl Engine {
         target: &str,
     ) -> Result<Engine, EngineError> {
         config.validate("engine config")?;
+        let mut config = config;
+        // A turn moves the view by rotation/hfov image widths: turning toward
+        // something nearer the centre than that overshoots it.
+        let half_turn = 0.5 * config.rotation_deg as f64 / config.hfov_deg.max(1.0);
+        config
+            .params
+            .insert("turn_threshold".into(), half_turn.min(0.45));
         let rows = queries.rows_for(&knowledge, target)?;
         let map = GeoSemMap::new(config.headings(), config.step_m);
         let window = DetectionWindow::new(config.window_s);
@@ -153,7 +164,12 @@ impl Engine {
 
     /// The embedded rules, queries, ontology and default configuration.
     pub fn with_defaults(target: &str) -> Result<Engine, EngineError> {
-        Engine::new(EngineConfig::default(), Knowledge::embedded()?, QuerySet::embedded()?, target)
+        Engine::new(
+            EngineConfig::default(),
+            Knowledge::embedded()?,
+            QuerySet::embedded()?,
+            target,
+        )
     }
 
     pub fn config(&self) -> &EngineConfig {
@@ -179,6 +195,10 @@ impl Engine {
     }
     pub fn window(&self) -> &DetectionWindow {
         &self.window
+    }
+    /// The map, for benches and tools that prepare a state.
+    pub fn map_mut(&mut self) -> &mut GeoSemMap {
+        &mut self.map
     }
 
     /// Re-run the knowledge queries (after the store changed).
@@ -222,7 +242,7 @@ impl Engine {
                     class: d.class.clone(),
                     confidence: d.confidence.clamp(0.0, 1.0) as f64,
                     area: layout.areas[a].name.clone(),
-                    x: (d.bbox.center().0 / obs.image_size.0.max(1) as f32) as f64,
+                    x: Some((d.bbox.center().0 / obs.image_size.0.max(1) as f32) as f64),
                 })
             })
             .collect();
@@ -231,13 +251,21 @@ impl Engine {
             .iter()
             .enumerate()
             .map(|(i, a)| {
-                let d = obs.free_space.per_area.get(i).copied().unwrap_or(f32::INFINITY);
+                let d = obs
+                    .free_space
+                    .per_area
+                    .get(i)
+                    .copied()
+                    .unwrap_or(f32::INFINITY);
                 let d = if d.is_nan() { 0.0 } else { d.max(0.0) };
                 (a.name.clone(), d as f64)
             })
             .collect();
         self.window.push(obs.time, &obs.detections);
-        let objects: Vec<(String, f32)> = detections.iter().map(|d| (d.class.clone(), d.confidence as f32)).collect();
+        let objects: Vec<(String, f32)> = detections
+            .iter()
+            .map(|d| (d.class.clone(), d.confidence as f32))
+            .collect();
         let free_ahead = free.get("middle").copied().unwrap_or(0.0);
         self.map.record_view(&objects, 0.0, free_ahead);
 
@@ -280,9 +308,20 @@ impl Engine {
             detections: snap
                 .detections
                 .iter()
-                .map(|d| (d.class.clone(), d.confidence, d.area.clone(), rp.get(d.class.as_str()).copied().unwrap_or(0.0)))
+                .map(|d| {
+                    (
+                        d.class.clone(),
+                        d.confidence,
+                        d.area.clone(),
+                        rp.get(d.class.as_str()).copied().unwrap_or(0.0),
+                    )
+                })
                 .collect(),
-            zone: eval.program.zone_relation.first().map(|(z, p)| (z.to_string(), p.0)),
+            zone: eval
+                .program
+                .zone_relation
+                .first()
+                .map(|(z, p)| (z.to_string(), p.0)),
             landmark,
             pose,
             runners_up: eval.candidates.iter().skip(1).take(3).cloned().collect(),
@@ -306,7 +345,7 @@ impl Engine {
         let layout = &self.config.layout;
         let clearance = self.config.params.get("clearance").copied().unwrap_or(0.5);
         let frontier = self.map.frontier(clearance);
-        let dist = self.map_distances();
+        let dist = self.map.distances();
         let backtrack_candidates = frontier
             .iter()
             .filter_map(|&(at, h, score)| {
@@ -351,10 +390,11 @@ impl Engine {
                 .last_action
                 .map(|a| (a.name().to_string(), outcome.name().to_string())),
             scan,
-            plan_step: self
-                .plan
-                .as_ref()
-                .and_then(|p| p.steps.front().map(|a| (a.name().to_string(), p.kind.clone()))),
+            plan_step: self.plan.as_ref().and_then(|p| {
+                p.steps
+                    .front()
+                    .map(|a| (a.name().to_string(), p.kind.clone()))
+            }),
             target_memory,
             recent_landmark,
             steps_since_backtrack: self.steps_since_backtrack,
@@ -365,22 +405,12 @@ impl Engine {
         }
     }
 
-    /// BFS distances over the travelled graph from the current location.
-    fn map_distances(&self) -> HashMap<(i32, i32), usize> {
-        let mut out = HashMap::new();
-        for (&at, c) in self.map.cells() {
-            if c.visits == 0 {
-                continue;
-            }
-            if let Some(p) = self.map.path_to(at) {
-                out.insert(at, p.len() - 1);
-            }
-        }
-        out
-    }
-
     /// Turn the winning candidate into an action, starting or following a plan.
-    fn resolve(&mut self, winner: &Candidate, eval: &crate::facts::Evaluation) -> Result<(Action, Option<String>), EngineError> {
+    fn resolve(
+        &mut self,
+        winner: &Candidate,
+        eval: &crate::facts::Evaluation,
+    ) -> Result<(Action, Option<String>), EngineError> {
         if winner.rule.starts_with("continue_") {
             if let Some(plan) = &mut self.plan {
                 let kind = plan.kind.clone();

@@ -16,13 +16,10 @@ pub struct AreaDetection {
     pub class: String,
     pub confidence: f64,
     pub area: String,
-    /// Centre of the box across the image, 0..1 (for explanations).
-    #[serde(default = "half")]
-    pub x: f64,
-}
-
-fn half() -> f64 {
-    0.5
+    /// Centre of the box across the image, 0..1; the middle of its area
+    /// when not given.
+    #[serde(default)]
+    pub x: Option<f64>,
 }
 
 /// The facts of one decision, apart from knowledge.
@@ -132,8 +129,18 @@ pub fn evaluate(
     let mut p = PolicyProgram::default();
     let s = |x: &str| intern(x);
     p.target.push((s(&snap.target),));
+    let n_areas = snap.areas.len().max(1) as f64;
     for (i, d) in snap.detections.iter().enumerate() {
-        p.det.push((i as i64, s(&d.class), F(d.confidence), s(&d.area), F(d.x)));
+        let x = d.x.unwrap_or_else(|| {
+            let k = snap
+                .areas
+                .iter()
+                .position(|(a, _)| *a == d.area)
+                .unwrap_or(0);
+            (k as f64 + 0.5) / n_areas
+        });
+        p.det
+            .push((i as i64, s(&d.class), F(d.confidence), s(&d.area), F(x)));
     }
     for (i, (name, toward)) in snap.areas.iter().enumerate() {
         p.area.push((s(name), i as i64, s(toward)));
@@ -167,10 +174,11 @@ pub fn evaluate(
     p.ahead_visited.push((snap.ahead_visited as i64,));
     p.frontier.push((snap.frontier,));
     for (relation, rows) in knowledge {
-        p.push_rows(relation, rows).map_err(|source| FactError::Row {
-            relation: relation.clone(),
-            source,
-        })?;
+        p.push_rows(relation, rows)
+            .map_err(|source| FactError::Row {
+                relation: relation.clone(),
+                source,
+            })?;
     }
     p.run();
     let mut candidates: Vec<Candidate> = p

@@ -146,20 +146,11 @@ impl CaseResult {
 }
 
 /// Where the knowledge of the cases comes from.
+#[derive(Default)]
 pub struct FixtureContext {
     pub ontology_dir: Option<PathBuf>,
     pub queries_dir: Option<PathBuf>,
     pub config: EngineConfig,
-}
-
-impl Default for FixtureContext {
-    fn default() -> Self {
-        FixtureContext {
-            ontology_dir: None,
-            queries_dir: None,
-            config: EngineConfig::default(),
-        }
-    }
 }
 
 impl FixtureContext {
@@ -204,7 +195,11 @@ pub fn run_file(path: &Path, ctx: &FixtureContext) -> Result<Vec<CaseResult>, Fi
 }
 
 /// Run the cases of a fixture given as text (`path` names it in messages).
-pub fn run_text(path: &Path, text: &str, ctx: &FixtureContext) -> Result<Vec<CaseResult>, FixtureError> {
+pub fn run_text(
+    path: &Path,
+    text: &str,
+    ctx: &FixtureContext,
+) -> Result<Vec<CaseResult>, FixtureError> {
     let file: FixtureFile = serde_saphyr::from_str(text).map_err(|e| FixtureError::Yaml {
         path: path.to_path_buf(),
         message: e.to_string(),
@@ -222,7 +217,9 @@ pub fn run_text(path: &Path, text: &str, ctx: &FixtureContext) -> Result<Vec<Cas
             message,
         };
         if case.facts.target.is_empty() {
-            return Err(case_err("facts.target: every case needs a target class".into()));
+            return Err(case_err(
+                "facts.target: every case needs a target class".into(),
+            ));
         }
         let start = std::time::Instant::now();
         let mut rows = match &case.knowledge.turtle {
@@ -244,9 +241,17 @@ pub fn run_text(path: &Path, text: &str, ctx: &FixtureContext) -> Result<Vec<Cas
         };
         for (rel, given) in &case.knowledge.rows {
             if !crate::PolicyRelations::has(rel) {
-                return Err(case_err(format!("knowledge.rows: no relation `{rel}` in rules/policy.dl")));
+                return Err(case_err(format!(
+                    "knowledge.rows: no relation `{rel}` in rules/policy.dl"
+                )));
             }
-            rows.insert(rel.clone(), given.iter().map(|r| r.iter().map(Cell::value).collect()).collect());
+            rows.insert(
+                rel.clone(),
+                given
+                    .iter()
+                    .map(|r| r.iter().map(Cell::value).collect())
+                    .collect(),
+            );
         }
         let mut params = ctx.config.params.clone();
         for (k, v) in &case.params {
@@ -256,22 +261,32 @@ pub fn run_text(path: &Path, text: &str, ctx: &FixtureContext) -> Result<Vec<Cas
         let mut mismatches = Vec::new();
         let winner = eval.winner();
         if let Some(a) = &case.expect.action {
-            let got = winner.map(|w| w.action.clone()).unwrap_or_else(|| "(none)".into());
+            let got = winner
+                .map(|w| w.action.clone())
+                .unwrap_or_else(|| "(none)".into());
             if *a != got {
                 mismatches.push(Mismatch {
                     what: "action".into(),
                     expected: vec![a.clone()],
-                    actual: vec![format!("{got}  (rule {})", winner.map(|w| w.rule.as_str()).unwrap_or("-"))],
+                    actual: vec![format!(
+                        "{got}  (rule {})",
+                        winner.map(|w| w.rule.as_str()).unwrap_or("-")
+                    )],
                 });
             }
         }
         if let Some(r) = &case.expect.rule {
-            let got = winner.map(|w| w.rule.clone()).unwrap_or_else(|| "(none)".into());
+            let got = winner
+                .map(|w| w.rule.clone())
+                .unwrap_or_else(|| "(none)".into());
             if *r != got {
                 mismatches.push(Mismatch {
                     what: "rule".into(),
                     expected: vec![r.clone()],
-                    actual: vec![format!("{got}: {}", winner.map(|w| w.because.as_str()).unwrap_or(""))],
+                    actual: vec![format!(
+                        "{got}: {}",
+                        winner.map(|w| w.because.as_str()).unwrap_or("")
+                    )],
                 });
             }
         }
@@ -283,9 +298,15 @@ pub fn run_text(path: &Path, text: &str, ctx: &FixtureContext) -> Result<Vec<Cas
         for (name, want) in &case.expect.relations {
             let mut got = relation_rows(name)?;
             got.sort();
-            let mut want_txt: Vec<Vec<String>> = want.iter().map(|r| r.iter().map(Cell::text).collect()).collect();
+            let mut want_txt: Vec<Vec<String>> = want
+                .iter()
+                .map(|r| r.iter().map(Cell::text).collect())
+                .collect();
             want_txt.sort();
-            let same = got.len() == want_txt.len() && want_txt.iter().all(|w| got.iter().any(|g| row_matches(w, g)));
+            let same = got.len() == want_txt.len()
+                && want_txt
+                    .iter()
+                    .all(|w| got.iter().any(|g| row_matches(w, g)));
             if !same {
                 mismatches.push(Mismatch {
                     what: format!("relation {name}"),
@@ -315,13 +336,20 @@ pub fn run_text(path: &Path, text: &str, ctx: &FixtureContext) -> Result<Vec<Cas
             let got = relation_rows(name)?;
             let present: Vec<String> = got
                 .iter()
-                .filter(|g| banned.iter().any(|b| row_matches(&b.iter().map(Cell::text).collect::<Vec<_>>(), g)))
+                .filter(|g| {
+                    banned
+                        .iter()
+                        .any(|b| row_matches(&b.iter().map(Cell::text).collect::<Vec<_>>(), g))
+                })
                 .map(|r| fmt_row(r))
                 .collect();
             if !present.is_empty() {
                 mismatches.push(Mismatch {
                     what: format!("relation {name} must not contain"),
-                    expected: banned.iter().map(|r| fmt_row(&r.iter().map(Cell::text).collect::<Vec<_>>())).collect(),
+                    expected: banned
+                        .iter()
+                        .map(|r| fmt_row(&r.iter().map(Cell::text).collect::<Vec<_>>()))
+                        .collect(),
                     actual: present,
                 });
             }

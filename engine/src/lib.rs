@@ -23,18 +23,22 @@ pub mod types;
 pub use config::{ConfigError, EngineConfig};
 pub use engine::{Decision, Engine, EngineError, Explanation, Perception};
 pub use facts::{evaluate, Candidate, Evaluation, KnowledgeRows, Snapshot};
+pub use geosem_knowledge as knowledge;
 pub use map::GeoSemMap;
 pub use perception::{DetectError, Detector, DetectorChain, FreeSpaceEstimator};
 pub use queries::QuerySet;
 pub use scene::{SceneArea, SceneLayout};
 pub use stream::{DetectionWindow, FilterStats, FrameFilter};
-pub use types::{Action, BBox, Detection, FreeSpace, Observation, Outcome, Pose, RgbImage, StopReason};
-pub use geosem_knowledge as knowledge;
+pub use types::{
+    Action, BBox, Detection, FreeSpace, Observation, Outcome, Pose, RgbImage, StopReason,
+};
 
 /// Names of the relations of rules/policy.dl.
 pub struct PolicyRelations;
 impl PolicyRelations {
     pub fn has(name: &str) -> bool {
-        policy::PolicyProgram::RELATIONS.iter().any(|(n, _)| *n == name)
+        policy::PolicyProgram::RELATIONS
+            .iter()
+            .any(|(n, _)| *n == name)
     }
 }

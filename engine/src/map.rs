@@ -9,6 +9,17 @@
 use crate::types::{Action, Outcome, Pose};
 use std::collections::{BTreeMap, HashMap, HashSet, VecDeque};
 
+const EIGHT: [(i32, i32); 8] = [
+    (1, 0),
+    (1, 1),
+    (0, 1),
+    (-1, 1),
+    (-1, 0),
+    (-1, -1),
+    (0, -1),
+    (1, -1),
+];
+
 /// What the map keeps for one location.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Cell {
@@ -53,10 +64,18 @@ impl GeoSemMap {
         let mut m = GeoSemMap {
             headings,
             step_m,
-            pose: Pose { x: 0, y: 0, heading: 0 },
+            pose: Pose {
+                x: 0,
+                y: 0,
+                heading: 0,
+            },
             cells: HashMap::new(),
             edges: HashSet::new(),
-            path: vec![Pose { x: 0, y: 0, heading: 0 }],
+            path: vec![Pose {
+                x: 0,
+                y: 0,
+                heading: 0,
+            }],
         };
         m.cell_mut((0, 0)).visits = 1;
         m
@@ -99,7 +118,11 @@ impl GeoSemMap {
 
     /// Lattice offset of one forward step at `heading`.
     pub fn delta(&self, heading: u8) -> (i32, i32) {
-        let eighth = if self.headings == 4 { heading * 2 } else { heading } % 8;
+        let eighth = if self.headings == 4 {
+            heading * 2
+        } else {
+            heading
+        } % 8;
         match eighth {
             0 => (1, 0),
             1 => (1, 1),
@@ -127,11 +150,19 @@ impl GeoSemMap {
             (Action::RotateLeft, _) => self.pose.heading = (p.heading + 1) % h,
             (Action::RotateRight, _) => self.pose.heading = (p.heading + h - 1) % h,
             (Action::Forward | Action::Backward, Outcome::Blocked) => {
-                let dir = if action == Action::Forward { p.heading } else { (p.heading + h / 2) % h };
+                let dir = if action == Action::Forward {
+                    p.heading
+                } else {
+                    (p.heading + h / 2) % h
+                };
                 self.cell_mut(here).blocked |= 1 << dir;
             }
             (Action::Forward | Action::Backward, Outcome::Moved) => {
-                let dir = if action == Action::Forward { p.heading } else { (p.heading + h / 2) % h };
+                let dir = if action == Action::Forward {
+                    p.heading
+                } else {
+                    (p.heading + h / 2) % h
+                };
                 let (dx, dy) = self.delta(dir);
                 let next = (p.x + dx, p.y + dy);
                 self.cell_mut(here).taken |= 1 << dir;
@@ -177,7 +208,10 @@ impl GeoSemMap {
     pub fn scan_state(&self, radius_m: f64) -> (i64, i64, i64) {
         let p = self.pose;
         let full = (1u32 << self.headings) - 1;
-        let seen = self.cells.get(&(p.x, p.y)).map_or(0, |c| c.seen.count_ones()) as i64;
+        let seen = self
+            .cells
+            .get(&(p.x, p.y))
+            .map_or(0, |c| c.seen.count_ones()) as i64;
         let r = radius_m / self.step_m;
         let nearby = self.cells.iter().any(|(&(x, y), c)| {
             let d = (((x - p.x) as f64).powi(2) + ((y - p.y) as f64).powi(2)).sqrt();
@@ -211,7 +245,8 @@ impl GeoSemMap {
                     continue;
                 }
                 let free = c.heading_free[h as usize];
-                if !(free >= min_free) {
+                // NaN (never looked that way) is not free.
+                if free.is_nan() || free < min_free {
                     continue;
                 }
                 let (dx, dy) = self.delta(h);
@@ -263,6 +298,35 @@ impl GeoSemMap {
         None
     }
 
+    /// Path lengths (in moves) over the travelled graph from the current
+    /// location to every location reachable on it: one breadth-first search.
+    pub fn distances(&self) -> HashMap<(i32, i32), usize> {
+        let start = (self.pose.x, self.pose.y);
+        let mut dist = HashMap::from([(start, 0usize)]);
+        let mut queue = VecDeque::from([start]);
+        while let Some(at) = queue.pop_front() {
+            let d = dist[&at];
+            for h in 0..8u8 {
+                let (dx, dy) = EIGHT[h as usize];
+                let next = (at.0 + dx, at.1 + dy);
+                if self.edges.contains(&(at, next)) && !dist.contains_key(&next) {
+                    dist.insert(next, d + 1);
+                    queue.push_back(next);
+                }
+            }
+        }
+        dist
+    }
+
+    /// Record a move between two locations as travelled (for tests and
+    /// benches that build a map without driving it).
+    pub fn add_edge(&mut self, a: (i32, i32), b: (i32, i32)) {
+        self.cell_mut(a).visits += 1;
+        self.cell_mut(b).visits += 1;
+        self.edges.insert((a, b));
+        self.edges.insert((b, a));
+    }
+
     /// The heading (in this map's units) of a one-step move `from -> to`.
     fn heading_of(&self, from: (i32, i32), to: (i32, i32)) -> Option<u8> {
         (0..self.headings).find(|&h| {
@@ -284,7 +348,10 @@ impl GeoSemMap {
 
     /// The first turn toward heading `to`, or `Forward` when facing it.
     pub fn turn_toward(&self, to: u8) -> Action {
-        self.turns(self.pose.heading, to).first().copied().unwrap_or(Action::Forward)
+        self.turns(self.pose.heading, to)
+            .first()
+            .copied()
+            .unwrap_or(Action::Forward)
     }
 
     /// A plan that walks the travelled path to `goal`, then faces `heading`.
@@ -368,7 +435,13 @@ mod tests {
     #[test]
     fn backtrack_plan_walks_the_travelled_path() {
         let mut m = GeoSemMap::new(8, 0.25);
-        for a in [Action::Forward, Action::Forward, Action::RotateLeft, Action::RotateLeft, Action::Forward] {
+        for a in [
+            Action::Forward,
+            Action::Forward,
+            Action::RotateLeft,
+            Action::RotateLeft,
+            Action::Forward,
+        ] {
             m.apply(a, Outcome::Moved);
         }
         assert_eq!((m.pose().x, m.pose().y), (2, 1));

@@ -3,8 +3,8 @@
 //! same image, and the paper's detector chain (a fast primary detector, and a
 //! more robust fallback run only when the primary finds nothing).
 
-use crate::types::{Detection, FreeSpace, RgbImage};
 use crate::scene::SceneLayout;
+use crate::types::{Detection, FreeSpace, RgbImage};
 
 /// Why a detector could not process a frame.
 #[derive(Debug, thiserror::Error)]

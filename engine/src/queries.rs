@@ -9,14 +9,38 @@ use geosem_knowledge::{Knowledge, KnowledgeError, Location, QueryFile};
 use std::path::{Path, PathBuf};
 
 const EMBEDDED: &[(&str, &str)] = &[
-    ("rules/queries/located_at.rq", include_str!("../../rules/queries/located_at.rq")),
-    ("rules/queries/obstacle_class.rq", include_str!("../../rules/queries/obstacle_class.rq")),
-    ("rules/queries/passage_class.rq", include_str!("../../rules/queries/passage_class.rq")),
-    ("rules/queries/rel.rq", include_str!("../../rules/queries/rel.rq")),
-    ("rules/queries/restricted_class.rq", include_str!("../../rules/queries/restricted_class.rq")),
-    ("rules/queries/restricted_zone.rq", include_str!("../../rules/queries/restricted_zone.rq")),
-    ("rules/queries/target_class.rq", include_str!("../../rules/queries/target_class.rq")),
-    ("rules/queries/target_zone.rq", include_str!("../../rules/queries/target_zone.rq")),
+    (
+        "rules/queries/located_at.rq",
+        include_str!("../../rules/queries/located_at.rq"),
+    ),
+    (
+        "rules/queries/obstacle_class.rq",
+        include_str!("../../rules/queries/obstacle_class.rq"),
+    ),
+    (
+        "rules/queries/passage_class.rq",
+        include_str!("../../rules/queries/passage_class.rq"),
+    ),
+    (
+        "rules/queries/rel.rq",
+        include_str!("../../rules/queries/rel.rq"),
+    ),
+    (
+        "rules/queries/restricted_class.rq",
+        include_str!("../../rules/queries/restricted_class.rq"),
+    ),
+    (
+        "rules/queries/restricted_zone.rq",
+        include_str!("../../rules/queries/restricted_zone.rq"),
+    ),
+    (
+        "rules/queries/target_class.rq",
+        include_str!("../../rules/queries/target_class.rq"),
+    ),
+    (
+        "rules/queries/target_zone.rq",
+        include_str!("../../rules/queries/target_zone.rq"),
+    ),
 ];
 
 /// The loaded query files.
@@ -58,7 +82,11 @@ impl QuerySet {
     }
 
     /// Run every query for `target`.
-    pub fn rows_for(&self, knowledge: &Knowledge, target: &str) -> Result<KnowledgeRows, KnowledgeError> {
+    pub fn rows_for(
+        &self,
+        knowledge: &Knowledge,
+        target: &str,
+    ) -> Result<KnowledgeRows, KnowledgeError> {
         let mut out = KnowledgeRows::new();
         for q in &self.queries {
             let rows = q.run(knowledge, &[("target", target)])?;

@@ -27,7 +27,11 @@ pub struct SceneLayout {
 
 impl Default for SceneLayout {
     fn default() -> Self {
-        SceneLayout::columns(&[("left", Action::RotateLeft), ("middle", Action::Forward), ("right", Action::RotateRight)])
+        SceneLayout::columns(&[
+            ("left", Action::RotateLeft),
+            ("middle", Action::Forward),
+            ("right", Action::RotateRight),
+        ])
     }
 }
 
@@ -55,8 +59,13 @@ impl SceneLayout {
     pub fn area_of(&self, bbox: &BBox, size: (u32, u32)) -> Option<usize> {
         let (w, h) = (size.0.max(1) as f32, size.1.max(1) as f32);
         let (cx, _) = bbox.center();
-        let p = ((cx / w).clamp(0.0, 0.9999), (bbox.y1 / h).clamp(0.0, 0.9999));
-        self.areas.iter().position(|a| point_in_polygon(p, &a.polygon))
+        let p = (
+            (cx / w).clamp(0.0, 0.9999),
+            (bbox.y1 / h).clamp(0.0, 0.9999),
+        );
+        self.areas
+            .iter()
+            .position(|a| point_in_polygon(p, &a.polygon))
     }
 
     /// The horizontal span (normalised) of an area: where its free space is read.
@@ -96,7 +105,13 @@ mod tests {
         let l = SceneLayout::default();
         let size = (300, 200);
         assert_eq!(l.area_of(&BBox::new(0.0, 0.0, 50.0, 50.0), size), Some(0));
-        assert_eq!(l.area_of(&BBox::new(120.0, 0.0, 180.0, 199.0), size), Some(1));
-        assert_eq!(l.area_of(&BBox::new(250.0, 10.0, 300.0, 200.0), size), Some(2));
+        assert_eq!(
+            l.area_of(&BBox::new(120.0, 0.0, 180.0, 199.0), size),
+            Some(1)
+        );
+        assert_eq!(
+            l.area_of(&BBox::new(250.0, 10.0, 300.0, 200.0), size),
+            Some(2)
+        );
     }
 }

@@ -82,7 +82,9 @@ impl<T> FrameFilter<T> {
     }
 }
 
-/// Detections of the last `length` seconds of event time.
+const MAX_ITEMS: usize = 4096;
+
+/// Detections of the last `length` seconds of event time (at most 4096).
 #[derive(Debug, Clone)]
 pub struct DetectionWindow {
     length: f64,
@@ -104,8 +106,16 @@ impl DetectionWindow {
         for d in detections {
             self.items.push_back((t, d.clone()));
         }
-        let newest = self.items.iter().map(|(t, _)| *t).fold(f64::NEG_INFINITY, f64::max);
+        let newest = self
+            .items
+            .iter()
+            .map(|(t, _)| *t)
+            .fold(f64::NEG_INFINITY, f64::max);
         self.items.retain(|(ti, _)| newest - ti <= self.length);
+        // A stalled clock must not grow the window without bound.
+        while self.items.len() > MAX_ITEMS {
+            self.items.pop_front();
+        }
     }
 
     pub fn iter(&self) -> impl Iterator<Item = &(f64, Detection)> {
@@ -167,9 +177,19 @@ mod tests {
         };
         let mut w = DetectionWindow::new(2.0);
         w.push(0.0, std::slice::from_ref(&d));
-        w.push(1.0, &[Detection { confidence: 0.9, ..d.clone() }]);
+        w.push(
+            1.0,
+            &[Detection {
+                confidence: 0.9,
+                ..d.clone()
+            }],
+        );
         assert_eq!(w.best_per_class(), vec![("Cup".to_string(), 0.9)]);
         w.push(2.5, &[]);
-        assert_eq!(w.len(), 1, "the detection at t=0 fell out of the 2 s window");
+        assert_eq!(
+            w.len(),
+            1,
+            "the detection at t=0 fell out of the 2 s window"
+        );
     }
 }

@@ -1,7 +1,9 @@
 //! The rule fixtures in rules/tests/ pass, and bad inputs (rules, Turtle,
 //! SPARQL, fixtures) give located errors instead of panics.
 
-use geosem_engine::fixtures::{fixture_files, render_report, run_file, run_text, FixtureContext, FixtureError};
+use geosem_engine::fixtures::{
+    fixture_files, render_report, run_file, run_text, FixtureContext, FixtureError,
+};
 use geosem_engine::knowledge::{Knowledge, KnowledgeError, QueryFile};
 use geosem_engine::QuerySet;
 use std::path::{Path, PathBuf};
@@ -42,10 +44,19 @@ cases:
     assert_eq!(results.len(), 1);
     assert!(!results[0].passed());
     let report = render_report(&results);
-    assert!(report.contains("FAIL  wrong.yaml:3  wrong on purpose"), "{report}");
+    assert!(
+        report.contains("FAIL  wrong.yaml:3  wrong on purpose"),
+        "{report}"
+    );
     assert!(report.contains("expected"), "{report}");
-    assert!(report.contains("stop_found"), "the actual action is shown: {report}");
-    assert!(report.contains("(0, middle, 0.5)"), "the actual relation row is shown: {report}");
+    assert!(
+        report.contains("stop_found"),
+        "the actual action is shown: {report}"
+    );
+    assert!(
+        report.contains("(0, middle, 0.5)"),
+        "the actual relation row is shown: {report}"
+    );
     assert!(report.contains("0 passed, 1 failed"), "{report}");
 }
 
@@ -56,7 +67,10 @@ fn malformed_fixture_names_file_and_line() {
     let msg = err.to_string();
     assert!(matches!(err, FixtureError::Yaml { .. }), "{msg}");
     assert!(msg.starts_with("bad.yaml:"), "{msg}");
-    assert!(msg.contains("line 5") || msg.contains(":5:"), "names line 5: {msg}");
+    assert!(
+        msg.contains("line 5") || msg.contains(":5:"),
+        "names line 5: {msg}"
+    );
 }
 
 #[test]
@@ -70,41 +84,65 @@ fn fixture_with_unknown_field_is_refused() {
 
 #[test]
 fn fixture_expecting_an_undeclared_relation_is_an_error() {
-    let text = "cases:\n  - name: x\n    facts: {target: Cup}\n    expect: {relations: {no_such: []}}\n";
+    let text =
+        "cases:\n  - name: x\n    facts: {target: Cup}\n    expect: {relations: {no_such: []}}\n";
     let msg = run_text(Path::new("rel.yaml"), text, &FixtureContext::default())
         .unwrap_err()
         .to_string();
-    assert!(msg.contains("rel.yaml:2") && msg.contains("no_such"), "{msg}");
+    assert!(
+        msg.contains("rel.yaml:2") && msg.contains("no_such"),
+        "{msg}"
+    );
 }
 
 #[test]
 fn broken_turtle_names_file_line_and_column_and_keeps_the_store() {
     let mut k = Knowledge::embedded().unwrap();
     let before = k.store().len().unwrap();
-    let bad = "@prefix gs: <https://geosem.dev/ontology#> .\ngs:A a gs:B .\ngs:C gs:D \"unterminated .\n";
-    let err = k.load_turtle(Path::new("ontology/bad.ttl"), bad).unwrap_err();
+    let bad =
+        "@prefix gs: <https://geosem.dev/ontology#> .\ngs:A a gs:B .\ngs:C gs:D \"unterminated .\n";
+    let err = k
+        .load_turtle(Path::new("ontology/bad.ttl"), bad)
+        .unwrap_err();
     let msg = err.to_string();
     assert!(matches!(err, KnowledgeError::Turtle { .. }), "{msg}");
     assert!(msg.starts_with("ontology/bad.ttl:3:"), "{msg}");
-    assert_eq!(k.store().len().unwrap(), before, "nothing of the bad file was stored");
+    assert_eq!(
+        k.store().len().unwrap(),
+        before,
+        "nothing of the bad file was stored"
+    );
 }
 
 #[test]
 fn broken_sparql_names_file_line_and_column() {
-    let err = QueryFile::parse(Path::new("rules/queries/rel.rq"), "PREFIX gs: <x:>\nSELECT ?a WHERE {\n  ?a gs:b ?c \n  FILTER(\n}\n")
-        .unwrap_err();
+    let err = QueryFile::parse(
+        Path::new("rules/queries/rel.rq"),
+        "PREFIX gs: <x:>\nSELECT ?a WHERE {\n  ?a gs:b ?c \n  FILTER(\n}\n",
+    )
+    .unwrap_err();
     let msg = err.to_string();
     assert!(matches!(err, KnowledgeError::Sparql { .. }), "{msg}");
     assert!(msg.starts_with("rules/queries/rel.rq:"), "{msg}");
-    assert!(msg.contains(":5:") || msg.contains(":4:"), "names the line: {msg}");
+    assert!(
+        msg.contains(":5:") || msg.contains(":4:"),
+        "names the line: {msg}"
+    );
 }
 
 #[test]
 fn query_for_an_undeclared_relation_is_refused() {
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("nonsense.rq"), "SELECT ?x WHERE { ?x ?p ?o }").unwrap();
+    std::fs::write(
+        dir.path().join("nonsense.rq"),
+        "SELECT ?x WHERE { ?x ?p ?o }",
+    )
+    .unwrap();
     let msg = QuerySet::load_dir(dir.path()).unwrap_err().to_string();
-    assert!(msg.contains("nonsense.rq") && msg.contains("no relation `nonsense`"), "{msg}");
+    assert!(
+        msg.contains("nonsense.rq") && msg.contains("no relation `nonsense`"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -119,6 +157,11 @@ fn query_with_wrong_column_count_is_refused() {
 fn shipped_queries_load_from_disk_like_the_embedded_ones() {
     let q = QuerySet::load_dir(&repo().join("rules/queries")).unwrap();
     let e = QuerySet::embedded().unwrap();
-    let names = |s: &QuerySet| s.queries().iter().map(|q| q.name.clone()).collect::<Vec<_>>();
+    let names = |s: &QuerySet| {
+        s.queries()
+            .iter()
+            .map(|q| q.name.clone())
+            .collect::<Vec<_>>()
+    };
     assert_eq!(names(&q), names(&e), "every rules/queries/*.rq is embedded");
 }

@@ -80,6 +80,8 @@ pub enum KnowledgeError {
     #[error("SPARQL endpoint {url}: {message}")]
     Endpoint { url: String, message: String },
     /// A class or zone name that is not a valid geosem local name.
-    #[error("{name:?} is not a valid class name (letters, digits and `_`, starting with a letter)")]
+    #[error(
+        "{name:?} is not a valid class name (letters, digits and `_`, starting with a letter)"
+    )]
     Name { name: String },
 }

@@ -7,13 +7,16 @@
 //! does no inference: queries walk the class hierarchy with
 //! `rdfs:subClassOf*` property paths.
 
+pub mod endpoint;
 mod error;
 pub mod learning;
 pub mod procthor;
 mod query;
 pub mod relation;
 mod store;
+pub mod visual_genome;
 
+pub use endpoint::{Backend, SparqlEndpoint};
 pub use error::{KnowledgeError, Location};
 pub use learning::{Blend, Explanation, Table, LEARNED_GRAPH};
 pub use query::{QueryFile, Row, Value};

@@ -25,8 +25,14 @@ pub struct Knowledge {
 /// The ontology shipped with geosem, embedded so the binary runs anywhere.
 const EMBEDDED: &[(&str, &str)] = &[
     ("ontology/core.ttl", include_str!("../../ontology/core.ttl")),
-    ("ontology/office.ttl", include_str!("../../ontology/office.ttl")),
-    ("ontology/procthor.ttl", include_str!("../../ontology/procthor.ttl")),
+    (
+        "ontology/office.ttl",
+        include_str!("../../ontology/office.ttl"),
+    ),
+    (
+        "ontology/procthor.ttl",
+        include_str!("../../ontology/procthor.ttl"),
+    ),
 ];
 
 impl Knowledge {

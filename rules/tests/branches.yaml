@@ -114,10 +114,13 @@ cases:
         - {class: Bottle, confidence: 0.9, area: right}
       free: {left: 2.0, middle: 0.3, right: 2.0}
     expect:
-      action: rotate_right
-      rule: relational_objects
+      # the centroid (0.70) is ahead, where the chair is: go around it
+      action: bypass
+      rule: bypass_obstacle
       contains:
         removed: [[middle, "obstacle Chair at 0.30 m"]]
+      absent:
+        open_area: [[middle]]
 
   - name: zone relation low and a door in view -> go to the door
     facts:
@@ -149,18 +152,32 @@ cases:
     facts:
       target: Cup
       detections:
-        - {class: Bottle, confidence: 0.9, area: left}
-        - {class: DiningTable, confidence: 0.8, area: right}
-        - {class: Chair, confidence: 0.4, area: right}
+        - {class: Bottle, confidence: 0.9, area: left, x: 0.1}
+        - {class: DiningTable, confidence: 0.8, area: right, x: 0.9}
+        - {class: Chair, confidence: 0.4, area: right, x: 0.9}
     knowledge:
       rows:
-        rel: [[colocated, Bottle, 0.5], [on_top_of, DiningTable, 0.9], [occluded_by, Chair, 0.6]]
+        rel: [[colocated, Bottle, 0.1], [on_top_of, DiningTable, 0.9], [occluded_by, Chair, 0.6]]
     expect:
       action: rotate_right
       relations:
-        # right: 0.9 x 0.8 + 0.6 x 0.4 = 0.96 beats left: 0.5 x 0.9 = 0.45
-        area_score: [[left, 0.45], [right, 0.96]]
+        # right: 0.9 x 0.8 + 0.6 x 0.4 = 0.96 beats left: 0.1 x 0.9 = 0.09;
+        # the centroid (0.09 x 0.1 + 0.96 x 0.9) / 1.05 = 0.83 is past the
+        # turn threshold 0.32 from the centre
+        area_score: [[left, 0.09], [right, 0.96]]
         best_area: [[right, 0.96]]
+        centroid: [[0.831]]
+
+  - name: relational objects near the centre -> forward, a turn would overshoot
+    facts:
+      target: Cup
+      detections:
+        - {class: Bottle, confidence: 0.9, area: right, x: 0.7}
+    expect:
+      action: forward
+      rule: relational_objects
+      relations:
+        rel_direction: [[forward]]
 
   - name: RP is beta times the mean of the distinct relations (beta = 2)
     facts:

@@ -1,0 +1,380 @@
+//! The node's "brain": a frame in, a discrete action and its explanation
+//! out. [`EngineBrain`] is the geosem engine with a detector (colour-key in
+//! simulation, ONNX on a robot); [`ScriptedBrain`] plays a fixed list of
+//! actions, for tests and for checking a base's wiring.
+
+use geosem_engine::{Action, Outcome, RgbImage, StopReason};
+
+/// One decision, as the node reports it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BrainDecision {
+    pub action: Action,
+    /// The rule that chose the action.
+    pub rule: String,
+    /// The human-readable why (the engine's `Decision` `Display`).
+    pub explanation: String,
+    /// The object the robot heads for (`Table 0.81`), or empty.
+    pub best_candidate: String,
+}
+
+/// A map cell the robot visited, on the lattice (steps of `cell_size_m`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MapCell {
+    pub x: i32,
+    pub y: i32,
+    /// Landmark score, 0..1.
+    pub score: f64,
+}
+
+/// An object on the map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapObject {
+    pub class: String,
+    pub x: f64,
+    pub y: f64,
+    pub confidence: f64,
+}
+
+/// What the node draws in RViz: lattice coordinates, `x` forward from the
+/// start pose, `y` to the left.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct MapView {
+    pub cell_size_m: f64,
+    pub cells: Vec<MapCell>,
+    pub objects: Vec<MapObject>,
+    /// Lattice positions in visiting order.
+    pub path: Vec<(f64, f64)>,
+}
+
+/// Why the brain could not decide.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum BrainError {
+    #[error("perception: {0}")]
+    Perception(#[from] geosem_engine::DetectError),
+    #[error("engine: {0}")]
+    Engine(String),
+    #[error("cannot set up the brain: {0}")]
+    Setup(String),
+}
+
+/// Image in, decision out. One brain serves one goal (one target).
+pub trait Brain: Send {
+    fn on_frame(
+        &mut self,
+        image: &RgbImage,
+        time: f64,
+        last_outcome: Outcome,
+    ) -> Result<BrainDecision, BrainError>;
+    /// The GeoSem map so far, if the brain keeps one.
+    fn map(&self) -> Option<MapView> {
+        None
+    }
+}
+
+/// Makes the brain for a goal's target class.
+pub type BrainFactory = Box<dyn FnMut(&str) -> Result<Box<dyn Brain>, BrainError> + Send>;
+
+/// Plays `actions` in order, then stops (found when `found_at_end`).
+#[derive(Debug, Clone)]
+pub struct ScriptedBrain {
+    actions: Vec<Action>,
+    next: usize,
+    found_at_end: bool,
+    /// The outcomes it was given, in order (for tests).
+    pub outcomes: Vec<Outcome>,
+    path: Vec<(f64, f64)>,
+}
+
+impl ScriptedBrain {
+    pub fn new(actions: Vec<Action>, found_at_end: bool) -> Self {
+        ScriptedBrain {
+            actions,
+            next: 0,
+            found_at_end,
+            outcomes: Vec::new(),
+            path: vec![(0.0, 0.0)],
+        }
+    }
+    /// Forward for ever (until the step limit or a cancel).
+    pub fn forever(action: Action) -> Self {
+        let mut b = ScriptedBrain::new(vec![action], false);
+        b.next = usize::MAX;
+        b
+    }
+}
+
+impl Brain for ScriptedBrain {
+    fn on_frame(
+        &mut self,
+        _image: &RgbImage,
+        _time: f64,
+        last_outcome: Outcome,
+    ) -> Result<BrainDecision, BrainError> {
+        self.outcomes.push(last_outcome);
+        let action = if self.next == usize::MAX {
+            self.actions
+                .first()
+                .copied()
+                .unwrap_or(Action::Stop(StopReason::NotFound))
+        } else if let Some(a) = self.actions.get(self.next) {
+            self.next += 1;
+            *a
+        } else if self.found_at_end {
+            Action::Stop(StopReason::Found)
+        } else {
+            Action::Stop(StopReason::NotFound)
+        };
+        if action == Action::Forward {
+            let n = self.path.len() as f64;
+            self.path.push((n, 0.0));
+        }
+        Ok(BrainDecision {
+            action,
+            rule: "scripted".into(),
+            explanation: format!("{action}: scripted"),
+            best_candidate: String::new(),
+        })
+    }
+    fn map(&self) -> Option<MapView> {
+        Some(MapView {
+            cell_size_m: 0.25,
+            cells: self
+                .path
+                .iter()
+                .map(|&(x, y)| MapCell {
+                    x: x as i32,
+                    y: y as i32,
+                    score: 0.5,
+                })
+                .collect(),
+            objects: vec![],
+            path: self.path.clone(),
+        })
+    }
+}
+
+/// The geosem engine with a perception front end: the real brain.
+pub struct EngineBrain {
+    engine: geosem_engine::Engine,
+    perception: geosem_engine::Perception,
+}
+
+impl EngineBrain {
+    /// The engine with its embedded rules, ontology and configuration,
+    /// looking for `target`.
+    pub fn new(
+        target: &str,
+        detector: Box<dyn geosem_engine::Detector>,
+        free_space: Box<dyn geosem_engine::FreeSpaceEstimator>,
+    ) -> Result<EngineBrain, BrainError> {
+        Self::with_config(
+            geosem_engine::EngineConfig::default(),
+            target,
+            detector,
+            free_space,
+        )
+    }
+
+    /// The engine with the embedded rules, ontology and queries and the given
+    /// configuration (step sizes and field of view must be the robot's).
+    pub fn with_config(
+        config: geosem_engine::EngineConfig,
+        target: &str,
+        detector: Box<dyn geosem_engine::Detector>,
+        free_space: Box<dyn geosem_engine::FreeSpaceEstimator>,
+    ) -> Result<EngineBrain, BrainError> {
+        let e = |e: geosem_engine::EngineError| BrainError::Engine(e.to_string());
+        let knowledge = geosem_engine::knowledge::Knowledge::embedded()
+            .map_err(|x| BrainError::Engine(x.to_string()))?;
+        let queries =
+            geosem_engine::QuerySet::embedded().map_err(|x| BrainError::Engine(x.to_string()))?;
+        let engine = geosem_engine::Engine::new(config, knowledge, queries, target).map_err(e)?;
+        let layout = engine.layout().clone();
+        Ok(EngineBrain {
+            engine,
+            perception: geosem_engine::Perception::new(detector, free_space, layout),
+        })
+    }
+
+    pub fn engine(&self) -> &geosem_engine::Engine {
+        &self.engine
+    }
+}
+
+impl Brain for EngineBrain {
+    fn on_frame(
+        &mut self,
+        image: &RgbImage,
+        time: f64,
+        last_outcome: Outcome,
+    ) -> Result<BrainDecision, BrainError> {
+        let obs = self.perception.observe(image, time)?;
+        let d = self
+            .engine
+            .decide(&obs, last_outcome)
+            .map_err(|e| BrainError::Engine(e.to_string()))?;
+        let best_candidate = d
+            .why
+            .detections
+            .iter()
+            .max_by(|a, b| (a.1 * a.3).total_cmp(&(b.1 * b.3)))
+            .map(|(class, conf, area, rp)| format!("{class} {conf:.2}@{area} RP {rp:.2}"))
+            .unwrap_or_default();
+        Ok(BrainDecision {
+            action: d.action,
+            rule: d.rule.clone(),
+            explanation: d.to_string(),
+            best_candidate,
+        })
+    }
+
+    fn map(&self) -> Option<MapView> {
+        let m = self.engine.map();
+        let mut cells = Vec::new();
+        let mut objects = Vec::new();
+        for (&(x, y), c) in m.cells() {
+            cells.push(MapCell {
+                x,
+                y,
+                score: c.landmark,
+            });
+            for (class, conf) in &c.objects {
+                objects.push(MapObject {
+                    class: class.clone(),
+                    x: x as f64,
+                    y: y as f64,
+                    confidence: *conf as f64,
+                });
+            }
+        }
+        cells.sort_by_key(|c| (c.x, c.y));
+        // One marker per class: where it was seen with the best confidence.
+        objects.sort_by(|a, b| {
+            a.class
+                .cmp(&b.class)
+                .then(b.confidence.total_cmp(&a.confidence))
+        });
+        objects.dedup_by(|a, b| a.class == b.class);
+        Some(MapView {
+            cell_size_m: m.step_m(),
+            cells,
+            objects,
+            path: m.path().iter().map(|p| (p.x as f64, p.y as f64)).collect(),
+        })
+    }
+}
+
+/// Free space unknown: every area open (a real base's own safety layer,
+/// bumpers or a collision monitor, must stop it; blocked moves reported on
+/// the outcome topic are what the engine learns from).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct UnknownFreeSpace;
+
+impl geosem_engine::FreeSpaceEstimator for UnknownFreeSpace {
+    fn estimate(
+        &self,
+        _image: &RgbImage,
+        layout: &geosem_engine::SceneLayout,
+    ) -> geosem_engine::FreeSpace {
+        geosem_engine::FreeSpace {
+            per_area: vec![f32::INFINITY; layout.areas.len()],
+        }
+    }
+}
+
+/// The brain factory the `detector` parameter asks for: the simulator's
+/// colour-key detector and floor free-space estimator (`colour-key`, with the
+/// camera of `sim_world`), or the ONNX detector (`onnx`).
+pub fn factory(params: &crate::params::NodeParams) -> Result<BrainFactory, BrainError> {
+    use crate::params::DetectorKind;
+    let config = engine_config(params)?;
+    match params.detector {
+        DetectorKind::ColourKey => {
+            let camera = if params.sim_world.is_empty() {
+                geosem_sim::CameraSpec {
+                    hfov: params.camera_hfov_deg as f32,
+                    ..geosem_sim::CameraSpec::default()
+                }
+            } else {
+                sim_world(params)?.camera
+            };
+            Ok(Box::new(move |target: &str| {
+                let palette = geosem_sim::Palette::default();
+                let free = geosem_sim::FloorFreeSpace::new(camera, palette.floor);
+                let det = geosem_sim::ColourKeyDetector::new(
+                    palette,
+                    geosem_sim::ColourKeyOptions::default(),
+                );
+                Ok(Box::new(EngineBrain::with_config(
+                    config.clone(),
+                    target,
+                    Box::new(det),
+                    Box::new(free),
+                )?) as Box<dyn Brain>)
+            }))
+        }
+        DetectorKind::Onnx => onnx_factory(params, config),
+    }
+}
+
+fn sim_world(params: &crate::params::NodeParams) -> Result<geosem_sim::World, BrainError> {
+    geosem_sim::World::embedded(&params.sim_world)
+        .map_err(|e| BrainError::Setup(format!("sim_world {}: {e}", params.sim_world)))
+}
+
+/// The engine configuration for the node's robot: the GeoSem lattice is the
+/// motion's step sizes, the field of view the camera's (`sim_world`'s camera
+/// when set). A mismatch between the parameters and `sim_world` is an error.
+pub fn engine_config(
+    params: &crate::params::NodeParams,
+) -> Result<geosem_engine::EngineConfig, BrainError> {
+    let rotation_deg = params.rotation_step.to_degrees().round() as u32;
+    let mut config = geosem_engine::EngineConfig {
+        step_m: params.step_m,
+        rotation_deg,
+        hfov_deg: params.camera_hfov_deg,
+        ..geosem_engine::EngineConfig::default()
+    };
+    if !params.sim_world.is_empty() {
+        let world = sim_world(params)?;
+        let sim = geosem_sim::engine_config_for(&world);
+        if (sim.step_m - config.step_m).abs() > 1e-6 || sim.rotation_deg != config.rotation_deg {
+            return Err(BrainError::Setup(format!(
+                "step_m {} / rotation_step {} deg do not match sim_world {} ({} m / {} deg)",
+                config.step_m, config.rotation_deg, params.sim_world, sim.step_m, sim.rotation_deg
+            )));
+        }
+        config = sim;
+    }
+    Ok(config)
+}
+
+#[cfg(not(feature = "onnx"))]
+fn onnx_factory(
+    _params: &crate::params::NodeParams,
+    _config: geosem_engine::EngineConfig,
+) -> Result<BrainFactory, BrainError> {
+    Err(BrainError::Setup(
+        "detector: onnx needs geosem-ros built with the `onnx` feature".into(),
+    ))
+}
+
+#[cfg(feature = "onnx")]
+fn onnx_factory(
+    params: &crate::params::NodeParams,
+    config: geosem_engine::EngineConfig,
+) -> Result<BrainFactory, BrainError> {
+    let model = std::path::PathBuf::from(&params.onnx_model);
+    let class_map = (!params.onnx_class_map.is_empty())
+        .then(|| std::path::PathBuf::from(&params.onnx_class_map));
+    Ok(Box::new(move |target: &str| {
+        let det = crate::onnx::detector(&model, class_map.as_deref())?;
+        Ok(Box::new(EngineBrain::with_config(
+            config.clone(),
+            target,
+            det,
+            Box::new(UnknownFreeSpace),
+        )?) as Box<dyn Brain>)
+    }))
+}

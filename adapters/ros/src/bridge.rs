@@ -1,0 +1,234 @@
+//! [`SimBridge`]: the simulator as a ROS 2 robot. It publishes the ego view
+//! (`Sim::render`) as `sensor_msgs/Image` `rgb8` on the camera topic, turns
+//! `cmd_vel` into discrete simulator actions ([`TwistIntegrator`]: each time
+//! the commanded distance or angle reaches a step, `Sim::execute`), reports
+//! each action's outcome (`moved` / `blocked`) on the outcome topic and a
+//! JSON status (pose, steps, whether the target is reached) on
+//! `sim_status_topic`.
+
+use crate::dds::{self, dds_err, Network, RosError};
+use crate::image::from_rgb;
+use crate::motion::TwistIntegrator;
+use crate::msg::{self, Header, Image, StringMsg, Twist};
+use crate::params::BridgeParams;
+use futures::{FutureExt, StreamExt};
+use geosem_engine::{Action, Outcome};
+use geosem_sim::{Sim, World};
+use log::{info, warn};
+use ros2_client::{Context, Node, NodeName, NodeOptions, Publisher, Subscription};
+use std::future::Future;
+use std::time::{Duration, Instant};
+
+/// The sim bridge node. [`SimBridge::run`] it until shutdown.
+pub struct SimBridge {
+    core: Core,
+    cmd_sub: Subscription<Twist>,
+    node: Node,
+    context: Context,
+}
+
+/// The simulator and the publishers that report on it.
+struct Core {
+    params: BridgeParams,
+    sim: Sim,
+    target: String,
+    step_m: f64,
+    rotation_step: f64,
+    image_pub: Publisher<Image>,
+    outcome_pub: Publisher<StringMsg>,
+    status_pub: Publisher<StringMsg>,
+}
+
+impl SimBridge {
+    /// Load the embedded world `params.world` and join the DDS domain.
+    pub fn new(params: BridgeParams, network: Network) -> Result<SimBridge, RosError> {
+        let world = World::embedded(&params.world)
+            .map_err(|e| RosError::Other(format!("world {}: {e}", params.world)))?;
+        let sim = Sim::new(&world, 0)
+            .map_err(|e| RosError::Other(format!("world {}: {e}", params.world)))?;
+        if !(params.camera_rate_hz.is_finite() && params.camera_rate_hz > 0.0) {
+            return Err(RosError::Other(format!(
+                "camera_rate_hz must be > 0 (got {})",
+                params.camera_rate_hz
+            )));
+        }
+        let context = network.context()?;
+        let mut node = context
+            .new_node(
+                NodeName::new("/", "geosem_sim_bridge").map_err(dds_err)?,
+                NodeOptions::new().enable_rosout(true),
+            )
+            .map_err(dds_err)?;
+        let it = node
+            .create_topic(
+                &dds::name(&params.camera_topic)?,
+                msg::types::image(),
+                &dds::reliable(1),
+            )
+            .map_err(dds_err)?;
+        let image_pub = node.create_publisher::<Image>(&it, None).map_err(dds_err)?;
+        let ot = node
+            .create_topic(
+                &dds::name(&params.outcome_topic)?,
+                msg::types::string(),
+                &dds::reliable(10),
+            )
+            .map_err(dds_err)?;
+        let outcome_pub = node
+            .create_publisher::<StringMsg>(&ot, None)
+            .map_err(dds_err)?;
+        let st = node
+            .create_topic(
+                &dds::name(&params.sim_status_topic)?,
+                msg::types::string(),
+                &dds::latched(),
+            )
+            .map_err(dds_err)?;
+        let status_pub = node
+            .create_publisher::<StringMsg>(&st, None)
+            .map_err(dds_err)?;
+        let ct = node
+            .create_topic(
+                &dds::name(&params.cmd_vel_topic)?,
+                msg::types::twist(),
+                &dds::reliable(10),
+            )
+            .map_err(dds_err)?;
+        let cmd_sub = node
+            .create_subscription::<Twist>(&ct, None)
+            .map_err(dds_err)?;
+        let step_m = world.robot.step as f64;
+        let rotation_step = (world.robot.rotation_step as f64).to_radians();
+        info!(
+            "sim bridge: world {}, target {}, step {step_m} m / {:.0} deg, camera {} at {} Hz",
+            params.world,
+            world.target,
+            world.robot.rotation_step,
+            params.camera_topic,
+            params.camera_rate_hz
+        );
+        Ok(SimBridge {
+            core: Core {
+                target: world.target.clone(),
+                params,
+                sim,
+                step_m,
+                rotation_step,
+                image_pub,
+                outcome_pub,
+                status_pub,
+            },
+            cmd_sub,
+            node,
+            context,
+        })
+    }
+
+    /// The world's target class.
+    pub fn target(&self) -> &str {
+        &self.core.target
+    }
+
+    /// The status JSON (also published on `sim_status_topic`).
+    pub fn status(&self) -> serde_json::Value {
+        self.core.status(None)
+    }
+
+    /// Run until `shutdown` resolves; returns the final status.
+    pub fn run(self, shutdown: impl Future<Output = ()>) -> Result<serde_json::Value, RosError> {
+        let SimBridge {
+            mut core,
+            cmd_sub,
+            mut node,
+            context,
+        } = self;
+        let spin_task = smol::spawn(node.spinner().map_err(dds_err)?.spin());
+        let t0 = Instant::now();
+        let mut integrator = TwistIntegrator::new(core.step_m, core.rotation_step);
+        let mut last = None;
+        core.publish_status(None);
+        smol::block_on(async {
+            let cmds = cmd_sub.async_stream();
+            let shutdown = shutdown.fuse();
+            futures::pin_mut!(cmds, shutdown);
+            let mut tick = StreamExt::fuse(smol::Timer::interval(Duration::from_millis(20)));
+            let mut camera = StreamExt::fuse(smol::Timer::interval(Duration::from_secs_f64(
+                1.0 / core.params.camera_rate_hz,
+            )));
+            loop {
+                futures::select! {
+                    _ = shutdown => break,
+                    c = cmds.select_next_some() => match c {
+                        Ok((twist, _)) => {
+                            let fired = integrator.command(twist, t0.elapsed().as_secs_f64());
+                            last = core.execute(fired).or(last);
+                        }
+                        Err(e) => warn!("dropped cmd_vel sample: {e:?}"),
+                    },
+                    _ = tick.select_next_some() => {
+                        let fired = integrator.advance(t0.elapsed().as_secs_f64());
+                        last = core.execute(fired).or(last);
+                    }
+                    _ = camera.select_next_some() => core.publish_frame(),
+                }
+            }
+        });
+        let status = core.status(last);
+        node.stop_spinner();
+        drop(spin_task);
+        drop(core);
+        drop(cmd_sub);
+        drop(node);
+        drop(context);
+        Ok(status)
+    }
+}
+
+impl Core {
+    fn status(&self, last_outcome: Option<Outcome>) -> serde_json::Value {
+        let (x, y, yaw) = self.sim.pose();
+        serde_json::json!({
+            "world": self.params.world,
+            "target": self.target,
+            "steps": self.sim.steps(),
+            "sim_time_s": self.sim.sim_time(),
+            "pose": [x, y, yaw],
+            "distance_to_target": self.sim.distance_to_target(&self.target),
+            "target_reached": self.sim.is_success_pose(&self.target),
+            "last_outcome": last_outcome.map(|o| o.name()),
+        })
+    }
+
+    fn publish_status(&self, last: Option<Outcome>) {
+        let s = self.status(last).to_string();
+        if let Err(e) = self.status_pub.publish(StringMsg { data: s }) {
+            warn!("cannot publish the status: {e:?}");
+        }
+    }
+
+    fn publish_frame(&self) {
+        let img = from_rgb(&self.sim.render(), Header::now("camera"));
+        if let Err(e) = self.image_pub.publish(img) {
+            warn!("cannot publish a frame: {e:?}");
+        }
+    }
+
+    fn execute(&mut self, actions: Vec<Action>) -> Option<Outcome> {
+        let mut last = None;
+        for a in actions {
+            let o = self.sim.execute(a);
+            info!("executed {a}: {} (step {})", o.name(), self.sim.steps());
+            if let Err(e) = self.outcome_pub.publish(StringMsg {
+                data: o.name().into(),
+            }) {
+                warn!("cannot publish the outcome: {e:?}");
+            }
+            last = Some(o);
+        }
+        if last.is_some() {
+            self.publish_frame();
+            self.publish_status(last);
+        }
+        last
+    }
+}

@@ -1,0 +1,60 @@
+//! geosem-ros: geosem as a ROS 2 node, in pure Rust (ros2-client over
+//! RustDDS; no ROS installation needed to build or run).
+//!
+//! - [`node::GeosemNode`]: camera (`sensor_msgs/Image`) in, `cmd_vel`
+//!   (`geometry_msgs/Twist`) out, a `find_object` action server, the GeoSem
+//!   map as `visualization_msgs/MarkerArray` and a JSON status topic.
+//! - [`bridge::SimBridge`]: the simulator as a ROS robot (ego view out,
+//!   `cmd_vel` in), for closed-loop tests through ROS alone.
+//! - [`client`]: a `find_object` goal client.
+//! - [`netns`]: run DDS tests inside a private network namespace that has
+//!   only loopback.
+//!
+//! The adapter knows nothing of rules: the brain ([`brain::Brain`]) is the
+//! geosem engine with a detector, or a scripted stand-in for tests.
+
+pub mod brain;
+pub mod bridge;
+pub mod client;
+pub mod dds;
+pub mod image;
+pub mod markers;
+pub mod motion;
+pub mod msg;
+pub mod netns;
+pub mod node;
+pub mod params;
+pub mod stats;
+
+pub use brain::{Brain, BrainDecision, BrainError, BrainFactory, MapView, ScriptedBrain};
+pub use dds::{Network, RosError};
+pub use node::GeosemNode;
+pub use params::{BridgeParams, NodeParams};
+pub use stats::{NodeStats, StatsSnapshot};
+
+/// Process plumbing for the `geosem ros` commands.
+pub mod process {
+    use std::future::Future;
+
+    /// `env_logger` at `info` for geosem (override with `RUST_LOG`), on stderr.
+    pub fn init_logging() {
+        let env =
+            env_logger::Env::default().default_filter_or("warn,rustdds=error,geosem_ros=info");
+        let _ = env_logger::Builder::from_env(env)
+            .format_timestamp_millis()
+            .try_init();
+    }
+
+    /// A future that resolves on Ctrl-C (SIGINT) or SIGTERM. Call once per
+    /// process.
+    pub fn shutdown_signal() -> Result<impl Future<Output = ()> + Send + 'static, crate::RosError> {
+        let (tx, rx) = smol::channel::bounded::<()>(1);
+        ctrlc::set_handler(move || {
+            let _ = tx.try_send(());
+        })
+        .map_err(|e| crate::RosError::Other(format!("cannot install the Ctrl-C handler: {e}")))?;
+        Ok(async move {
+            let _ = rx.recv().await;
+        })
+    }
+}

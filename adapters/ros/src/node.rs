@@ -1,0 +1,806 @@
+//! [`GeosemNode`]: the ROS 2 node.
+//!
+//! | interface | type | |
+//! |---|---|---|
+//! | `camera_topic` (`/camera/image_raw`) | `sensor_msgs/Image` | subscribed; `rgb8` / `bgr8` |
+//! | `cmd_vel_topic` (`/cmd_vel`) | `geometry_msgs/Twist` | published: timed command per action, then zero |
+//! | `map_topic` (`/geosem/map`) | `visualization_msgs/MarkerArray` | published after each decision (latched) |
+//! | `status_topic` (`/geosem/status`) | `std_msgs/String` (JSON) | published after each decision (latched) |
+//! | `outcome_topic` (`/geosem/outcome`) | `std_msgs/String` | subscribed: `moved` / `blocked` from the base |
+//! | `action_name` (`/find_object`) | `geosem_interfaces/action/FindObject` | action server |
+//!
+//! Threads: the ROS entities live in one async task set (`smol`), with the
+//! spinner spawned on smol's executor; the brain and the timed motions run
+//! on a control thread, so a slow decision never stalls the image reader.
+//! The frame filter between them keeps only the newest frame and drops (and
+//! counts) frames that arrive while a decision and its motion run.
+//!
+//! Shutdown (the shutdown future resolves, e.g. on Ctrl-C): the control
+//! thread sends a zero twist and ends, then the spinner is stopped and
+//! publishers, subscriptions, the action server, the node and the context
+//! are dropped, in that order.
+
+use crate::brain::{Brain, BrainDecision, BrainFactory};
+use crate::dds::{self, dds_err, Network, RosError};
+use crate::image as img;
+use crate::markers::map_markers;
+use crate::motion::MotionProfile;
+use crate::msg::{
+    self, FindObjectFeedback, FindObjectGoal, FindObjectResult, Image, MarkerArray, StringMsg,
+    Twist,
+};
+use crate::params::{NodeParams, Reliability};
+use crate::stats::{NodeStats, StatsSnapshot};
+use futures::stream::{FuturesUnordered, StreamExt};
+use futures::FutureExt;
+use geosem_engine::{Action, Outcome, RgbImage, StopReason};
+use log::{debug, error, info, warn};
+use ros2_client::action::{
+    ActionServerQosPolicies, AsyncActionServer, ExecutingGoalHandle, GoalEndStatus,
+};
+use ros2_client::{Context, Node, NodeName, NodeOptions, Publisher, ServiceMapping, Subscription};
+use std::future::Future;
+use std::sync::{Arc, Condvar, Mutex, MutexGuard};
+use std::time::{Duration, Instant};
+
+type Server = AsyncActionServer<FindObjectGoal, FindObjectResult, FindObjectFeedback>;
+
+/// The geosem ROS 2 node. Build it with [`GeosemNode::new`], then
+/// [`GeosemNode::run`] it until a shutdown future resolves.
+pub struct GeosemNode {
+    params: NodeParams,
+    profile: MotionProfile,
+    stats: Arc<NodeStats>,
+    brains: BrainFactory,
+    // ROS entities; dropped in this order after the spinner stops.
+    pubs: Pubs,
+    image_sub: Subscription<Image>,
+    outcome_sub: Subscription<StringMsg>,
+    server: Server,
+    node: Node,
+    context: Context,
+}
+
+/// The publishers the control thread owns while the node runs.
+struct Pubs {
+    cmd_vel: Publisher<Twist>,
+    map: Publisher<MarkerArray>,
+    status: Publisher<StringMsg>,
+}
+
+impl GeosemNode {
+    /// Join the DDS domain (`ROS_DOMAIN_ID`, loopback-only per the
+    /// parameters and environment) and create the node's topics and action.
+    pub fn new(params: NodeParams, brains: BrainFactory) -> Result<GeosemNode, RosError> {
+        let network = Network::from_env(params.loopback_only)?;
+        Self::with_network(params, network, brains)
+    }
+
+    /// As [`GeosemNode::new`] with the network given explicitly.
+    pub fn with_network(
+        params: NodeParams,
+        network: Network,
+        brains: BrainFactory,
+    ) -> Result<GeosemNode, RosError> {
+        let profile = MotionProfile::new(
+            params.linear_speed,
+            params.angular_speed,
+            params.step_m,
+            params.rotation_step,
+        )?;
+        if !(params.settle_s.is_finite() && params.settle_s >= 0.0) {
+            return Err(RosError::Other(format!(
+                "settle_s must be >= 0 (got {})",
+                params.settle_s
+            )));
+        }
+        let context = network.context()?;
+        let mut node = context
+            .new_node(
+                NodeName::new("/", "geosem").map_err(dds_err)?,
+                NodeOptions::new().enable_rosout(true),
+            )
+            .map_err(dds_err)?;
+        let image_qos = match params.image_reliability {
+            Reliability::Reliable => dds::reliable(1),
+            Reliability::BestEffort => dds::best_effort(1),
+        };
+        let image_topic = node
+            .create_topic(
+                &dds::name(&params.camera_topic)?,
+                msg::types::image(),
+                &image_qos,
+            )
+            .map_err(dds_err)?;
+        let image_sub = node
+            .create_subscription::<Image>(&image_topic, None)
+            .map_err(dds_err)?;
+        let outcome_topic = node
+            .create_topic(
+                &dds::name(&params.outcome_topic)?,
+                msg::types::string(),
+                &dds::reliable(10),
+            )
+            .map_err(dds_err)?;
+        let outcome_sub = node
+            .create_subscription::<StringMsg>(&outcome_topic, None)
+            .map_err(dds_err)?;
+        let cmd_topic = node
+            .create_topic(
+                &dds::name(&params.cmd_vel_topic)?,
+                msg::types::twist(),
+                &dds::reliable(10),
+            )
+            .map_err(dds_err)?;
+        let cmd_vel = node
+            .create_publisher::<Twist>(&cmd_topic, None)
+            .map_err(dds_err)?;
+        let map_topic = node
+            .create_topic(
+                &dds::name(&params.map_topic)?,
+                msg::types::marker_array(),
+                &dds::latched(),
+            )
+            .map_err(dds_err)?;
+        let map = node
+            .create_publisher::<MarkerArray>(&map_topic, None)
+            .map_err(dds_err)?;
+        let status_topic = node
+            .create_topic(
+                &dds::name(&params.status_topic)?,
+                msg::types::string(),
+                &dds::latched(),
+            )
+            .map_err(dds_err)?;
+        let status = node
+            .create_publisher::<StringMsg>(&status_topic, None)
+            .map_err(dds_err)?;
+        let q = dds::action_qos();
+        let server = AsyncActionServer::new(
+            node.create_action_server::<FindObjectGoal, FindObjectResult, FindObjectFeedback>(
+                ServiceMapping::Enhanced,
+                &dds::name(&params.action_name)?,
+                &msg::types::find_object(),
+                ActionServerQosPolicies {
+                    goal_service: q.clone(),
+                    result_service: q.clone(),
+                    cancel_service: q.clone(),
+                    feedback_publisher: q,
+                    status_publisher: dds::latched(),
+                },
+            )
+            .map_err(dds_err)?,
+        );
+        info!(
+            "geosem node: domain {}, {}, camera {}, cmd_vel {}, action {}",
+            network.domain_id,
+            if network.loopback_only {
+                "loopback only"
+            } else {
+                "all interfaces"
+            },
+            params.camera_topic,
+            params.cmd_vel_topic,
+            params.action_name
+        );
+        Ok(GeosemNode {
+            params,
+            profile,
+            stats: Arc::new(NodeStats::default()),
+            brains,
+            pubs: Pubs {
+                cmd_vel,
+                map,
+                status,
+            },
+            image_sub,
+            outcome_sub,
+            server,
+            node,
+            context,
+        })
+    }
+
+    /// The node's counters (live; keep the `Arc` to read them after `run`).
+    pub fn stats(&self) -> Arc<NodeStats> {
+        Arc::clone(&self.stats)
+    }
+
+    /// Run until `shutdown` resolves; then stop the base and shut down in
+    /// order. Blocks the calling thread.
+    pub fn run(self, shutdown: impl Future<Output = ()>) -> Result<StatsSnapshot, RosError> {
+        let GeosemNode {
+            params,
+            profile,
+            stats,
+            brains,
+            pubs,
+            image_sub,
+            outcome_sub,
+            server,
+            mut node,
+            context,
+        } = self;
+        let spinner = node.spinner().map_err(dds_err)?;
+        let spin_task = smol::spawn(spinner.spin());
+        let shared = Arc::new(Shared::default());
+        if !params.target.is_empty() {
+            info!("starting at once: target {}", params.target);
+            shared.start(0, params.target.clone());
+        }
+        let (tx, rx) = smol::channel::unbounded::<GoalEvent>();
+        let control = {
+            let shared = Arc::clone(&shared);
+            let stats = Arc::clone(&stats);
+            let params = params.clone();
+            std::thread::Builder::new()
+                .name("geosem-control".into())
+                .spawn(move || {
+                    let mut c = Control {
+                        shared,
+                        stats,
+                        params,
+                        profile,
+                        brains,
+                        pubs,
+                        events: tx,
+                        goal: None,
+                    };
+                    c.run();
+                    c.pubs
+                })
+                .map_err(|e| RosError::Other(format!("cannot start the control thread: {e}")))?
+        };
+
+        smol::block_on(async {
+            let images = image_loop(&image_sub, &shared, &stats).fuse();
+            let outcomes = outcome_loop(&outcome_sub, &shared).fuse();
+            let goals = goal_loop(&server, &shared, rx).fuse();
+            let shutdown = shutdown.fuse();
+            futures::pin_mut!(images, outcomes, goals, shutdown);
+            futures::select! {
+                _ = shutdown => info!("shutting down"),
+                _ = images => warn!("image subscription ended"),
+                _ = outcomes => warn!("outcome subscription ended"),
+                _ = goals => warn!("action server loop ended"),
+            }
+        });
+
+        shared.shutdown();
+        let pubs = control.join().map_err(|_| RosError::ControlThread);
+        node.stop_spinner();
+        smol::block_on(async {
+            let _ = smol::future::FutureExt::or(spin_task, async {
+                smol::Timer::after(Duration::from_secs(2)).await;
+                Ok(())
+            })
+            .await;
+        });
+        let snapshot = stats.snapshot();
+        drop(pubs);
+        drop(image_sub);
+        drop(outcome_sub);
+        drop(server);
+        drop(node);
+        drop(context);
+        info!("stopped: {snapshot:?}");
+        Ok(snapshot)
+    }
+}
+
+/// What the control thread tells the action server side.
+enum GoalEvent {
+    Feedback {
+        seq: u64,
+        feedback: FindObjectFeedback,
+    },
+    Done {
+        seq: u64,
+        status: GoalEndStatus,
+        result: FindObjectResult,
+    },
+}
+
+/// The frame filter and the commands between the ROS side and the control
+/// thread.
+#[derive(Default)]
+struct Shared {
+    m: Mutex<State>,
+    cv: Condvar,
+}
+
+#[derive(Default)]
+struct State {
+    /// The newest usable frame and when it arrived.
+    frame: Option<(RgbImage, Instant)>,
+    /// A decision or its motion is running.
+    busy: bool,
+    /// A goal is being pursued.
+    active: bool,
+    start: Option<(u64, String)>,
+    cancel: Option<u64>,
+    shutdown: bool,
+    /// The base's last report (`moved` / `blocked`).
+    outcome: Option<Outcome>,
+}
+
+impl Shared {
+    fn lock(&self) -> MutexGuard<'_, State> {
+        self.m.lock().unwrap_or_else(|p| p.into_inner())
+    }
+    fn start(&self, seq: u64, target: String) {
+        let mut s = self.lock();
+        s.start = Some((seq, target));
+        s.active = true;
+        s.frame = None;
+        self.cv.notify_all();
+    }
+    fn cancel(&self, seq: u64) {
+        self.lock().cancel = Some(seq);
+        self.cv.notify_all();
+    }
+    fn shutdown(&self) {
+        self.lock().shutdown = true;
+        self.cv.notify_all();
+    }
+}
+
+/// Check and filter one image message (called for every sample).
+fn on_image(shared: &Shared, stats: &NodeStats, msg: &Image) {
+    NodeStats::inc(&stats.frames_received);
+    if let Err(e) = img::check(msg) {
+        NodeStats::inc(&stats.bad_messages);
+        let n = stats
+            .bad_messages
+            .load(std::sync::atomic::Ordering::Relaxed);
+        if n <= 10 || n.is_power_of_two() {
+            warn!("dropped image message ({n} so far): {e}");
+        }
+        return;
+    }
+    {
+        let s = shared.lock();
+        if !s.active {
+            NodeStats::inc(&stats.frames_idle);
+            return;
+        }
+        if s.busy {
+            NodeStats::inc(&stats.frames_dropped_busy);
+            return;
+        }
+    }
+    let arrived = Instant::now();
+    let image = match img::to_rgb(msg) {
+        Ok(i) => i,
+        Err(e) => {
+            NodeStats::inc(&stats.bad_messages);
+            warn!("dropped image message: {e}");
+            return;
+        }
+    };
+    let mut s = shared.lock();
+    if s.busy || !s.active {
+        NodeStats::inc(&stats.frames_dropped_busy);
+        return;
+    }
+    if s.frame.replace((image, arrived)).is_some() {
+        NodeStats::inc(&stats.frames_superseded);
+    }
+    shared.cv.notify_all();
+}
+
+async fn image_loop(sub: &Subscription<Image>, shared: &Shared, stats: &NodeStats) {
+    let stream = sub.async_stream();
+    futures::pin_mut!(stream);
+    while let Some(r) = stream.next().await {
+        match r {
+            Ok((m, _info)) => on_image(shared, stats, &m),
+            Err(e) => {
+                // A sample that does not deserialize as sensor_msgs/Image.
+                NodeStats::inc(&stats.frames_received);
+                NodeStats::inc(&stats.bad_messages);
+                warn!("dropped undecodable image sample: {e:?}");
+            }
+        }
+    }
+}
+
+async fn outcome_loop(sub: &Subscription<StringMsg>, shared: &Shared) {
+    let stream = sub.async_stream();
+    futures::pin_mut!(stream);
+    while let Some(r) = stream.next().await {
+        match r {
+            Ok((m, _)) => {
+                let o = match m.data.trim() {
+                    "moved" => Outcome::Moved,
+                    "blocked" => Outcome::Blocked,
+                    other => {
+                        warn!("ignored outcome report {other:?} (want moved or blocked)");
+                        continue;
+                    }
+                };
+                shared.lock().outcome = Some(o);
+            }
+            Err(e) => warn!("dropped outcome sample: {e:?}"),
+        }
+    }
+}
+
+/// The `find_object` action server: one goal at a time; a goal that comes
+/// while another runs is rejected (cancel the first).
+async fn goal_loop(server: &Server, shared: &Shared, events: smol::channel::Receiver<GoalEvent>) {
+    let mut seq = 0u64;
+    let mut active: Option<(u64, ExecutingGoalHandle<FindObjectGoal>)> = None;
+    let mut results = FuturesUnordered::new();
+    loop {
+        futures::select! {
+            g = server.receive_new_goal().fuse() => match g {
+                Ok(handle) => {
+                    let target = server.get_new_goal(handle.clone()).map(|g| g.target_class).unwrap_or_default();
+                    if active.is_some() || target.trim().is_empty() {
+                        info!("rejected goal {target:?}: {}", if active.is_some() { "a goal is running" } else { "empty target_class" });
+                        if let Err(e) = server.reject_goal(handle).await {
+                            warn!("cannot reject goal: {e:?}");
+                        }
+                        continue;
+                    }
+                    let exec = match server.accept_goal(handle).await {
+                        Ok(acc) => server.start_executing_goal(acc).await,
+                        Err(e) => Err(e),
+                    };
+                    match exec {
+                        Ok(h) => {
+                            seq += 1;
+                            info!("goal {seq}: find {target}");
+                            active = Some((seq, h));
+                            shared.start(seq, target.trim().to_string());
+                        }
+                        Err(e) => warn!("cannot accept goal: {e:?}"),
+                    }
+                }
+                Err(e) => warn!("bad goal request: {e:?}"),
+            },
+            c = server.receive_cancel_request().fuse() => match c {
+                Ok(ch) => {
+                    let ids: Vec<_> = active.iter().filter(|(_, h)| ch.contains_goal(&h.goal_id())).map(|(_, h)| h.goal_id()).collect();
+                    if let Err(e) = server.respond_to_cancel_requests(&ch, ids.iter().copied()).await {
+                        warn!("cannot answer cancel request: {e:?}");
+                    }
+                    if let (false, Some((s, _))) = (ids.is_empty(), &active) {
+                        info!("goal {s}: cancel requested");
+                        shared.cancel(*s);
+                    }
+                }
+                Err(e) => warn!("bad cancel request: {e:?}"),
+            },
+            ev = events.recv().fuse() => match ev {
+                Ok(GoalEvent::Feedback { seq: s, feedback }) => {
+                    if let Some((a, h)) = &active {
+                        if *a == s {
+                            if let Err(e) = server.publish_feedback(h.clone(), feedback).await {
+                                warn!("cannot publish feedback: {e:?}");
+                            }
+                        }
+                    }
+                }
+                Ok(GoalEvent::Done { seq: s, status, result }) => {
+                    if let Some((a, h)) = active.clone() {
+                        if a == s {
+                            active = None;
+                            info!("goal {s}: {status:?}, {result:?}");
+                            results.push(async move {
+                                let r = smol::future::FutureExt::or(server.send_result_response(h, status, result), async {
+                                    smol::Timer::after(Duration::from_secs(60)).await;
+                                    Err(ros2_client::action::GoalError::NoSuchGoal)
+                                }).await;
+                                if let Err(e) = r {
+                                    warn!("goal {s}: result not delivered: {e:?}");
+                                }
+                            });
+                        }
+                    }
+                }
+                Err(_) => break,
+            },
+            _ = results.select_next_some() => {},
+        }
+    }
+}
+
+/// The control thread: brain, timed motions, feedback.
+struct Control {
+    shared: Arc<Shared>,
+    stats: Arc<NodeStats>,
+    params: NodeParams,
+    profile: MotionProfile,
+    brains: BrainFactory,
+    pubs: Pubs,
+    events: smol::channel::Sender<GoalEvent>,
+    goal: Option<Goal>,
+}
+
+struct Goal {
+    seq: u64,
+    target: String,
+    brain: Box<dyn Brain>,
+    started: Instant,
+    steps: u32,
+    last: Option<BrainDecision>,
+    outcome: Outcome,
+}
+
+enum Wake {
+    Shutdown,
+    Start(u64, String),
+    Cancel(u64),
+    Frame(RgbImage, Instant),
+}
+
+impl Control {
+    fn run(&mut self) {
+        self.publish_status("idle");
+        loop {
+            match self.wait() {
+                Wake::Shutdown => {
+                    self.stop_base();
+                    if self.goal.is_some() {
+                        self.finish(GoalEndStatus::Aborted, false, "node shut down".into());
+                    }
+                    // ros2-client has no wait-for-acknowledgements: give the
+                    // reliable writer a moment to deliver the final zero
+                    // twist before the publisher is dropped.
+                    std::thread::sleep(Duration::from_millis(100));
+                    self.stop_base();
+                    std::thread::sleep(Duration::from_millis(200));
+                    return;
+                }
+                Wake::Start(seq, target) => {
+                    if self.goal.is_some() {
+                        self.finish(
+                            GoalEndStatus::Aborted,
+                            false,
+                            "preempted by a new goal".into(),
+                        );
+                    }
+                    self.begin(seq, target);
+                }
+                Wake::Cancel(seq) => {
+                    if self.goal.as_ref().is_some_and(|g| g.seq == seq) {
+                        self.stop_base();
+                        self.finish(GoalEndStatus::Canceled, false, "canceled".into());
+                    }
+                }
+                Wake::Frame(image, arrived) => {
+                    self.step(&image, arrived);
+                    let mut s = self.shared.lock();
+                    s.busy = false;
+                    s.frame = None;
+                }
+            }
+        }
+    }
+
+    /// Sleep until something to do. Takes the frame and sets `busy`.
+    fn wait(&mut self) -> Wake {
+        let shared = Arc::clone(&self.shared);
+        let mut s = shared.lock();
+        loop {
+            if s.shutdown {
+                return Wake::Shutdown;
+            }
+            if let Some(seq) = s.cancel.take() {
+                return Wake::Cancel(seq);
+            }
+            if let Some((seq, target)) = s.start.take() {
+                return Wake::Start(seq, target);
+            }
+            if self.goal.is_some() {
+                if let Some((image, arrived)) = s.frame.take() {
+                    s.busy = true;
+                    return Wake::Frame(image, arrived);
+                }
+            }
+            s = shared.cv.wait(s).unwrap_or_else(|p| p.into_inner());
+        }
+    }
+
+    /// Sleep `d` unless a command comes (true: interrupted).
+    fn sleep(&self, d: Duration) -> bool {
+        let deadline = Instant::now() + d;
+        let mut s = self.shared.lock();
+        loop {
+            if s.shutdown || s.cancel.is_some() || s.start.is_some() {
+                return true;
+            }
+            let now = Instant::now();
+            if now >= deadline {
+                return false;
+            }
+            s = self
+                .shared
+                .cv
+                .wait_timeout(s, deadline - now)
+                .map(|(g, _)| g)
+                .unwrap_or_else(|p| p.into_inner().0);
+        }
+    }
+
+    fn begin(&mut self, seq: u64, target: String) {
+        match (self.brains)(&target) {
+            Ok(brain) => {
+                self.goal = Some(Goal {
+                    seq,
+                    target,
+                    brain,
+                    started: Instant::now(),
+                    steps: 0,
+                    last: None,
+                    outcome: Outcome::Start,
+                });
+                self.publish_status("navigating");
+            }
+            Err(e) => {
+                error!("goal {seq}: cannot start: {e}");
+                let _ = self.events.send_blocking(GoalEvent::Done {
+                    seq,
+                    status: GoalEndStatus::Aborted,
+                    result: FindObjectResult {
+                        found: false,
+                        steps: 0,
+                        time_s: 0.0,
+                        reason: e.to_string(),
+                    },
+                });
+                self.shared.lock().active = false;
+            }
+        }
+    }
+
+    fn step(&mut self, image: &RgbImage, arrived: Instant) {
+        NodeStats::inc(&self.stats.frames_used);
+        let Some(goal) = self.goal.as_mut() else {
+            return;
+        };
+        let time = arrived
+            .saturating_duration_since(goal.started)
+            .as_secs_f64();
+        let decision = match goal.brain.on_frame(image, time, goal.outcome) {
+            Ok(d) => d,
+            Err(e) => {
+                error!("goal {}: {e}", goal.seq);
+                self.stop_base();
+                self.finish(GoalEndStatus::Aborted, false, e.to_string());
+                return;
+            }
+        };
+        NodeStats::inc(&self.stats.decisions);
+        debug!("decision: {}", decision.explanation);
+        let map = goal.brain.map();
+        goal.last = Some(decision.clone());
+        let feedback = FindObjectFeedback {
+            action: decision.action.name().to_string(),
+            rule: decision.rule.clone(),
+            best_candidate: decision.best_candidate.clone(),
+            steps: goal.steps,
+        };
+        let seq = goal.seq;
+        let _ = self
+            .events
+            .send_blocking(GoalEvent::Feedback { seq, feedback });
+        if let Some(map) = map {
+            if let Err(e) = self
+                .pubs
+                .map
+                .publish(map_markers(&map, &self.params.map_frame))
+            {
+                warn!("cannot publish the map: {e:?}");
+            }
+        }
+        match self.profile.motion(decision.action) {
+            None => {
+                self.stop_base();
+                let found = decision.action == Action::Stop(StopReason::Found);
+                let status = if found {
+                    GoalEndStatus::Succeeded
+                } else {
+                    GoalEndStatus::Aborted
+                };
+                self.finish(status, found, decision.explanation);
+            }
+            Some(motion) => {
+                self.publish_status("navigating");
+                self.shared.lock().outcome = None;
+                self.publish_twist(motion.twist);
+                let interrupted = self.sleep(motion.duration);
+                self.stop_base();
+                if let Some(g) = self.goal.as_mut() {
+                    g.steps += 1;
+                }
+                if interrupted {
+                    return;
+                }
+                let interrupted = self.sleep(Duration::from_secs_f64(self.params.settle_s));
+                let reported = self.shared.lock().outcome.take();
+                let max = self.params.max_steps;
+                if let Some(g) = self.goal.as_mut() {
+                    g.outcome = reported.unwrap_or(Outcome::Moved);
+                    if g.steps >= max && !interrupted {
+                        let reason = format!("step limit {max} reached");
+                        self.finish(GoalEndStatus::Aborted, false, reason);
+                    }
+                }
+            }
+        }
+    }
+
+    fn publish_twist(&self, t: Twist) {
+        match self.pubs.cmd_vel.publish(t) {
+            Ok(()) => NodeStats::inc(&self.stats.twists_published),
+            Err(e) => warn!("cannot publish cmd_vel: {e:?}"),
+        }
+    }
+
+    fn stop_base(&self) {
+        self.publish_twist(Twist::ZERO);
+    }
+
+    fn finish(&mut self, status: GoalEndStatus, found: bool, reason: String) {
+        let Some(goal) = self.goal.take() else { return };
+        let result = FindObjectResult {
+            found,
+            steps: goal.steps,
+            time_s: goal.started.elapsed().as_secs_f64(),
+            reason,
+        };
+        info!(
+            "goal {} ({}): {:?} after {} steps: {}",
+            goal.seq, goal.target, status, goal.steps, result.reason
+        );
+        let state = match status {
+            GoalEndStatus::Succeeded => "succeeded",
+            GoalEndStatus::Aborted => "aborted",
+            GoalEndStatus::Canceled => "canceled",
+        };
+        self.publish_status_of(state, Some(&goal), Some(&result));
+        let _ = self.events.send_blocking(GoalEvent::Done {
+            seq: goal.seq,
+            status,
+            result,
+        });
+        let mut s = self.shared.lock();
+        if s.start.is_none() {
+            s.active = false;
+        }
+        s.frame = None;
+    }
+
+    fn publish_status(&self, state: &str) {
+        self.publish_status_of(state, self.goal.as_ref(), None);
+    }
+
+    fn publish_status_of(
+        &self,
+        state: &str,
+        goal: Option<&Goal>,
+        result: Option<&FindObjectResult>,
+    ) {
+        let last = goal.and_then(|g| g.last.as_ref());
+        let v = serde_json::json!({
+            "node": "geosem",
+            "state": state,
+            "target": goal.map(|g| g.target.as_str()).unwrap_or(""),
+            "steps": goal.map(|g| g.steps).unwrap_or(0),
+            "action": last.map(|d| d.action.name()).unwrap_or(""),
+            "rule": last.map(|d| d.rule.as_str()).unwrap_or(""),
+            "best_candidate": last.map(|d| d.best_candidate.as_str()).unwrap_or(""),
+            "explanation": last.map(|d| d.explanation.as_str()).unwrap_or(""),
+            "result": result.map(|r| serde_json::json!({"found": r.found, "steps": r.steps, "time_s": r.time_s, "reason": r.reason})),
+            "stats": self.stats.snapshot(),
+        });
+        if let Err(e) = self.pubs.status.publish(StringMsg {
+            data: v.to_string(),
+        }) {
+            warn!("cannot publish status: {e:?}");
+        }
+    }
+}

@@ -1,0 +1,292 @@
+//! Node parameters, read from a ROS 2 parameter file:
+//!
+//! ```yaml
+//! geosem:
+//!   ros__parameters:
+//!     camera_topic: /camera/image_raw
+//!     linear_speed: 0.5
+//! ```
+//!
+//! The section is picked by node name (`geosem`, `/geosem`) or the wildcard
+//! `/**`; keys left out keep their defaults, unknown keys are an error (a
+//! typo should not silently keep a default). `ROS_DOMAIN_ID`,
+//! `ROS_LOCALHOST_ONLY=1` and `ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST` are
+//! read from the environment, as `rcl` does.
+
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Why parameters could not be read.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ParamError {
+    #[error("cannot read parameter file {path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("parameter file {path}: {message}")]
+    Yaml { path: PathBuf, message: String },
+    #[error("parameter file {path}, node {node}: {message}")]
+    Invalid {
+        path: PathBuf,
+        node: String,
+        message: String,
+    },
+    #[error("ROS_DOMAIN_ID={0:?} is not a domain id (0..=232)")]
+    DomainId(String),
+}
+
+/// DDS reliability of the camera subscription.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Reliability {
+    /// Matches reliable publishers only (`rclcpp` default QoS).
+    Reliable,
+    /// Matches both (the `SensorDataQoS` of most camera drivers).
+    BestEffort,
+}
+
+/// Which detector turns camera frames into detections.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DetectorKind {
+    /// The simulator's colour-key detector (simulation only).
+    ColourKey,
+    /// YOLOX / YOLOv8 through ONNX Runtime (real cameras).
+    Onnx,
+}
+
+/// Parameters of the `geosem` node.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NodeParams {
+    /// Start looking for this class at once (no goal needed); empty: wait
+    /// for a `find_object` goal.
+    pub target: String,
+    pub camera_topic: String,
+    pub cmd_vel_topic: String,
+    pub map_topic: String,
+    pub status_topic: String,
+    /// `std_msgs/String` `moved` / `blocked` from the base, if it reports
+    /// (the sim bridge does); without reports every action counts as moved.
+    pub outcome_topic: String,
+    pub action_name: String,
+    pub image_reliability: Reliability,
+    /// Forward / backward speed, m/s.
+    pub linear_speed: f64,
+    /// Rotation speed, rad/s.
+    pub angular_speed: f64,
+    /// Length of one forward / backward step, m.
+    pub step_m: f64,
+    /// Angle of one rotation step, rad.
+    pub rotation_step: f64,
+    /// Wait after a motion before a frame is used, s (the base settles, the
+    /// camera catches up).
+    pub settle_s: f64,
+    /// A goal stops as not found after this many actions.
+    pub max_steps: u32,
+    pub detector: DetectorKind,
+    /// ONNX model file (`detector: onnx`).
+    pub onnx_model: String,
+    /// Class map file (model label -> ontology class), `detector: onnx`.
+    pub onnx_class_map: String,
+    /// Horizontal field of view of the camera, degrees.
+    pub camera_hfov_deg: f64,
+    /// `detector: colour-key`: the simulator world whose camera geometry the
+    /// floor free-space estimator uses (empty: the default camera).
+    pub sim_world: String,
+    /// The fixed frame of the map markers.
+    pub map_frame: String,
+    /// Use only the loopback interface for DDS (discovery and data). Set
+    /// false to reach other hosts (RViz on a laptop).
+    pub loopback_only: bool,
+}
+
+impl Default for NodeParams {
+    fn default() -> Self {
+        NodeParams {
+            target: String::new(),
+            camera_topic: "/camera/image_raw".into(),
+            cmd_vel_topic: "/cmd_vel".into(),
+            map_topic: "/geosem/map".into(),
+            status_topic: "/geosem/status".into(),
+            outcome_topic: "/geosem/outcome".into(),
+            action_name: "/find_object".into(),
+            image_reliability: Reliability::Reliable,
+            linear_speed: 0.5,
+            angular_speed: std::f64::consts::FRAC_PI_2,
+            step_m: 0.25,
+            rotation_step: std::f64::consts::FRAC_PI_4,
+            settle_s: 0.2,
+            max_steps: 500,
+            detector: DetectorKind::ColourKey,
+            onnx_model: "models/yolox-nano/yolox_nano.onnx".into(),
+            onnx_class_map: String::new(),
+            camera_hfov_deg: 70.0,
+            sim_world: String::new(),
+            map_frame: "odom".into(),
+            loopback_only: true,
+        }
+    }
+}
+
+/// Parameters of the `geosem_sim_bridge` node.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BridgeParams {
+    pub world: String,
+    pub camera_topic: String,
+    pub cmd_vel_topic: String,
+    pub outcome_topic: String,
+    /// JSON `std_msgs/String`: pose, steps, whether the target is reached.
+    pub sim_status_topic: String,
+    /// Camera frames per second.
+    pub camera_rate_hz: f64,
+    pub loopback_only: bool,
+}
+
+impl Default for BridgeParams {
+    fn default() -> Self {
+        BridgeParams {
+            world: "paper-cup".into(),
+            camera_topic: "/camera/image_raw".into(),
+            cmd_vel_topic: "/cmd_vel".into(),
+            outcome_topic: "/geosem/outcome".into(),
+            sim_status_topic: "/geosem/sim/status".into(),
+            camera_rate_hz: 10.0,
+            loopback_only: true,
+        }
+    }
+}
+
+/// Read the section of `node` from a ROS 2 parameter file; defaults when the
+/// file has no section for it.
+pub fn load<T: DeserializeOwned + Default>(path: &Path, node: &str) -> Result<T, ParamError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ParamError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse(&text, node).map_err(|e| match e {
+        ParamError::Yaml { message, .. } => ParamError::Yaml {
+            path: path.to_path_buf(),
+            message,
+        },
+        ParamError::Invalid { node, message, .. } => ParamError::Invalid {
+            path: path.to_path_buf(),
+            node,
+            message,
+        },
+        other => other,
+    })
+}
+
+/// [`load`] from text (errors carry an empty path).
+pub fn parse<T: DeserializeOwned + Default>(text: &str, node: &str) -> Result<T, ParamError> {
+    let doc: serde_json::Value = if text.trim().is_empty() {
+        serde_json::Value::Null
+    } else {
+        serde_saphyr::from_str(text).map_err(|e| ParamError::Yaml {
+            path: PathBuf::new(),
+            message: e.to_string(),
+        })?
+    };
+    let invalid = |message: String| ParamError::Invalid {
+        path: PathBuf::new(),
+        node: node.to_string(),
+        message,
+    };
+    let section = match &doc {
+        serde_json::Value::Null => None,
+        serde_json::Value::Object(map) => [node.to_string(), format!("/{node}"), "/**".to_string()]
+            .iter()
+            .find_map(|k| map.get(k)),
+        _ => return Err(invalid("the file must be a map of node names".into())),
+    };
+    let Some(section) = section else {
+        return Ok(T::default());
+    };
+    let params = match section.get("ros__parameters") {
+        Some(p) => p.clone(),
+        None => {
+            return Err(invalid(
+                "the node section has no `ros__parameters` key".into(),
+            ))
+        }
+    };
+    serde_json::from_value(params).map_err(|e| invalid(e.to_string()))
+}
+
+/// `ROS_DOMAIN_ID`, 0 when unset or empty.
+pub fn domain_id_from_env() -> Result<u16, ParamError> {
+    match std::env::var("ROS_DOMAIN_ID") {
+        Err(_) => Ok(0),
+        Ok(s) if s.trim().is_empty() => Ok(0),
+        Ok(s) => match s.trim().parse::<u16>() {
+            Ok(id) if id <= 232 => Ok(id),
+            _ => Err(ParamError::DomainId(s)),
+        },
+    }
+}
+
+/// Whether the environment asks for localhost-only DDS.
+pub fn localhost_only_from_env() -> bool {
+    std::env::var("ROS_LOCALHOST_ONLY").is_ok_and(|v| v.trim() == "1")
+        || std::env::var("ROS_AUTOMATIC_DISCOVERY_RANGE")
+            .is_ok_and(|v| v.trim().eq_ignore_ascii_case("localhost"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ros_parameter_file_sections() {
+        let yaml = "geosem:\n  ros__parameters:\n    linear_speed: 0.3\n    detector: onnx\n    image_reliability: best_effort\n\
+                    geosem_sim_bridge:\n  ros__parameters:\n    camera_rate_hz: 5.0\n";
+        let p: NodeParams = parse(yaml, "geosem").unwrap();
+        assert_eq!(p.linear_speed, 0.3);
+        assert_eq!(p.detector, DetectorKind::Onnx);
+        assert_eq!(p.image_reliability, Reliability::BestEffort);
+        assert_eq!(p.step_m, 0.25);
+        let b: BridgeParams = parse(yaml, "geosem_sim_bridge").unwrap();
+        assert_eq!(b.camera_rate_hz, 5.0);
+        let w: NodeParams =
+            parse("/**:\n  ros__parameters:\n    max_steps: 7\n", "geosem").unwrap();
+        assert_eq!(w.max_steps, 7);
+        let none: NodeParams = parse("other:\n  ros__parameters: {}\n", "geosem").unwrap();
+        assert_eq!(none, NodeParams::default());
+    }
+
+    #[test]
+    fn typos_are_errors() {
+        let e = parse::<NodeParams>(
+            "geosem:\n  ros__parameters:\n    linear_sped: 0.3\n",
+            "geosem",
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("linear_sped"), "{e}");
+        assert!(parse::<NodeParams>("geosem:\n  linear_speed: 0.3\n", "geosem").is_err());
+    }
+}
+
+#[cfg(test)]
+mod example_file {
+    #[test]
+    fn shipped_parameter_file_parses() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("params/geosem.yaml");
+        let n: super::NodeParams = super::load(&path, "geosem").unwrap();
+        assert_eq!(
+            n,
+            super::NodeParams {
+                angular_speed: std::f64::consts::FRAC_PI_2 as _,
+                rotation_step: std::f64::consts::FRAC_PI_4 as _,
+                ..Default::default()
+            }
+        );
+        let b: super::BridgeParams = super::load(&path, "geosem_sim_bridge").unwrap();
+        assert_eq!(b, super::BridgeParams::default());
+    }
+}

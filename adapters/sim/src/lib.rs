@@ -1,0 +1,50 @@
+//! geosem-sim: the simulator adapter of geosem.
+//!
+//! It stands in for the paper's Webots set-up: a building described in YAML
+//! ([`world`]), discrete actuation with rapier2d collision ([`physics`]), an
+//! RGB ego view from a 2.5D column ray caster ([`render`]), a colour-key
+//! detector ([`detector`]) and a floor-boundary free-space estimator
+//! ([`freespace`]) implementing the engine's perception traits, and a
+//! top-down picture of an episode ([`topdown`]). [`Sim`] ties them together.
+//!
+//! The engine sees only what a robot would: the rendered image and the
+//! outcome of each action. Ground truth ([`Sim::is_success_pose`],
+//! [`Sim::distance_to_target`], [`Sim::occupancy_grid`]) is for scoring.
+//!
+//! ```no_run
+//! use geosem_sim::{Sim, World};
+//! use geosem_engine::{Action, Detector};
+//! let world = World::embedded("paper-cup")?;
+//! let mut sim = Sim::new(&world, 0)?;
+//! let mut detector = sim.detector(Default::default());
+//! let detections = detector.detect(&sim.render())?;
+//! let outcome = sim.execute(Action::Forward);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+pub mod detector;
+pub mod episode;
+pub mod freespace;
+pub mod geometry;
+pub mod palette;
+pub mod physics;
+pub mod render;
+pub mod scene;
+pub mod sim;
+pub mod topdown;
+pub mod world;
+
+pub use detector::{ColourKeyDetector, ColourKeyOptions};
+pub use episode::{
+    engine_config_for, run_episode, top_down_of, EpisodeError, EpisodeOptions, EpisodeResult,
+    StepRecord,
+};
+pub use freespace::FloorFreeSpace;
+pub use palette::{Palette, PaletteError, Rgb};
+pub use render::{Frame, Renderer};
+pub use scene::{Piece, PieceKind, Scene};
+pub use sim::{Grid, Sim, SimError, MIN_VISIBLE_PIXELS};
+pub use topdown::Overlay;
+pub use world::{
+    CameraSpec, Gap, Object, Problem, RobotSpec, Room, StartPose, Wall, World, WorldError, Zone,
+};

@@ -1,0 +1,44 @@
+//! Helpers shared by the integration tests: small synthetic worlds.
+
+#![allow(dead_code)]
+
+use geosem_sim::{Sim, World};
+
+/// A closed 20 x 20 m room around the origin, the robot at the origin facing
+/// +x, plus the given object lines (YAML flow mappings).
+pub fn room_with(objects: &[&str]) -> World {
+    let mut src = String::from(
+        "target: Cup\nrobot: { start: { x: 0, y: 0, yaw: 0 } }\nwalls:\n  - { id: outer, points: [[-10, -10], [10, -10], [10, 10], [-10, 10]], closed: true }\nobjects:\n",
+    );
+    for o in objects {
+        src.push_str("  - ");
+        src.push_str(o);
+        src.push('\n');
+    }
+    if objects.is_empty() {
+        src.push_str("  []\n");
+    }
+    World::from_yaml_str(&src, "test.yaml").unwrap()
+}
+
+pub fn sim_of(objects: &[&str]) -> Sim {
+    Sim::new(&room_with(objects), 0).unwrap()
+}
+
+pub fn colour(class: &str) -> [u8; 3] {
+    geosem_sim::Palette::default().colour(class).unwrap()
+}
+
+/// Rows in column `u` painted in `c`.
+pub fn rows_with(img: &geosem_engine::RgbImage, u: u32, c: [u8; 3]) -> Vec<u32> {
+    (0..img.height())
+        .filter(|&v| img.get_pixel(u, v).0 == c)
+        .collect()
+}
+
+/// Columns with at least one pixel painted in `c`.
+pub fn columns_with(img: &geosem_engine::RgbImage, c: [u8; 3]) -> Vec<u32> {
+    (0..img.width())
+        .filter(|&u| !rows_with(img, u, c).is_empty())
+        .collect()
+}

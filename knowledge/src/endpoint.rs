@@ -1,0 +1,247 @@
+//! The knowledge in a SPARQL 1.1 endpoint instead of the embedded store
+//! (`--knowledge http://host:port/`), for a fleet sharing what it learns.
+//!
+//! SPARQL 1.1 Protocol: queries are POSTed as `application/sparql-query`
+//! (answers read as `application/sparql-results+json`), updates as
+//! `application/sparql-update`. A base URL ending in `/` uses `BASE/query`
+//! and `BASE/update` (oxigraph's server, Fuseki's `/dataset/`); any other URL
+//! is used for both. Plain HTTP only (ureq without TLS). Learning writes the
+//! same SPARQL UPDATE as the embedded store ([`crate::learning::scene_update`]),
+//! so the endpoint holds the same learned graph.
+//!
+//! [`Backend`] is the store either way.
+
+use crate::error::KnowledgeError;
+use crate::learning::{
+    blends_from_table, explain_blend_query, explanation_from, literal_value,
+    prior_statements_query, scene_update, values_clause, Blend, Explanation, Table, BLEND_QUERY,
+    LEARNED_GRAPH, SCENES_QUERY,
+};
+use crate::local_name;
+use crate::query::Value;
+use crate::relation::Relation;
+use crate::store::Knowledge;
+use std::path::Path;
+use std::time::Duration;
+
+/// Largest answer read from an endpoint.
+const MAX_ANSWER: u64 = 512 * 1024 * 1024;
+
+/// A SPARQL 1.1 Protocol endpoint.
+#[derive(Debug, Clone)]
+pub struct SparqlEndpoint {
+    url: String,
+    query_url: String,
+    update_url: String,
+    agent: ureq::Agent,
+}
+
+impl SparqlEndpoint {
+    /// An endpoint at `url` (`http://host:port/`). Nothing is sent yet.
+    pub fn new(url: &str) -> Result<SparqlEndpoint, KnowledgeError> {
+        if !url.starts_with("http://") {
+            return Err(KnowledgeError::Endpoint {
+                url: url.into(),
+                message: "only http:// endpoints are supported".into(),
+            });
+        }
+        let (query_url, update_url) = if url.ends_with('/') {
+            (format!("{url}query"), format!("{url}update"))
+        } else {
+            (url.to_string(), url.to_string())
+        };
+        let agent: ureq::Agent = ureq::Agent::config_builder()
+            .timeout_global(Some(Duration::from_secs(60)))
+            .http_status_as_error(false)
+            .build()
+            .into();
+        Ok(SparqlEndpoint {
+            url: url.to_string(),
+            query_url,
+            update_url,
+            agent,
+        })
+    }
+
+    pub fn url(&self) -> &str {
+        &self.url
+    }
+
+    fn error(&self, message: impl Into<String>) -> KnowledgeError {
+        KnowledgeError::Endpoint {
+            url: self.url.clone(),
+            message: message.into(),
+        }
+    }
+
+    fn post(&self, url: &str, content_type: &str, body: &str) -> Result<String, KnowledgeError> {
+        let mut response = self
+            .agent
+            .post(url)
+            .header("Content-Type", content_type)
+            .header("Accept", "application/sparql-results+json")
+            .send(body)
+            .map_err(|e| self.error(format!("POST {url}: {e}")))?;
+        let status = response.status();
+        let text = response
+            .body_mut()
+            .with_config()
+            .limit(MAX_ANSWER)
+            .read_to_string()
+            .map_err(|e| self.error(format!("POST {url}: reading the answer: {e}")))?;
+        if !status.is_success() {
+            let excerpt: String = text.chars().take(500).collect();
+            return Err(self.error(format!("POST {url}: HTTP {status}: {excerpt}")));
+        }
+        Ok(text)
+    }
+
+    /// Run a SELECT (or ASK: one column `boolean`) query.
+    pub fn select(&self, sparql: &str) -> Result<Table, KnowledgeError> {
+        let text = self.post(&self.query_url, "application/sparql-query", sparql)?;
+        parse_json_results(&text).map_err(|m| self.error(format!("SPARQL JSON results: {m}")))
+    }
+
+    /// Run a SPARQL UPDATE.
+    pub fn update(&self, sparql: &str) -> Result<(), KnowledgeError> {
+        self.post(&self.update_url, "application/sparql-update", sparql)
+            .map(|_| ())
+    }
+}
+
+/// Parse `application/sparql-results+json` into a table.
+pub fn parse_json_results(text: &str) -> Result<Table, String> {
+    let v: serde_json::Value = serde_json::from_str(text).map_err(|e| e.to_string())?;
+    if let Some(b) = v.get("boolean").and_then(serde_json::Value::as_bool) {
+        return Ok(Table {
+            variables: vec!["boolean".into()],
+            rows: vec![vec![Value::Text(b.to_string())]],
+        });
+    }
+    let variables: Vec<String> = v
+        .pointer("/head/vars")
+        .and_then(serde_json::Value::as_array)
+        .ok_or("no head.vars")?
+        .iter()
+        .filter_map(|x| x.as_str().map(str::to_string))
+        .collect();
+    let bindings = v
+        .pointer("/results/bindings")
+        .and_then(serde_json::Value::as_array)
+        .ok_or("no results.bindings")?;
+    let mut rows = Vec::with_capacity(bindings.len());
+    for b in bindings {
+        rows.push(
+            variables
+                .iter()
+                .map(|var| match b.get(var) {
+                    None => Value::Unbound,
+                    Some(t) => json_term(t),
+                })
+                .collect(),
+        );
+    }
+    Ok(Table { variables, rows })
+}
+
+fn json_term(t: &serde_json::Value) -> Value {
+    let value = t
+        .get("value")
+        .and_then(serde_json::Value::as_str)
+        .unwrap_or("");
+    match t.get("type").and_then(serde_json::Value::as_str) {
+        Some("uri") => Value::Name(local_name(value).to_string()),
+        Some("bnode") => Value::Text(format!("_:{value}")),
+        _ => literal_value(
+            value,
+            t.get("datatype")
+                .and_then(serde_json::Value::as_str)
+                .unwrap_or("http://www.w3.org/2001/XMLSchema#string"),
+        ),
+    }
+}
+
+/// Where the knowledge lives: the embedded store or an endpoint.
+#[derive(Clone)]
+pub enum Backend {
+    Local(Knowledge),
+    Remote(SparqlEndpoint),
+}
+
+impl Backend {
+    /// Run a SELECT query.
+    pub fn select(&self, sparql: &str) -> Result<Table, KnowledgeError> {
+        match self {
+            Backend::Local(k) => k.select(Path::new("<query>"), sparql),
+            Backend::Remote(e) => e.select(sparql),
+        }
+    }
+
+    /// Run a SPARQL UPDATE.
+    pub fn update(&mut self, sparql: &str) -> Result<(), KnowledgeError> {
+        match self {
+            Backend::Local(k) => k.update(Path::new("<update>"), sparql),
+            Backend::Remote(e) => e.update(sparql),
+        }
+    }
+
+    /// See [`Knowledge::update_relations`].
+    pub fn update_relations(
+        &mut self,
+        objects: &[(String, f32)],
+        zone: Option<&str>,
+    ) -> Result<(), KnowledgeError> {
+        match scene_update(objects, zone)? {
+            Some(u) => self.update(&u),
+            None => Ok(()),
+        }
+    }
+
+    /// See [`Knowledge::blended`].
+    pub fn blended(
+        &self,
+        relation: Relation,
+        subject: &str,
+        object: &str,
+    ) -> Result<Blend, KnowledgeError> {
+        if let Backend::Local(k) = self {
+            return k.blended(relation, subject, object);
+        }
+        let q = format!(
+            "{BLEND_QUERY}{}",
+            values_clause(&[
+                ("relation", relation.local_name()),
+                ("subject", subject),
+                ("object", object)
+            ])?
+        );
+        Ok(blends_from_table(&self.select(&q)?)
+            .into_iter()
+            .next()
+            .unwrap_or(Blend {
+                relation,
+                subject: subject.into(),
+                object: object.into(),
+                prior: 0.0,
+                count: 0.0,
+                trials: 0.0,
+                probability: 0.0,
+            }))
+    }
+
+    /// See [`Knowledge::explain`].
+    pub fn explain(&self, object: &str, target: &str) -> Result<Explanation, KnowledgeError> {
+        let priors = self.select(&prior_statements_query(object, target)?)?;
+        let blends = self.select(&explain_blend_query(object, target)?)?;
+        let scenes = self.select(SCENES_QUERY)?;
+        Ok(explanation_from(&priors, &blends, &scenes))
+    }
+
+    /// Drop the learned graph (the prior stays).
+    pub fn reset_learned(&mut self) -> Result<(), KnowledgeError> {
+        match self {
+            Backend::Local(k) => k.reset_learned(),
+            Backend::Remote(e) => e.update(&format!("DROP SILENT GRAPH <{LEARNED_GRAPH}>")),
+        }
+    }
+}

@@ -1,0 +1,695 @@
+//! Online learning (Algorithm 1's `knowledge.updateRelations`) and the
+//! durable learned graph.
+//!
+//! # What is learned
+//!
+//! Each processed scene adds evidence to the named graph
+//! `<https://geosem.dev/graph/learned>` ([`LEARNED_GRAPH`]), written with
+//! SPARQL UPDATE ([`scene_update`]); the prior in the default graph is never
+//! touched, so `geosem knowledge reset` drops what was learned and nothing
+//! else. A class seen twice in one scene counts once, with its highest
+//! confidence; a confidence `c` counts as `c` of a sighting.
+//!
+//! - `gs:Sighting` `<https://geosem.dev/learned/seen/A>`: `gs:count` = sum over
+//!   scenes of A's confidence (`s_A`).
+//! - `gs:Evidence` for `CoLocatedWith`, `<.../CoLocatedWith/A/B>` with `A < B`:
+//!   `gs:count` = sum over scenes holding both of `min(c_A, c_B)` (`k_AB`).
+//! - `gs:ZoneVisit` `<https://geosem.dev/learned/zone/Z>`: `gs:count` = scenes
+//!   processed while the robot believed it was in zone Z (`v_Z`).
+//! - `gs:Evidence` for `LocatedAt`, `<.../LocatedAt/A/Z>`: `gs:count` = sum over
+//!   scenes in Z of A's confidence (`k_AZ`).
+//! - `<https://geosem.dev/learned/scenes>` `gs:count`: all scenes processed.
+//!
+//! # The blend
+//!
+//! With `W` = [`PRIOR_WEIGHT`] pseudo-scenes for the prior `p0` (the largest
+//! prior statement for the key, 0 if none):
+//!
+//! `p = (W * p0 + k) / (W + n)`
+//!
+//! where, for `CoLocatedWith(A, B)`, `k = k_AB` and `n = s_A + s_B - k_AB`
+//! (the scenes that held A or B, confidence-weighted); for `LocatedAt(A, Z)`,
+//! `k = k_AZ` and `n = v_Z`. `LocatedOnTopOf` and `OcclusionBy` are not
+//! learned online (`k = n = 0`, so `p = p0`). With no evidence, `p = p0`;
+//! after many scenes, `p` tends to the observed frequency `k / n`. The same
+//! formula is in `rules/queries/blended_relations.rq` ([`BLEND_QUERY`]), which
+//! the engine and `geosem knowledge explain` read.
+//!
+//! # Durability
+//!
+//! [`Knowledge::save_learned`] writes the learned graph as N-Triples to a
+//! temporary file in the target's directory, fsyncs it, renames it over the
+//! target and fsyncs the directory: a crash leaves the old or the new file.
+//! The file ends with a marker line giving the triple count;
+//! [`Knowledge::load_learned`] refuses (with file and line) a file without it
+//! or with a different count, and inserts nothing from a file it refuses.
+
+use crate::error::{KnowledgeError, Location};
+use crate::query::Value;
+use crate::relation::{check_class_name, Relation};
+use crate::store::Knowledge;
+use crate::{gs, local_name};
+use oxigraph::io::{RdfFormat, RdfParser};
+use oxigraph::model::{GraphName, GraphNameRef, NamedNode, NamedNodeRef, Quad, Term};
+use oxigraph::sparql::{QueryResults, SparqlEvaluator};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The named graph that holds learned evidence.
+pub const LEARNED_GRAPH: &str = "https://geosem.dev/graph/learned";
+/// IRIs of learned evidence nodes start with this.
+pub const LEARNED_NODE: &str = "https://geosem.dev/learned/";
+/// Pseudo-scenes of evidence the prior is worth in the blend.
+pub const PRIOR_WEIGHT: f64 = 10.0;
+/// The blend query: columns `?relation ?subject ?object ?probability ?prior
+/// ?count ?trials`; bind any of the first three.
+pub const BLEND_QUERY: &str = include_str!("../../rules/queries/blended_relations.rq");
+
+const END_MARKER: &str = "# end of geosem learned graph: ";
+
+/// A SELECT result: column names and rows of plain values.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Table {
+    pub variables: Vec<String>,
+    pub rows: Vec<Vec<Value>>,
+}
+
+impl Table {
+    /// The value of column `var` in row `row`.
+    pub fn get(&self, row: usize, var: &str) -> Option<&Value> {
+        let col = self.variables.iter().position(|v| v == var)?;
+        self.rows.get(row)?.get(col)
+    }
+
+    /// Plain-text table, columns padded.
+    pub fn to_text(&self) -> String {
+        let cells: Vec<Vec<String>> = self
+            .rows
+            .iter()
+            .map(|r| r.iter().map(value_text).collect())
+            .collect();
+        let mut width: Vec<usize> = self.variables.iter().map(|v| v.len() + 1).collect();
+        for r in &cells {
+            for (w, c) in width.iter_mut().zip(r) {
+                *w = (*w).max(c.len());
+            }
+        }
+        let mut out = String::new();
+        let line = |out: &mut String, cols: Vec<String>| {
+            let padded: Vec<String> = cols
+                .iter()
+                .zip(&width)
+                .map(|(c, w)| format!("{c:<w$}"))
+                .collect();
+            let _ = writeln!(out, "{}", padded.join("  ").trim_end());
+        };
+        line(
+            &mut out,
+            self.variables.iter().map(|v| format!("?{v}")).collect(),
+        );
+        line(&mut out, width.iter().map(|w| "-".repeat(*w)).collect());
+        for r in cells {
+            line(&mut out, r);
+        }
+        let _ = writeln!(out, "({} rows)", self.rows.len());
+        out
+    }
+}
+
+fn value_text(v: &Value) -> String {
+    match v {
+        Value::Name(s) | Value::Text(s) => s.clone(),
+        Value::Number(n) => {
+            if n.fract() == 0.0 && n.abs() < 1e15 {
+                format!("{n:.0}")
+            } else {
+                format!("{n:.4}")
+            }
+        }
+        Value::Unbound => String::new(),
+    }
+}
+
+/// Convert an oxigraph term like [`crate::QueryFile::run`] does.
+pub(crate) fn term_value(t: &Term) -> Value {
+    match t {
+        Term::NamedNode(n) => Value::Name(local_name(n.as_str()).to_string()),
+        Term::BlankNode(b) => Value::Text(format!("_:{}", b.as_str())),
+        Term::Literal(l) => literal_value(l.value(), l.datatype().as_str()),
+        #[allow(unreachable_patterns)]
+        _ => Value::Text(t.to_string()),
+    }
+}
+
+/// A literal as a number if its datatype is numeric, else text.
+pub(crate) fn literal_value(value: &str, datatype: &str) -> Value {
+    let numeric = datatype
+        .strip_prefix("http://www.w3.org/2001/XMLSchema#")
+        .is_some_and(|l| {
+            matches!(
+                l,
+                "double" | "float" | "decimal" | "integer" | "int" | "long" | "nonNegativeInteger"
+            )
+        });
+    match value.parse::<f64>() {
+        Ok(n) if numeric => Value::Number(n),
+        _ => Value::Text(value.to_string()),
+    }
+}
+
+/// The objects of one scene, deduplicated (highest confidence per class),
+/// confidences clamped to 0..1, zero or NaN confidence dropped, sorted by class.
+fn scene_objects(objects: &[(String, f32)]) -> Result<BTreeMap<&str, f64>, KnowledgeError> {
+    let mut seen: BTreeMap<&str, f64> = BTreeMap::new();
+    for (class, conf) in objects {
+        check_class_name(class)?;
+        let c = f64::from(*conf);
+        if c.is_nan() || c <= 0.0 {
+            continue;
+        }
+        let c = c.min(1.0);
+        let e = seen.entry(class.as_str()).or_insert(0.0);
+        *e = e.max(c);
+    }
+    Ok(seen)
+}
+
+/// Round increments so the stored counts stay short and exact in decimal.
+fn inc_literal(x: f64) -> String {
+    format!("{:.6}e0", x)
+}
+
+fn add_count(out: &mut Vec<String>, node: &str, kind: &str, props: &str, inc: f64) {
+    let g = LEARNED_GRAPH;
+    out.push(format!(
+        "DELETE {{ GRAPH <{g}> {{ <{node}> gs:count ?old }} }}
+INSERT {{ GRAPH <{g}> {{ <{node}> a gs:{kind} {props}; gs:count ?new }} }}
+WHERE {{ OPTIONAL {{ GRAPH <{g}> {{ <{node}> gs:count ?old }} }} BIND(COALESCE(?old, 0.0e0) + {} AS ?new) }}",
+        inc_literal(inc)
+    ));
+}
+
+/// The SPARQL UPDATE that records one scene: the objects seen together (class,
+/// confidence) and the zone the robot believes it is in. `None` when there
+/// is nothing to record (no zone and no object).
+pub fn scene_update(
+    objects: &[(String, f32)],
+    zone: Option<&str>,
+) -> Result<Option<String>, KnowledgeError> {
+    let seen = scene_objects(objects)?;
+    if let Some(z) = zone {
+        check_class_name(z)?;
+    }
+    if seen.is_empty() && zone.is_none() {
+        return Ok(None);
+    }
+    let mut ops = Vec::new();
+    add_count(
+        &mut ops,
+        &format!("{LEARNED_NODE}scenes"),
+        "SceneCount",
+        "",
+        1.0,
+    );
+    for (class, c) in &seen {
+        add_count(
+            &mut ops,
+            &format!("{LEARNED_NODE}seen/{class}"),
+            "Sighting",
+            &format!("; gs:object gs:{class} "),
+            *c,
+        );
+    }
+    let list: Vec<(&str, f64)> = seen.iter().map(|(k, v)| (*k, *v)).collect();
+    for (i, (a, ca)) in list.iter().enumerate() {
+        for (b, cb) in &list[i + 1..] {
+            add_count(
+                &mut ops,
+                &format!("{LEARNED_NODE}CoLocatedWith/{a}/{b}"),
+                "Evidence",
+                &format!("; gs:relation gs:CoLocatedWith ; gs:subject gs:{a} ; gs:object gs:{b} "),
+                ca.min(*cb),
+            );
+        }
+    }
+    if let Some(z) = zone {
+        add_count(
+            &mut ops,
+            &format!("{LEARNED_NODE}zone/{z}"),
+            "ZoneVisit",
+            &format!("; gs:object gs:{z} "),
+            1.0,
+        );
+        for (class, c) in &seen {
+            add_count(
+                &mut ops,
+                &format!("{LEARNED_NODE}LocatedAt/{class}/{z}"),
+                "Evidence",
+                &format!("; gs:relation gs:LocatedAt ; gs:subject gs:{class} ; gs:object gs:{z} "),
+                *c,
+            );
+        }
+    }
+    Ok(Some(format!(
+        "PREFIX gs: <https://geosem.dev/ontology#>\n{}",
+        ops.join(" ;\n")
+    )))
+}
+
+/// The blended belief in one relation statement.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Blend {
+    pub relation: Relation,
+    pub subject: String,
+    pub object: String,
+    /// The largest prior statement, 0 if none.
+    pub prior: f64,
+    /// Learned evidence `k` (confidence-weighted scenes that support it).
+    pub count: f64,
+    /// Learned trials `n` (confidence-weighted scenes that could have).
+    pub trials: f64,
+    /// `(W * prior + count) / (W + trials)`.
+    pub probability: f64,
+}
+
+/// The blend formula, as in the module docs and `blended_relations.rq`.
+pub fn blend(prior: f64, count: f64, trials: f64) -> f64 {
+    (PRIOR_WEIGHT * prior + count) / (PRIOR_WEIGHT + trials)
+}
+
+/// A prior statement, for `explain`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PriorStatement {
+    pub relation: Relation,
+    pub subject: String,
+    pub object: String,
+    pub probability: f64,
+    pub source: String,
+}
+
+/// Everything the store believes about an object and a target.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Explanation {
+    pub priors: Vec<PriorStatement>,
+    pub blends: Vec<Blend>,
+    /// Scenes processed so far (all zones).
+    pub scenes: f64,
+}
+
+impl Explanation {
+    pub fn to_text(&self, object: &str, target: &str) -> String {
+        let mut out = String::new();
+        let _ = writeln!(out, "{object} -> {target}: prior statements");
+        if self.priors.is_empty() {
+            let _ = writeln!(out, "  (none)");
+        }
+        for p in &self.priors {
+            let _ = writeln!(
+                out,
+                "  {}({}, {}) = {:.3}  [{}]",
+                p.relation, p.subject, p.object, p.probability, p.source
+            );
+        }
+        let _ = writeln!(
+            out,
+            "learned evidence ({} scenes processed) and final probability, p = ({PRIOR_WEIGHT} * prior + k) / ({PRIOR_WEIGHT} + n):",
+            value_text(&Value::Number(self.scenes))
+        );
+        if self.blends.is_empty() {
+            let _ = writeln!(out, "  (no relation)");
+        }
+        for b in &self.blends {
+            let _ = writeln!(
+                out,
+                "  {}({}, {}): prior {:.3}, k = {:.2}, n = {:.2} -> p = {:.3}",
+                b.relation, b.subject, b.object, b.prior, b.count, b.trials, b.probability
+            );
+        }
+        out
+    }
+}
+
+/// Turn the rows of [`BLEND_QUERY`] into blends (rows with an unknown
+/// relation are skipped).
+pub fn blends_from_table(t: &Table) -> Vec<Blend> {
+    let mut out = Vec::new();
+    for i in 0..t.rows.len() {
+        let name = |v: &str| t.get(i, v).and_then(Value::as_str).map(str::to_string);
+        let num = |v: &str| t.get(i, v).and_then(Value::as_f64).unwrap_or(0.0);
+        let (Some(r), Some(s), Some(o)) = (name("relation"), name("subject"), name("object"))
+        else {
+            continue;
+        };
+        let Some(relation) = Relation::from_name(&r) else {
+            continue;
+        };
+        out.push(Blend {
+            relation,
+            subject: s,
+            object: o,
+            prior: num("prior"),
+            count: num("count"),
+            trials: num("trials"),
+            probability: num("probability"),
+        });
+    }
+    out
+}
+
+/// `VALUES` clause binding variables to geosem names, appended to a query.
+pub fn values_clause(bind: &[(&str, &str)]) -> Result<String, KnowledgeError> {
+    let mut vars = String::new();
+    let mut vals = String::new();
+    for (var, local) in bind {
+        check_class_name(local)?;
+        let _ = write!(vars, "?{var} ");
+        let _ = write!(vals, "<{}> ", gs(local));
+    }
+    Ok(format!("\nVALUES ({vars}) {{ ({vals}) }}\n"))
+}
+
+/// The SPARQL that lists prior statements between two classes, with sources.
+pub fn prior_statements_query(a: &str, b: &str) -> Result<String, KnowledgeError> {
+    check_class_name(a)?;
+    check_class_name(b)?;
+    Ok(format!(
+        "PREFIX gs: <https://geosem.dev/ontology#>
+SELECT ?relation ?subject ?object ?probability ?source WHERE {{
+  VALUES ?relation {{ gs:LocatedAt gs:CoLocatedWith gs:LocatedOnTopOf gs:OcclusionBy }}
+  ?st a ?relation ; gs:subject ?subject ; gs:object ?object ; gs:probability ?probability .
+  OPTIONAL {{ ?st gs:source ?source }}
+  FILTER ((?subject = gs:{a} && ?object = gs:{b}) || (?subject = gs:{b} && ?object = gs:{a}))
+}} ORDER BY ?relation ?subject DESC(?probability)"
+    ))
+}
+
+/// The SPARQL for the blends between two classes, both directions.
+pub fn explain_blend_query(a: &str, b: &str) -> Result<String, KnowledgeError> {
+    check_class_name(a)?;
+    check_class_name(b)?;
+    Ok(format!(
+        "{BLEND_QUERY}\nVALUES (?subject ?object) {{ (<{ga}> <{gb}>) (<{gb}> <{ga}>) }}\n",
+        ga = gs(a),
+        gb = gs(b)
+    ))
+}
+
+/// The SPARQL for the number of scenes processed.
+pub const SCENES_QUERY: &str = "SELECT ?scenes WHERE { GRAPH <https://geosem.dev/graph/learned> { <https://geosem.dev/learned/scenes> <https://geosem.dev/ontology#count> ?scenes } }";
+
+/// Build an explanation from the three result tables.
+pub fn explanation_from(priors: &Table, blends: &Table, scenes: &Table) -> Explanation {
+    let mut e = Explanation {
+        scenes: scenes
+            .get(0, "scenes")
+            .and_then(Value::as_f64)
+            .unwrap_or(0.0),
+        blends: blends_from_table(blends),
+        ..Explanation::default()
+    };
+    // A CoLocatedWith pair appears in both directions: keep one.
+    e.blends.dedup_by(|b, a| {
+        a.relation == b.relation
+            && a.relation.is_symmetric()
+            && a.subject == b.object
+            && a.object == b.subject
+    });
+    for i in 0..priors.rows.len() {
+        let name = |v: &str| priors.get(i, v).and_then(Value::as_str).map(str::to_string);
+        let (Some(r), Some(subject), Some(object)) =
+            (name("relation"), name("subject"), name("object"))
+        else {
+            continue;
+        };
+        let Some(relation) = Relation::from_name(&r) else {
+            continue;
+        };
+        e.priors.push(PriorStatement {
+            relation,
+            subject,
+            object,
+            probability: priors
+                .get(i, "probability")
+                .and_then(Value::as_f64)
+                .unwrap_or(0.0),
+            source: name("source").unwrap_or_default(),
+        });
+    }
+    e
+}
+
+fn learned_graph() -> NamedNode {
+    NamedNode::new_unchecked(LEARNED_GRAPH)
+}
+
+impl Knowledge {
+    /// Run any SELECT query and return a table.
+    pub fn select(&self, origin: &Path, sparql: &str) -> Result<Table, KnowledgeError> {
+        let prepared = SparqlEvaluator::new()
+            .parse_query(sparql)
+            .map_err(|e| crate::query::syntax_error(origin, &e.to_string()))?;
+        let eval = |e: String| KnowledgeError::Evaluation {
+            location: Location::file(origin),
+            message: e,
+        };
+        let results = prepared
+            .on_store(self.store())
+            .execute()
+            .map_err(|e| eval(e.to_string()))?;
+        let QueryResults::Solutions(solutions) = results else {
+            return Err(KnowledgeError::Query {
+                location: Location::file(origin),
+                message: "expected a SELECT query".into(),
+            });
+        };
+        let variables: Vec<String> = solutions
+            .variables()
+            .iter()
+            .map(|v| v.as_str().to_string())
+            .collect();
+        let mut rows = Vec::new();
+        for s in solutions {
+            let s = s.map_err(|e| eval(e.to_string()))?;
+            rows.push(
+                variables
+                    .iter()
+                    .map(|v| s.get(v.as_str()).map_or(Value::Unbound, term_value))
+                    .collect(),
+            );
+        }
+        Ok(Table { variables, rows })
+    }
+
+    /// Record one processed scene (Algorithm 1's `updateRelations`): the
+    /// objects seen together, as (ontology class, detector confidence), and
+    /// the zone the robot believes it is in. Updates the learned graph only.
+    pub fn update_relations(
+        &mut self,
+        objects: &[(String, f32)],
+        zone: Option<&str>,
+    ) -> Result<(), KnowledgeError> {
+        match scene_update(objects, zone)? {
+            Some(update) => self.update(Path::new("<updateRelations>"), &update),
+            None => Ok(()),
+        }
+    }
+
+    /// The blended belief in (relation, subject, object), see the module docs.
+    pub fn blended(
+        &self,
+        relation: Relation,
+        subject: &str,
+        object: &str,
+    ) -> Result<Blend, KnowledgeError> {
+        let q = format!(
+            "{BLEND_QUERY}{}",
+            values_clause(&[
+                ("relation", relation.local_name()),
+                ("subject", subject),
+                ("object", object)
+            ])?
+        );
+        let t = self.select(Path::new("rules/queries/blended_relations.rq"), &q)?;
+        Ok(blends_from_table(&t).into_iter().next().unwrap_or(Blend {
+            relation,
+            subject: subject.to_string(),
+            object: object.to_string(),
+            prior: 0.0,
+            count: 0.0,
+            trials: 0.0,
+            probability: 0.0,
+        }))
+    }
+
+    /// Prior statements, learned evidence and blended probability for every
+    /// relation between `object` and `target` (both directions).
+    pub fn explain(&self, object: &str, target: &str) -> Result<Explanation, KnowledgeError> {
+        let origin = Path::new("<explain>");
+        let priors = self.select(origin, &prior_statements_query(object, target)?)?;
+        let blends = self.select(origin, &explain_blend_query(object, target)?)?;
+        let scenes = self.select(origin, SCENES_QUERY)?;
+        Ok(explanation_from(&priors, &blends, &scenes))
+    }
+
+    /// Drop everything learned (the prior stays).
+    pub fn reset_learned(&mut self) -> Result<(), KnowledgeError> {
+        self.store()
+            .clear_graph(NamedNodeRef::new_unchecked(LEARNED_GRAPH))
+            .map_err(|e| KnowledgeError::Store(e.to_string()))
+    }
+
+    /// The learned graph as N-Triples, with the end marker.
+    pub fn learned_ntriples(&self) -> Result<String, KnowledgeError> {
+        let g = learned_graph();
+        let mut lines: Vec<String> = Vec::new();
+        for q in self.store().quads_for_pattern(
+            None,
+            None,
+            None,
+            Some(GraphNameRef::NamedNode(g.as_ref())),
+        ) {
+            let q = q.map_err(|e| KnowledgeError::Store(e.to_string()))?;
+            lines.push(format!("{} {} {} .", q.subject, q.predicate, q.object));
+        }
+        lines.sort();
+        let mut out = String::from(
+            "# geosem learned graph <https://geosem.dev/graph/learned> (N-Triples).\n# Written by geosem after each episode; `geosem knowledge reset` drops it.\n",
+        );
+        for l in &lines {
+            out.push_str(l);
+            out.push('\n');
+        }
+        let _ = writeln!(out, "{END_MARKER}{} triples", lines.len());
+        Ok(out)
+    }
+
+    /// Save the learned graph atomically: temp file in the same directory,
+    /// fsync, rename over `path`, fsync the directory.
+    pub fn save_learned(&self, path: &Path) -> Result<(), KnowledgeError> {
+        let text = self.learned_ntriples()?;
+        write_atomic(path, text.as_bytes())
+    }
+
+    /// Replace the learned graph with the one saved in `path`. A missing file
+    /// is no error (nothing learned yet: returns `Ok(false)`). A damaged file
+    /// gives a located error and leaves the store as it was.
+    pub fn load_learned(&mut self, path: &Path) -> Result<bool, KnowledgeError> {
+        let text = match std::fs::read_to_string(path) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(false),
+            Err(source) => {
+                return Err(KnowledgeError::Io {
+                    location: Location::file(path),
+                    source,
+                })
+            }
+        };
+        let quads = parse_learned(path, &text)?;
+        self.reset_learned()?;
+        self.store()
+            .extend(quads)
+            .map_err(|e| KnowledgeError::Store(e.to_string()))?;
+        Ok(true)
+    }
+}
+
+/// Parse a learned-graph file fully, checking the end marker.
+pub fn parse_learned(path: &Path, text: &str) -> Result<Vec<Quad>, KnowledgeError> {
+    let lines: Vec<&str> = text.lines().collect();
+    let n_lines = lines.len() as u64;
+    let damaged = |line: u64, message: String| KnowledgeError::Learned {
+        location: Location::at(path, line.max(1), 1),
+        message,
+    };
+    if !text.ends_with('\n') {
+        return Err(damaged(
+            n_lines,
+            "the last line is incomplete (truncated file)".into(),
+        ));
+    }
+    let Some(last) = lines.last() else {
+        return Err(damaged(1, "the file is empty".into()));
+    };
+    let Some(count) = last
+        .strip_prefix(END_MARKER)
+        .and_then(|r| r.strip_suffix(" triples"))
+        .and_then(|n| n.parse::<usize>().ok())
+    else {
+        return Err(damaged(
+            n_lines,
+            format!("no end marker `{END_MARKER}N triples` on the last line (truncated or not written by geosem)"),
+        ));
+    };
+    let graph = GraphName::NamedNode(learned_graph());
+    let mut quads = Vec::new();
+    for q in RdfParser::from_format(RdfFormat::NTriples)
+        .with_default_graph(graph.clone())
+        .for_slice(text.as_bytes())
+    {
+        match q {
+            Ok(q) => quads.push(q),
+            Err(e) => {
+                let location = match e.location() {
+                    Some(r) => Location::at(path, r.start.line + 1, r.start.column + 1),
+                    None => Location::file(path),
+                };
+                return Err(KnowledgeError::Learned {
+                    location,
+                    message: e.to_string(),
+                });
+            }
+        }
+    }
+    if quads.len() != count {
+        return Err(damaged(
+            n_lines,
+            format!(
+                "the end marker says {count} triples, the file holds {}",
+                quads.len()
+            ),
+        ));
+    }
+    Ok(quads)
+}
+
+/// Write `bytes` to `path` so that a crash leaves the old or the new file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), KnowledgeError> {
+    let io = |location: &Path| {
+        let location = location.to_path_buf();
+        move |source| KnowledgeError::Io {
+            location: Location::file(location),
+            source,
+        }
+    };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&dir).map_err(io(&dir))?;
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "learned".into());
+    let tmp = dir.join(format!(".{name}.tmp.{}", std::process::id()));
+    {
+        let mut f = std::fs::File::create(&tmp).map_err(io(&tmp))?;
+        f.write_all(bytes).map_err(io(&tmp))?;
+        f.sync_all().map_err(io(&tmp))?;
+    }
+    std::fs::rename(&tmp, path).map_err(io(path))?;
+    // Make the rename itself durable.
+    std::fs::File::open(&dir)
+        .and_then(|d| d.sync_all())
+        .map_err(io(&dir))?;
+    Ok(())
+}
+
+/// Where the learned graph lives unless told otherwise: `$GEOSEM_LEARNED`,
+/// else `.geosem/learned.nt` in the current directory.
+pub fn default_learned_path() -> PathBuf {
+    std::env::var_os("GEOSEM_LEARNED")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(".geosem").join("learned.nt"))
+}

@@ -1,0 +1,60 @@
+//! geosem-onnx: object detectors on ONNX Runtime for geosem's perception.
+//!
+//! [`OnnxDetector`] runs YOLOX (raw grid output, like the YOLOX-nano COCO
+//! export) and Ultralytics YOLOv8/YOLO11 detection exports through the `ort`
+//! crate, and implements the engine's [`Detector`](geosem_engine::perception::Detector)
+//! trait, so it drops into a [`DetectorChain`](geosem_engine::perception::DetectorChain)
+//! as primary or fallback.
+//!
+//! ONNX Runtime is loaded at run time from `$ORT_DYLIB_PATH` or
+//! `<repo>/.ort/libonnxruntime.so.1.31.1` ([`runtime`]); `scripts/fetch-onnxruntime`
+//! puts it there. Nothing in the simulator path touches this crate.
+//!
+//! ```no_run
+//! use geosem_onnx::{ClassMap, DetectorConfig, OnnxDetector};
+//! use geosem_engine::perception::Detector;
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let mut det = OnnxDetector::load("yolox_nano.onnx", &ClassMap::coco(), DetectorConfig::default())?;
+//! let frame = geosem_onnx::load_image("coffee.png".as_ref())?;
+//! for d in det.detect(&frame)? {
+//!     println!("{} {:.2} {:?}", d.class, d.confidence, d.bbox);
+//! }
+//! # Ok(()) }
+//! ```
+
+pub mod annotate;
+pub mod classes;
+pub mod config;
+pub mod decode;
+pub mod detector;
+mod error;
+pub mod preprocess;
+pub mod runtime;
+
+pub use classes::{ClassMap, ClassNames, Mapping, COCO_CLASS_MAP};
+pub use config::{DetectorConfig, LayoutKind};
+pub use detector::{LabeledDetection, ModelInfo, OnnxDetector};
+pub use error::OnnxError;
+pub use geosem_engine::types::{BBox, Detection, RgbImage};
+/// Re-exported so users decode and draw images with the same version.
+pub use image;
+
+use std::path::Path;
+
+/// Reads and decodes an image file (PNG, JPEG) into RGB.
+pub fn load_image(path: &Path) -> Result<RgbImage, OnnxError> {
+    let bytes = std::fs::read(path).map_err(|error| OnnxError::Io {
+        path: path.to_path_buf(),
+        error,
+    })?;
+    decode_image(&bytes, path)
+}
+
+/// Decodes image bytes into RGB; `path` names them in errors.
+pub fn decode_image(bytes: &[u8], path: &Path) -> Result<RgbImage, OnnxError> {
+    let img = image::load_from_memory(bytes).map_err(|e| OnnxError::Image {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    Ok(img.into_rgb8())
+}

@@ -1,0 +1,183 @@
+//! `geosem knowledge ...`: import priors, query the store, explain a belief,
+//! drop what was learned. [`KnowledgeArgs`] is the common way to open the
+//! knowledge (embedded ontology or a directory, a SPARQL endpoint, the
+//! learned graph); other subcommands may flatten it.
+
+use anyhow::{Context, Result};
+use geosem_knowledge::learning::default_learned_path;
+use geosem_knowledge::{Backend, Knowledge, SparqlEndpoint};
+use std::path::PathBuf;
+
+/// Where the knowledge comes from.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct KnowledgeArgs {
+    /// Load every *.ttl of DIR instead of the ontology built into the binary
+    #[arg(long, value_name = "DIR")]
+    pub ontology: Option<PathBuf>,
+    /// Use a SPARQL 1.1 Protocol endpoint (http://host:port/, queries to BASE/query, updates to BASE/update) instead of the embedded store
+    #[arg(long, value_name = "URL", conflicts_with = "ontology")]
+    pub knowledge: Option<String>,
+    /// The learned graph file [default: $GEOSEM_LEARNED, else .geosem/learned.nt]
+    #[arg(long, value_name = "FILE")]
+    pub learned: Option<PathBuf>,
+    /// Run on the prior only: do not load the learned graph
+    #[arg(long)]
+    pub ignore_learned: bool,
+}
+
+impl KnowledgeArgs {
+    pub fn learned_path(&self) -> PathBuf {
+        self.learned.clone().unwrap_or_else(default_learned_path)
+    }
+
+    /// Open the knowledge: the endpoint, or the ontology plus the learned
+    /// graph (unless --ignore-learned; a damaged learned file is an error).
+    pub fn open(&self) -> Result<Backend> {
+        if let Some(url) = &self.knowledge {
+            return Ok(Backend::Remote(SparqlEndpoint::new(url)?));
+        }
+        let mut k = match &self.ontology {
+            Some(dir) => Knowledge::load_dir(dir)?,
+            None => Knowledge::embedded()?,
+        };
+        if !self.ignore_learned {
+            k.load_learned(&self.learned_path())?;
+        }
+        Ok(Backend::Local(k))
+    }
+}
+
+#[derive(clap::Subcommand)]
+pub enum KnowledgeCmd {
+    /// Generate the house priors (ontology/procthor.ttl) from ProcTHOR's
+    /// placement statistics (placement-annotations.json, receptacles.json,
+    /// object-groups.json in DIR).
+    ImportProcthor {
+        /// The directory with ProcTHOR's JSON files [default: $GEOSEM_SHARED/data/procthor, else ../shared/data/procthor]
+        #[arg(long, value_name = "DIR")]
+        from: Option<PathBuf>,
+        /// The Turtle file to write
+        #[arg(short, long, value_name = "FILE")]
+        output: PathBuf,
+    },
+    /// Run a SPARQL SELECT (or ASK) query and print a table
+    Query {
+        /// The query text
+        sparql: String,
+        #[command(flatten)]
+        knowledge: KnowledgeArgs,
+    },
+    /// What the robot believes about OBJECT and TARGET, and why: prior
+    /// statements with sources, learned evidence, final probability
+    Explain {
+        /// An ontology class, e.g. Bottle
+        object: String,
+        /// An ontology class, e.g. Cup
+        target: String,
+        #[command(flatten)]
+        knowledge: KnowledgeArgs,
+    },
+    /// Record one scene by hand, as the engine does after each processed
+    /// scene (updateRelations), and save the learned graph
+    Observe {
+        /// The objects seen together: CLASS or CLASS=CONFIDENCE (default 1.0)
+        #[arg(required = true)]
+        objects: Vec<String>,
+        /// The zone the robot believes it is in
+        #[arg(long, value_name = "ZONE")]
+        zone: Option<String>,
+        #[command(flatten)]
+        knowledge: KnowledgeArgs,
+    },
+    /// Drop everything learned online (the prior stays)
+    Reset {
+        #[command(flatten)]
+        knowledge: KnowledgeArgs,
+    },
+}
+
+pub fn run(cmd: KnowledgeCmd) -> Result<()> {
+    match cmd {
+        KnowledgeCmd::ImportProcthor { from, output } => import_procthor(from, output),
+        KnowledgeCmd::Query { sparql, knowledge } => {
+            let table = knowledge.open()?.select(&sparql)?;
+            print!("{}", table.to_text());
+            Ok(())
+        }
+        KnowledgeCmd::Explain {
+            object,
+            target,
+            knowledge,
+        } => {
+            let e = knowledge.open()?.explain(&object, &target)?;
+            print!("{}", e.to_text(&object, &target));
+            Ok(())
+        }
+        KnowledgeCmd::Observe {
+            objects,
+            zone,
+            knowledge,
+        } => observe(&objects, zone.as_deref(), &knowledge),
+        KnowledgeCmd::Reset { knowledge } => reset(&knowledge),
+    }
+}
+
+fn observe(objects: &[String], zone: Option<&str>, args: &KnowledgeArgs) -> Result<()> {
+    let mut seen = Vec::new();
+    for o in objects {
+        let (class, conf) = match o.split_once('=') {
+            Some((c, p)) => (
+                c,
+                p.parse::<f32>()
+                    .with_context(|| format!("{o:?}: the confidence after `=` is not a number"))?,
+            ),
+            None => (o.as_str(), 1.0),
+        };
+        seen.push((class.to_string(), conf));
+    }
+    anyhow::ensure!(
+        !args.ignore_learned,
+        "--ignore-learned would overwrite what was learned"
+    );
+    let mut backend = args.open()?;
+    backend.update_relations(&seen, zone)?;
+    if let Backend::Local(k) = &backend {
+        let path = args.learned_path();
+        k.save_learned(&path)?;
+        eprintln!("saved {}", path.display());
+    }
+    Ok(())
+}
+
+fn reset(args: &KnowledgeArgs) -> Result<()> {
+    if args.knowledge.is_some() {
+        args.open()?.reset_learned()?;
+        eprintln!(
+            "dropped the learned graph at {}",
+            args.knowledge.as_deref().unwrap_or("")
+        );
+        return Ok(());
+    }
+    let path = args.learned_path();
+    match std::fs::remove_file(&path) {
+        Ok(()) => eprintln!("removed {}", path.display()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            eprintln!("nothing learned yet ({} does not exist)", path.display())
+        }
+        Err(e) => return Err(e).with_context(|| format!("cannot remove {}", path.display())),
+    }
+    Ok(())
+}
+
+fn import_procthor(from: Option<PathBuf>, output: PathBuf) -> Result<()> {
+    let dir = from.unwrap_or_else(geosem_knowledge::procthor::default_dir);
+    let command = format!(
+        "geosem knowledge import-procthor --from {} -o {}",
+        dir.display(),
+        output.display()
+    );
+    let ttl = geosem_knowledge::procthor::import_turtle(&dir, &command)?;
+    std::fs::write(&output, ttl).with_context(|| format!("cannot write {}", output.display()))?;
+    eprintln!("wrote {}", output.display());
+    Ok(())
+}

@@ -1,0 +1,9 @@
+//! One module per subcommand; each has an `Args` struct and a `run` function.
+#[cfg(feature = "onnx")]
+pub mod detect;
+pub mod knowledge;
+pub mod learn;
+#[cfg(feature = "ros")]
+pub mod ros;
+pub mod rules;
+pub mod run;

@@ -1,0 +1,134 @@
+//! `geosem ros`: the ROS 2 node, the simulator bridge and a goal client.
+//!
+//! ```text
+//! geosem ros [--params FILE]                        the geosem node
+//! geosem ros sim-bridge --world NAME [--params FILE]  the simulator as a ROS robot
+//! geosem ros find TARGET [--params FILE]            send a find_object goal, print feedback
+//! ```
+//!
+//! Parameters come from a ROS 2 parameter file (sections `geosem` and
+//! `geosem_sim_bridge`); `ROS_DOMAIN_ID` is honoured.
+
+use anyhow::{bail, Context as _, Result};
+use clap::{Args as ClapArgs, Subcommand};
+use geosem_ros::{brain, client, params, BridgeParams, GeosemNode, Network, NodeParams};
+use std::ops::ControlFlow;
+use std::path::PathBuf;
+use std::time::Duration;
+
+#[derive(ClapArgs)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct Args {
+    #[command(subcommand)]
+    cmd: Option<RosCmd>,
+    /// ROS 2 parameter file (section `geosem: ros__parameters:`)
+    #[arg(long, value_name = "FILE")]
+    params: Option<PathBuf>,
+    /// Start looking for this class at once, without a goal
+    #[arg(long)]
+    target: Option<String>,
+}
+
+#[derive(Subcommand)]
+enum RosCmd {
+    /// Run the simulator as a ROS robot: ego view out, cmd_vel in
+    SimBridge {
+        /// Embedded world name (paper-cup, paper-office, ...)
+        #[arg(long)]
+        world: String,
+        /// ROS 2 parameter file (section `geosem_sim_bridge:`)
+        #[arg(long, value_name = "FILE")]
+        params: Option<PathBuf>,
+    },
+    /// Send a find_object goal, print its feedback and result
+    Find {
+        /// The class to find (Cup, Laptop, ...)
+        target: String,
+        /// ROS 2 parameter file (the `geosem` section's action_name and loopback_only)
+        #[arg(long, value_name = "FILE")]
+        params: Option<PathBuf>,
+        /// Give up after this many seconds
+        #[arg(long, default_value_t = 600)]
+        timeout: u64,
+        /// Cancel the goal after this many feedback messages
+        #[arg(long)]
+        cancel_after: Option<usize>,
+    },
+}
+
+fn load<T: serde::de::DeserializeOwned + Default>(file: &Option<PathBuf>, node: &str) -> Result<T> {
+    Ok(match file {
+        Some(p) => params::load(p, node)?,
+        None => T::default(),
+    })
+}
+
+pub fn run(args: Args) -> Result<()> {
+    geosem_ros::process::init_logging();
+    match args.cmd {
+        None => {
+            let mut p: NodeParams = load(&args.params, "geosem")?;
+            if let Some(t) = args.target {
+                p.target = t;
+            }
+            let brains = brain::factory(&p).context("cannot set up the detector")?;
+            let node = GeosemNode::new(p, brains).context("cannot start the geosem node")?;
+            let stats = node.run(geosem_ros::process::shutdown_signal()?)?;
+            eprintln!("geosem node stopped: {}", serde_json::to_string(&stats)?);
+            Ok(())
+        }
+        Some(RosCmd::SimBridge {
+            world,
+            params: file,
+        }) => {
+            let mut p: BridgeParams = load(&file, "geosem_sim_bridge")?;
+            p.world = world;
+            let network = Network::from_env(p.loopback_only)?;
+            let bridge = geosem_ros::bridge::SimBridge::new(p, network)
+                .context("cannot start the sim bridge")?;
+            let status = bridge.run(geosem_ros::process::shutdown_signal()?)?;
+            // The final state, for scripts and tests: one JSON line on stdout.
+            println!("{status}");
+            Ok(())
+        }
+        Some(RosCmd::Find {
+            target,
+            params: file,
+            timeout,
+            cancel_after,
+        }) => {
+            let p: NodeParams = load(&file, "geosem")?;
+            let network = Network::from_env(p.loopback_only)?;
+            let mut n = 0usize;
+            let out = client::find_object(
+                network,
+                &p.action_name,
+                &target,
+                Duration::from_secs(timeout),
+                |f| {
+                    n += 1;
+                    let best = if f.best_candidate.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" best {}", f.best_candidate)
+                    };
+                    println!("step {:>3}: {:<14} [{}]{best}", f.steps, f.action, f.rule);
+                    if cancel_after.is_some_and(|k| n >= k) {
+                        ControlFlow::Break(())
+                    } else {
+                        ControlFlow::Continue(())
+                    }
+                },
+            )?;
+            let r = &out.result;
+            println!(
+                "result: {} found={} steps={} time={:.1}s reason: {}",
+                out.status, r.found, r.steps, r.time_s, r.reason
+            );
+            if !r.found {
+                bail!("{target} not found ({}): {}", out.status, r.reason);
+            }
+            Ok(())
+        }
+    }
+}

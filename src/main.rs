@@ -1,0 +1,72 @@
+//! The `geosem` command line: run an episode in the simulator (the default),
+//! test rules, query knowledge, detect objects, run the ROS 2 node.
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+
+mod cmd;
+
+#[derive(Parser)]
+#[command(
+    name = "geosem",
+    version,
+    about = "Find an object with an RGB camera, semantic knowledge and Datalog rules"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    // Subcommands: one variant per `src/cmd/<name>.rs` module.
+    /// Run one simulated episode: a line per step, a summary, and pictures
+    Run(cmd::run::RunArgs),
+    /// Test the policy rules on YAML fact fixtures
+    Rules {
+        #[command(subcommand)]
+        cmd: cmd::rules::RulesCmd,
+    },
+    /// Detect objects in images with an ONNX model (YOLOX, YOLOv8/YOLO11); prints them and writes annotated PNGs
+    #[cfg(feature = "onnx")]
+    Detect(cmd::detect::DetectArgs),
+    /// Query and explain what the robot knows, import priors, drop what was learned
+    Knowledge {
+        #[command(subcommand)]
+        cmd: cmd::knowledge::KnowledgeCmd,
+    },
+    /// Learn relation priors from datasets (Visual Genome)
+    Learn {
+        #[command(subcommand)]
+        cmd: cmd::learn::LearnCmd,
+    },
+    /// Run geosem as a ROS 2 node (`geosem ros`), the simulator as a ROS robot (`sim-bridge`), or send a find_object goal (`find`)
+    #[cfg(feature = "ros")]
+    Ros(cmd::ros::Args),
+}
+
+fn main() -> std::process::ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            // The chain of causes, no backtrace: every error names its place.
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        // `cargo run --release` with no arguments: the paper-office episode.
+        None => cmd::run::run(cmd::run::RunArgs::default()),
+        Some(Command::Run(args)) => cmd::run::run(args),
+        Some(Command::Rules { cmd }) => cmd::rules::run(cmd),
+        #[cfg(feature = "onnx")]
+        Some(Command::Detect(args)) => cmd::detect::run(args),
+        Some(Command::Knowledge { cmd }) => cmd::knowledge::run(cmd),
+        Some(Command::Learn { cmd }) => cmd::learn::run(cmd),
+        #[cfg(feature = "ros")]
+        Some(Command::Ros(args)) => cmd::ros::run(args),
+    }
+}

@@ -1,0 +1,96 @@
+//! Closed loop through ROS 2 alone, in processes of their own: the sim bridge
+//! (`geosem ros sim-bridge --world paper-cup`) publishes the ego view and
+//! executes `cmd_vel`; the geosem node (`geosem ros`) is given a
+//! `find_object` goal `Cup` by the goal client (`geosem ros find Cup`) and
+//! must find it. All three run inside this test's own network namespace,
+//! which has only loopback.
+#![cfg(feature = "ros")]
+
+use geosem_ros::netns::{isolate, Isolation};
+use std::io::Write;
+use std::process::{Child, Command, Stdio};
+
+const BIN: &str = env!("CARGO_BIN_EXE_geosem");
+
+/// A child process stopped with SIGINT (then SIGKILL) when dropped.
+struct Proc(Option<Child>);
+
+impl Proc {
+    fn spawn(args: &[&str], stdout: Stdio) -> Proc {
+        let child = Command::new(BIN)
+            .args(args)
+            .env("RUST_LOG", "warn,rustdds=error,geosem_ros=info")
+            .stdout(stdout)
+            .spawn()
+            .unwrap_or_else(|e| panic!("cannot start geosem {args:?}: {e}"));
+        Proc(Some(child))
+    }
+    /// SIGINT, wait; the output.
+    fn stop(&mut self) -> Option<std::process::Output> {
+        let child = self.0.take()?;
+        let _ = Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status();
+        child.wait_with_output().ok()
+    }
+}
+
+impl Drop for Proc {
+    fn drop(&mut self) {
+        if let Some(mut c) = self.0.take() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+#[test]
+fn find_object_goal_finds_the_cup_in_paper_cup_through_ros() {
+    if isolate("find_object_goal_finds_the_cup_in_paper_cup_through_ros") == Isolation::RanInChild {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let params = dir.path().join("params.yaml");
+    // Faster base than the default (the bridge integrates whatever it is
+    // told); the lattice (0.25 m, 45 deg) is the world's.
+    std::fs::File::create(&params)
+        .unwrap()
+        .write_all(
+            b"geosem:\n  ros__parameters:\n    sim_world: paper-cup\n    linear_speed: 1.0\n    angular_speed: 3.14159265\n    settle_s: 0.05\n\
+              geosem_sim_bridge:\n  ros__parameters:\n    camera_rate_hz: 20.0\n",
+        )
+        .unwrap();
+    let p = params.to_str().unwrap();
+    let mut bridge = Proc::spawn(
+        &["ros", "sim-bridge", "--world", "paper-cup", "--params", p],
+        Stdio::piped(),
+    );
+    let mut node = Proc::spawn(&["ros", "--params", p], Stdio::null());
+    let find = Command::new(BIN)
+        .args(["ros", "find", "Cup", "--params", p, "--timeout", "1200"])
+        .env("RUST_LOG", "warn,rustdds=error")
+        .output()
+        .expect("cannot run geosem ros find");
+    node.stop();
+    let bridge_out = bridge.stop().expect("the sim bridge did not stop");
+    let find_out = String::from_utf8_lossy(&find.stdout);
+    let status = String::from_utf8_lossy(&bridge_out.stdout);
+    let last = status.lines().last().unwrap_or("");
+    let tail: Vec<&str> = find_out.lines().rev().take(15).collect();
+    assert!(
+        find.status.success(),
+        "goal failed:\n{}\n{}\nsim: {last}",
+        tail.join("\n"),
+        String::from_utf8_lossy(&find.stderr)
+    );
+    assert!(
+        find_out.contains("result: succeeded found=true"),
+        "{find_out}"
+    );
+    let sim: serde_json::Value =
+        serde_json::from_str(last).unwrap_or_else(|e| panic!("bad sim status {last:?}: {e}"));
+    assert_eq!(
+        sim["target_reached"], true,
+        "the node declared found, but the simulator disagrees: {sim}"
+    );
+}
