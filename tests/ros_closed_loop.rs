@@ -2,8 +2,10 @@
 //! (`geosem ros sim-bridge --world paper-cup`) publishes the ego view and
 //! executes `cmd_vel`; the geosem node (`geosem ros`) is given a
 //! `find_object` goal `Cup` by the goal client (`geosem ros find Cup`) and
-//! must find it. All three run inside this test's own network namespace,
-//! which has only loopback.
+//! must find it, taking the same decisions as the direct run
+//! (`geosem run --world paper-cup`): the bridge executes exactly one
+//! discrete action per timed twist. All of them run inside this test's own
+//! network namespace, which has only loopback.
 #![cfg(feature = "ros")]
 
 use geosem_ros::netns::{isolate, Isolation};
@@ -44,6 +46,30 @@ impl Drop for Proc {
     }
 }
 
+/// The actions of `geosem run --world paper-cup`, in order (the last one
+/// is the stop).
+fn direct_run(out: &std::path::Path) -> Vec<String> {
+    let run = Command::new(BIN)
+        .args(["run", "--world", "paper-cup", "--out"])
+        .arg(out.join("direct"))
+        .output()
+        .expect("cannot run geosem run");
+    let text = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        run.status.success(),
+        "geosem run failed: {text}\n{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    // Step lines: `   1  forward        [relational_objects] ...`
+    text.lines()
+        .filter_map(|l| {
+            let mut words = l.split_whitespace();
+            words.next()?.parse::<u32>().ok()?;
+            words.next().map(str::to_string)
+        })
+        .collect()
+}
+
 #[test]
 fn find_object_goal_finds_the_cup_in_paper_cup_through_ros() {
     if isolate("find_object_goal_finds_the_cup_in_paper_cup_through_ros") == Isolation::RanInChild {
@@ -51,15 +77,19 @@ fn find_object_goal_finds_the_cup_in_paper_cup_through_ros() {
     }
     let dir = tempfile::tempdir().unwrap();
     let params = dir.path().join("params.yaml");
-    // Faster base than the default (the bridge integrates whatever it is
-    // told); the lattice (0.25 m, 45 deg) is the world's.
+    // The default base speeds (0.5 s per action: the bridge counts one
+    // action for anything between half and one and a half steps, so the
+    // node's timing has a 0.25 s margin either way); a short settle time,
+    // since the node waits for the bridge's moved/blocked report anyway. The
+    // lattice (0.25 m, 45 deg) is the world's.
     std::fs::File::create(&params)
         .unwrap()
         .write_all(
-            b"geosem:\n  ros__parameters:\n    sim_world: paper-cup\n    linear_speed: 1.0\n    angular_speed: 3.14159265\n    settle_s: 0.05\n\
+            b"geosem:\n  ros__parameters:\n    sim_world: paper-cup\n    settle_s: 0.05\n    outcome_timeout_s: 5.0\n    max_steps: 100\n\
               geosem_sim_bridge:\n  ros__parameters:\n    camera_rate_hz: 20.0\n",
         )
         .unwrap();
+    let direct = direct_run(dir.path());
     let p = params.to_str().unwrap();
     let mut bridge = Proc::spawn(
         &["ros", "sim-bridge", "--world", "paper-cup", "--params", p],
@@ -67,7 +97,7 @@ fn find_object_goal_finds_the_cup_in_paper_cup_through_ros() {
     );
     let mut node = Proc::spawn(&["ros", "--params", p], Stdio::null());
     let find = Command::new(BIN)
-        .args(["ros", "find", "Cup", "--params", p, "--timeout", "1200"])
+        .args(["ros", "find", "Cup", "--params", p, "--timeout", "300"])
         .env("RUST_LOG", "warn,rustdds=error")
         .output()
         .expect("cannot run geosem ros find");
@@ -89,6 +119,25 @@ fn find_object_goal_finds_the_cup_in_paper_cup_through_ros() {
     );
     let sim: serde_json::Value =
         serde_json::from_str(last).unwrap_or_else(|e| panic!("bad sim status {last:?}: {e}"));
+    let executed: Vec<&str> = sim["actions"]
+        .as_array()
+        .unwrap_or_else(|| panic!("no actions in the sim status: {sim}"))
+        .iter()
+        .map(|a| a.as_str().unwrap_or("?"))
+        .collect();
+    let (stop, moves) = direct.split_last().expect("the direct run took no step");
+    assert_eq!(
+        stop, "stop_found",
+        "the direct run did not find the cup: {direct:?}"
+    );
+    assert_eq!(
+        executed, moves,
+        "the ROS loop drifted from the direct run (left: executed by the sim bridge, right: `geosem run`)"
+    );
+    assert!(
+        find_out.contains(&format!("steps={}", moves.len())),
+        "{find_out}"
+    );
     assert_eq!(
         sim["target_reached"], true,
         "the node declared found, but the simulator disagrees: {sim}"

@@ -27,6 +27,13 @@ pub struct EngineConfig {
     pub target_memory_steps: u32,
     /// How many locations back "recent path" reaches for the landmark trend.
     pub landmark_history: usize,
+    /// How far along a detection's bearing the map is asked whether the way
+    /// is new (metres): the `novelty` fact.
+    pub novelty_range_m: f64,
+    /// Algorithm 1's knowledge.updateRelations: every processed scene adds
+    /// co-occurrence evidence to the learned graph (read by the queries when
+    /// the engine is next built, so learning carries over between episodes).
+    pub learn_online: bool,
     /// Values the rules read as `param(name, value)`.
     pub params: BTreeMap<String, f64>,
 }
@@ -36,7 +43,7 @@ impl Default for EngineConfig {
         let params = [
             ("found_confidence", 0.5),
             ("glimpse_confidence", 0.3),
-            ("found_distance", 1.2),
+            ("found_distance", 0.9),
             ("obstacle_near", 0.45),
             ("clearance", 0.5),
             ("zone_low", 0.2),
@@ -48,6 +55,8 @@ impl Default for EngineConfig {
             // Half a 45 degree turn with a 70 degree camera, in image widths;
             // the engine sets it from rotation_deg and hfov_deg.
             ("turn_threshold", 0.32),
+            // A passage toward ground mostly visited already is not taken again.
+            ("novelty_min", 0.5),
         ]
         .into_iter()
         .map(|(k, v)| (k.to_string(), v))
@@ -61,6 +70,8 @@ impl Default for EngineConfig {
             window_s: 10.0,
             target_memory_steps: 8,
             landmark_history: 12,
+            learn_online: true,
+            novelty_range_m: 2.0,
             params,
         }
     }

@@ -125,6 +125,8 @@ pub struct Engine {
     history: VecDeque<((i32, i32), f64)>,
     /// Where the target was last glimpsed: location, heading, decision number.
     target_seen_at: Option<((i32, i32), u8, u64)>,
+    /// Object classes of the ontology (learning ignores anything else).
+    known_classes: std::collections::HashSet<String>,
 }
 
 impl Engine {
@@ -143,6 +145,7 @@ impl Engine {
             .params
             .insert("turn_threshold".into(), half_turn.min(0.45));
         let rows = queries.rows_for(&knowledge, target)?;
+        let known_classes = knowledge.object_classes()?;
         let map = GeoSemMap::new(config.headings(), config.step_m);
         let window = DetectionWindow::new(config.window_s);
         Ok(Engine {
@@ -159,6 +162,7 @@ impl Engine {
             steps_since_backtrack: 0,
             history: VecDeque::new(),
             target_seen_at: None,
+            known_classes,
         })
     }
 
@@ -238,11 +242,14 @@ impl Engine {
             .filter(|d| d.confidence.is_finite())
             .filter_map(|d| {
                 let a = layout.area_of(&d.bbox, obs.image_size)?;
+                let x = (d.bbox.center().0 / obs.image_size.0.max(1) as f32) as f64;
+                let bearing = (0.5 - x) * self.config.hfov_deg.to_radians();
                 Some(AreaDetection {
                     class: d.class.clone(),
                     confidence: d.confidence.clamp(0.0, 1.0) as f64,
                     area: layout.areas[a].name.clone(),
-                    x: Some((d.bbox.center().0 / obs.image_size.0.max(1) as f32) as f64),
+                    x: Some(x),
+                    novelty: Some(self.map.novelty(bearing, self.config.novelty_range_m)),
                 })
             })
             .collect();
@@ -297,7 +304,22 @@ impl Engine {
             self.target_seen_at = Some((here, pose.heading, self.steps));
         }
 
-        // 5. The action, expanding plans.
+        // 5. knowledge.updateRelations(objects, sa): evidence for what is seen
+        // together and in which zone. Classes outside the ontology are left
+        // out: a detector may report labels the knowledge does not have.
+        if self.config.learn_online && !objects.is_empty() {
+            let zone = eval.program.believed_zone.first().map(|(z, _)| *z);
+            let known: Vec<(String, f32)> = objects
+                .iter()
+                .filter(|(c, _)| self.known_classes.contains(c.as_str()))
+                .cloned()
+                .collect();
+            if !known.is_empty() {
+                self.knowledge.update_relations(&known, zone)?;
+            }
+        }
+
+        // 6. The action, expanding plans.
         let (action, plan_kind) = self.resolve(&winner, &eval)?;
         self.last_action = Some(action);
         let rp: HashMap<&str, f64> = eval.program.rp.iter().map(|(c, r)| (*c, r.0)).collect();
@@ -422,7 +444,7 @@ impl Engine {
                 }
             }
             self.plan = None;
-        } else if winner.priority > 70 {
+        } else if winner.priority > 70 || self.plan.is_some() {
             // A higher rule (the target, a restricted zone) overrides a plan.
             self.plan = None;
         }

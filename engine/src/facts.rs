@@ -20,6 +20,10 @@ pub struct AreaDetection {
     /// when not given.
     #[serde(default)]
     pub x: Option<f64>,
+    /// How new the ground toward it is: the unvisited part of the map cells
+    /// along its bearing (1 when not given).
+    #[serde(default)]
+    pub novelty: Option<f64>,
 }
 
 /// The facts of one decision, apart from knowledge.
@@ -141,6 +145,7 @@ pub fn evaluate(
         });
         p.det
             .push((i as i64, s(&d.class), F(d.confidence), s(&d.area), F(x)));
+        p.novelty.push((i as i64, F(d.novelty.unwrap_or(1.0))));
     }
     for (i, (name, toward)) in snap.areas.iter().enumerate() {
         p.area.push((s(name), i as i64, s(toward)));

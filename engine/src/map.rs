@@ -224,6 +224,33 @@ impl GeoSemMap {
         self.cells.get(&at).is_some_and(|c| c.visits > 0)
     }
 
+    /// The unvisited part of the locations along a ray from the current
+    /// pose, `bearing` radians left of the heading, up to `range_m`.
+    pub fn novelty(&self, bearing: f64, range_m: f64) -> f64 {
+        let p = self.pose;
+        let turn = std::f64::consts::TAU / self.headings as f64;
+        let angle = p.heading as f64 * turn + bearing;
+        let (dx, dy) = (angle.cos(), angle.sin());
+        let here = (p.x, p.y);
+        let mut cells: Vec<(i32, i32)> = Vec::new();
+        let steps = (range_m / self.step_m * 2.0).ceil() as i32;
+        for k in 1..=steps {
+            let t = k as f64 * 0.5;
+            let c = (
+                (p.x as f64 + dx * t).round() as i32,
+                (p.y as f64 + dy * t).round() as i32,
+            );
+            if c != here && !cells.contains(&c) {
+                cells.push(c);
+            }
+        }
+        if cells.is_empty() {
+            return 1.0;
+        }
+        let new = cells.iter().filter(|c| !self.visited(**c)).count();
+        new as f64 / cells.len() as f64
+    }
+
     /// The location one step ahead was visited.
     pub fn ahead_visited(&self) -> bool {
         let p = self.pose;

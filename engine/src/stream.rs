@@ -88,6 +88,7 @@ const MAX_ITEMS: usize = 4096;
 #[derive(Debug, Clone)]
 pub struct DetectionWindow {
     length: f64,
+    newest: f64,
     items: VecDeque<(f64, Detection)>,
 }
 
@@ -95,6 +96,7 @@ impl DetectionWindow {
     pub fn new(length: f64) -> Self {
         DetectionWindow {
             length,
+            newest: f64::NEG_INFINITY,
             items: VecDeque::new(),
         }
     }
@@ -106,11 +108,9 @@ impl DetectionWindow {
         for d in detections {
             self.items.push_back((t, d.clone()));
         }
-        let newest = self
-            .items
-            .iter()
-            .map(|(t, _)| *t)
-            .fold(f64::NEG_INFINITY, f64::max);
+        // An empty frame advances event time too.
+        self.newest = self.newest.max(t);
+        let newest = self.newest;
         self.items.retain(|(ti, _)| newest - ti <= self.length);
         // A stalled clock must not grow the window without bound.
         while self.items.len() > MAX_ITEMS {

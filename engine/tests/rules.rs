@@ -124,9 +124,10 @@ fn broken_sparql_names_file_line_and_column() {
     let msg = err.to_string();
     assert!(matches!(err, KnowledgeError::Sparql { .. }), "{msg}");
     assert!(msg.starts_with("rules/queries/rel.rq:"), "{msg}");
+    // The unclosed FILTER( is reported where the parser gives up: the end.
     assert!(
-        msg.contains(":5:") || msg.contains(":4:"),
-        "names the line: {msg}"
+        msg.starts_with("rules/queries/rel.rq:6:1:"),
+        "names line and column: {msg}"
     );
 }
 

@@ -32,7 +32,7 @@
 //! `k = k_AZ` and `n = v_Z`. `LocatedOnTopOf` and `OcclusionBy` are not
 //! learned online (`k = n = 0`, so `p = p0`). With no evidence, `p = p0`;
 //! after many scenes, `p` tends to the observed frequency `k / n`. The same
-//! formula is in `rules/queries/blended_relations.rq` ([`BLEND_QUERY`]), which
+//! formula is in `knowledge/queries/blended_relations.rq` ([`BLEND_QUERY`]), which
 //! the engine and `geosem knowledge explain` read.
 //!
 //! # Durability
@@ -65,7 +65,7 @@ pub const LEARNED_NODE: &str = "https://geosem.dev/learned/";
 pub const PRIOR_WEIGHT: f64 = 10.0;
 /// The blend query: columns `?relation ?subject ?object ?probability ?prior
 /// ?count ?trials`; bind any of the first three.
-pub const BLEND_QUERY: &str = include_str!("../../rules/queries/blended_relations.rq");
+pub const BLEND_QUERY: &str = include_str!("../queries/blended_relations.rq");
 
 const END_MARKER: &str = "# end of geosem learned graph: ";
 
@@ -511,7 +511,7 @@ impl Knowledge {
                 ("object", object)
             ])?
         );
-        let t = self.select(Path::new("rules/queries/blended_relations.rq"), &q)?;
+        let t = self.select(Path::new("knowledge/queries/blended_relations.rq"), &q)?;
         Ok(blends_from_table(&t).into_iter().next().unwrap_or(Blend {
             relation,
             subject: subject.to_string(),

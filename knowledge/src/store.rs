@@ -2,6 +2,7 @@
 //! nothing), run prepared queries and updates.
 
 use crate::error::{KnowledgeError, Location};
+use crate::query::QueryFile;
 use oxigraph::io::{RdfFormat, RdfParser};
 use oxigraph::model::{GraphName, Quad};
 use oxigraph::sparql::SparqlEvaluator;
@@ -28,6 +29,10 @@ const EMBEDDED: &[(&str, &str)] = &[
     (
         "ontology/office.ttl",
         include_str!("../../ontology/office.ttl"),
+    ),
+    (
+        "ontology/household.ttl",
+        include_str!("../../ontology/household.ttl"),
     ),
     (
         "ontology/procthor.ttl",
@@ -102,6 +107,25 @@ impl Knowledge {
 
     pub fn sources(&self) -> &[SourceFile] {
         &self.sources
+    }
+
+    /// Local names of every class under `gs:Object` (the ones a detection
+    /// may carry).
+    pub fn object_classes(&self) -> Result<std::collections::HashSet<String>, KnowledgeError> {
+        let q = QueryFile::parse(
+            Path::new("<object classes>"),
+            "PREFIX gs: <https://geosem.dev/ontology#>\n\
+             PREFIX rdfs: <http://www.w3.org/2000/01/rdf-schema#>\n\
+             SELECT DISTINCT ?c WHERE { ?c rdfs:subClassOf* gs:Object }",
+        )?;
+        Ok(q.run(self, &[])?
+            .into_iter()
+            .filter_map(|r| {
+                r.into_iter()
+                    .next()
+                    .and_then(|v| v.as_str().map(str::to_string))
+            })
+            .collect())
     }
 
     /// Run a SPARQL UPDATE (used by online learning).

@@ -238,7 +238,7 @@ fn a_kill_mid_save_leaves_the_old_or_the_new_complete_graph() {
 
 #[test]
 fn the_blend_query_file_runs_with_bound_variables_like_the_engine_binds_them() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../rules/queries/blended_relations.rq");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("queries/blended_relations.rq");
     let q = geosem_knowledge::QueryFile::load(&path).unwrap();
     assert_eq!(
         q.variables,

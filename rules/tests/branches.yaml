@@ -26,7 +26,7 @@ cases:
     facts:
       target: Cup
       detections: [{class: Mug, confidence: 0.9, area: middle}]
-      free: {middle: 1.0}
+      free: {middle: 0.8}
     expect:
       action: stop_found
       contains:

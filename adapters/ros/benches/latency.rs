@@ -2,10 +2,12 @@
 //! frames at 30 Hz from a separate participant, the time from `publish` of a
 //! frame to the arrival of the Twist it causes. Two brains: scripted (the
 //! node and transport alone) and the engine (colour-key detector, floor free
-//! space, rules) on the simulator's view of paper-cup. Runs inside its own
-//! loopback-only network namespace.
+//! space, rules) on the simulator's view of paper-cup; with the `onnx`
+//! feature and the shared data folder (`$GEOSEM_SHARED`, else `../shared`
+//! beside the repository), also the engine with YOLOX-nano on `coffee.png`.
+//! Runs inside its own loopback-only network namespace.
 //!
-//! `cargo bench -p geosem-ros --bench latency`
+//! `cargo bench -p geosem-ros --bench latency [--features onnx]`
 
 use geosem_engine::Action;
 use geosem_ros::brain::{factory, Brain, BrainFactory, ScriptedBrain};
@@ -148,4 +150,46 @@ fn main() {
     };
     let engine = factory(&p).unwrap();
     run("engine brain (colour-key + rules)", engine, &frame);
+    #[cfg(feature = "onnx")]
+    onnx();
+}
+
+/// The engine with YOLOX-nano (one ONNX Runtime thread) on the shared
+/// photo coffee.png, scaled to 640x480.
+#[cfg(feature = "onnx")]
+fn onnx() {
+    let shared = std::env::var_os("GEOSEM_SHARED")
+        .filter(|d| !d.is_empty())
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared")
+        });
+    let model = shared.join("models/yolox-nano/yolox_nano.onnx");
+    let photo = shared.join("images/coffee.png");
+    if !(model.is_file() && photo.is_file()) {
+        println!(
+            "onnx: no {} / {}; skipped",
+            model.display(),
+            photo.display()
+        );
+        return;
+    }
+    let view = image::imageops::resize(
+        &image::open(&photo).unwrap().into_rgb8(),
+        640,
+        480,
+        image::imageops::FilterType::Triangle,
+    );
+    let frame = geosem_ros::image::from_rgb(&view, Header::now("camera"));
+    let p = NodeParams {
+        detector: geosem_ros::params::DetectorKind::Onnx,
+        onnx_model: model.display().to_string(),
+        ..NodeParams::default()
+    };
+    let engine = factory(&p).unwrap();
+    run(
+        "engine brain (YOLOX-nano + rules, coffee.png)",
+        engine,
+        &frame,
+    );
 }

@@ -16,10 +16,15 @@ geosem:
     step_m: 0.25                    # one forward/backward step, m
     rotation_step: 0.7853982        # one rotation step, rad (45 or 90 degrees)
     settle_s: 0.2                   # wait after a motion before a frame is used, s
+    outcome_timeout_s: 0.0          # > 0: wait up to this long for the base's moved/blocked report (the sim bridge sends one)
     max_steps: 500
-    detector: colour-key            # colour-key (simulation) | onnx (real camera; build with --features geosem-ros/onnx)
-    onnx_model: models/yolox-nano/yolox_nano.onnx
-    onnx_class_map: ""
+    detector: colour-key            # colour-key (simulation) | onnx (real camera; in `geosem ros` by default)
+    onnx_model: ""                  # detector: onnx: YOLOX / YOLOv8 .onnx file, e.g. /opt/models/yolox_nano.onnx
+    onnx_classes: ""                # class names, one per line ("": model metadata or *classes.txt beside the model)
+    onnx_class_map: ""              # model label -> ontology class YAML ("": the built-in COCO map)
+    onnx_score_threshold: 0.3
+    onnx_threads: 1                 # ONNX Runtime intra-op threads (0: ONNX Runtime chooses)
+    onnx_fallback_model: ""         # optional second model, run when the first finds nothing
     camera_hfov_deg: 70.0
     sim_world: ""                   # colour-key: the simulator world whose camera to assume
     map_frame: odom

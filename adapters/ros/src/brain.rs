@@ -13,8 +13,11 @@ pub struct BrainDecision {
     pub rule: String,
     /// The human-readable why (the engine's `Decision` `Display`).
     pub explanation: String,
-    /// The object the robot heads for (`Table 0.81`), or empty.
+    /// The object the robot heads for (`Table 0.81`), or empty: the target
+    /// itself when it is in view.
     pub best_candidate: String,
+    /// This frame's detections, `Class confidence@area` (`Cup 0.90@middle`).
+    pub detections: Vec<String>,
 }
 
 /// A map cell the robot visited, on the lattice (steps of `cell_size_m`).
@@ -56,6 +59,10 @@ pub enum BrainError {
     Engine(String),
     #[error("cannot set up the brain: {0}")]
     Setup(String),
+    /// The ONNX detector could not be loaded (`detector: onnx`).
+    #[cfg(feature = "onnx")]
+    #[error("ONNX detector: {0}")]
+    Onnx(#[from] geosem_onnx::OnnxError),
 }
 
 /// Image in, decision out. One brain serves one goal (one target).
@@ -134,6 +141,7 @@ impl Brain for ScriptedBrain {
             rule: "scripted".into(),
             explanation: format!("{action}: scripted"),
             best_candidate: String::new(),
+            detections: Vec::new(),
         })
     }
     fn map(&self) -> Option<MapView> {
@@ -158,6 +166,7 @@ impl Brain for ScriptedBrain {
 pub struct EngineBrain {
     engine: geosem_engine::Engine,
     perception: geosem_engine::Perception,
+    target: String,
 }
 
 impl EngineBrain {
@@ -194,6 +203,7 @@ impl EngineBrain {
         Ok(EngineBrain {
             engine,
             perception: geosem_engine::Perception::new(detector, free_space, layout),
+            target: target.to_string(),
         })
     }
 
@@ -214,18 +224,33 @@ impl Brain for EngineBrain {
             .engine
             .decide(&obs, last_outcome)
             .map_err(|e| BrainError::Engine(e.to_string()))?;
-        let best_candidate = d
-            .why
-            .detections
+        let dets = &d.why.detections;
+        let target = dets
             .iter()
-            .max_by(|a, b| (a.1 * a.3).total_cmp(&(b.1 * b.3)))
-            .map(|(class, conf, area, rp)| format!("{class} {conf:.2}@{area} RP {rp:.2}"))
+            .filter(|x| x.0 == self.target)
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        let best_candidate = target
+            .or_else(|| {
+                dets.iter()
+                    .max_by(|a, b| (a.1 * a.3).total_cmp(&(b.1 * b.3)))
+            })
+            .map(|(class, conf, area, rp)| {
+                if *class == self.target {
+                    format!("{class} {conf:.2}@{area} (target)")
+                } else {
+                    format!("{class} {conf:.2}@{area} RP {rp:.2}")
+                }
+            })
             .unwrap_or_default();
         Ok(BrainDecision {
             action: d.action,
             rule: d.rule.clone(),
             explanation: d.to_string(),
             best_candidate,
+            detections: dets
+                .iter()
+                .map(|(class, conf, area, _)| format!("{class} {conf:.2}@{area}"))
+                .collect(),
         })
     }
 
@@ -356,20 +381,25 @@ fn onnx_factory(
     _config: geosem_engine::EngineConfig,
 ) -> Result<BrainFactory, BrainError> {
     Err(BrainError::Setup(
-        "detector: onnx needs geosem-ros built with the `onnx` feature".into(),
+        "detector: onnx needs geosem-ros built with its `onnx` feature (the `geosem` binary's default `ros` feature turns it on)".into(),
     ))
 }
 
+/// The ONNX detector: loaded once here, so a missing model or runtime fails
+/// at start-up; the first goal gets that detector, later goals a fresh one
+/// (each brain owns its detector's buffers).
 #[cfg(feature = "onnx")]
 fn onnx_factory(
     params: &crate::params::NodeParams,
     config: geosem_engine::EngineConfig,
 ) -> Result<BrainFactory, BrainError> {
-    let model = std::path::PathBuf::from(&params.onnx_model);
-    let class_map = (!params.onnx_class_map.is_empty())
-        .then(|| std::path::PathBuf::from(&params.onnx_class_map));
+    let settings = crate::onnx::OnnxSettings::from_params(params)?;
+    let mut first = Some(crate::onnx::detector(&settings)?);
     Ok(Box::new(move |target: &str| {
-        let det = crate::onnx::detector(&model, class_map.as_deref())?;
+        let det = match first.take() {
+            Some(d) => d,
+            None => crate::onnx::detector(&settings)?,
+        };
         Ok(Box::new(EngineBrain::with_config(
             config.clone(),
             target,

@@ -1,10 +1,17 @@
 //! [`SimBridge`]: the simulator as a ROS 2 robot. It publishes the ego view
 //! (`Sim::render`) as `sensor_msgs/Image` `rgb8` on the camera topic, turns
 //! `cmd_vel` into discrete simulator actions ([`TwistIntegrator`]: each time
-//! the commanded distance or angle reaches a step, `Sim::execute`), reports
+//! the commanded distance or angle reaches a step, `Sim::execute`; a timed
+//! command of one step is one action), reports
 //! each action's outcome (`moved` / `blocked`) on the outcome topic and a
 //! JSON status (pose, steps, whether the target is reached) on
 //! `sim_status_topic`.
+//!
+//! Commands are integrated on the publisher's clock (the DDS source
+//! timestamp), so how long a command lasted does not depend on how late it
+//! was delivered or read; a source clock more than [`MAX_CLOCK_SKEW_S`] away
+//! from ours (another host, not synchronised) falls back to the reception
+//! time.
 
 use crate::dds::{self, dds_err, Network, RosError};
 use crate::image::from_rgb;
@@ -17,7 +24,35 @@ use geosem_sim::{Sim, World};
 use log::{info, warn};
 use ros2_client::{Context, Node, NodeName, NodeOptions, Publisher, Subscription};
 use std::future::Future;
-use std::time::{Duration, Instant};
+use std::time::{Duration, SystemTime, UNIX_EPOCH};
+
+/// How far a command's source timestamp may be from our clock before the
+/// reception time is used instead, seconds.
+pub const MAX_CLOCK_SKEW_S: f64 = 1.0;
+
+/// Seconds since the Unix epoch on this host's clock.
+fn unix_now() -> f64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map(|d| d.as_secs_f64())
+        .unwrap_or(0.0)
+}
+
+/// The time of a command: its source timestamp when it is plausible, else
+/// `now` (both seconds since the Unix epoch).
+fn command_time(info: &ros2_client::MessageInfo, now: f64) -> f64 {
+    match info.source_timestamp() {
+        Some(t) => {
+            let t = t.to_nanos() as f64 * 1e-9;
+            if (t - now).abs() <= MAX_CLOCK_SKEW_S {
+                t
+            } else {
+                now
+            }
+        }
+        None => now,
+    }
+}
 
 /// The sim bridge node. [`SimBridge::run`] it until shutdown.
 pub struct SimBridge {
@@ -37,6 +72,8 @@ struct Core {
     image_pub: Publisher<Image>,
     outcome_pub: Publisher<StringMsg>,
     status_pub: Publisher<StringMsg>,
+    /// Every action executed, in order.
+    history: Vec<Action>,
 }
 
 impl SimBridge {
@@ -117,6 +154,7 @@ impl SimBridge {
                 image_pub,
                 outcome_pub,
                 status_pub,
+                history: Vec::new(),
             },
             cmd_sub,
             node,
@@ -134,7 +172,8 @@ impl SimBridge {
         self.core.status(None)
     }
 
-    /// Run until `shutdown` resolves; returns the final status.
+    /// Run until `shutdown` resolves; returns the final status, with the
+    /// list of executed actions under `actions`.
     pub fn run(self, shutdown: impl Future<Output = ()>) -> Result<serde_json::Value, RosError> {
         let SimBridge {
             mut core,
@@ -143,7 +182,6 @@ impl SimBridge {
             context,
         } = self;
         let spin_task = smol::spawn(node.spinner().map_err(dds_err)?.spin());
-        let t0 = Instant::now();
         let mut integrator = TwistIntegrator::new(core.step_m, core.rotation_step);
         let mut last = None;
         core.publish_status(None);
@@ -159,21 +197,22 @@ impl SimBridge {
                 futures::select! {
                     _ = shutdown => break,
                     c = cmds.select_next_some() => match c {
-                        Ok((twist, _)) => {
-                            let fired = integrator.command(twist, t0.elapsed().as_secs_f64());
+                        Ok((twist, info)) => {
+                            let fired = integrator.command(twist, command_time(&info, unix_now()));
                             last = core.execute(fired).or(last);
                         }
                         Err(e) => warn!("dropped cmd_vel sample: {e:?}"),
                     },
                     _ = tick.select_next_some() => {
-                        let fired = integrator.advance(t0.elapsed().as_secs_f64());
+                        let fired = integrator.advance(unix_now());
                         last = core.execute(fired).or(last);
                     }
                     _ = camera.select_next_some() => core.publish_frame(),
                 }
             }
         });
-        let status = core.status(last);
+        let mut status = core.status(last);
+        status["actions"] = core.history.iter().map(|a| a.name()).collect();
         node.stop_spinner();
         drop(spin_task);
         drop(core);
@@ -217,6 +256,7 @@ impl Core {
         let mut last = None;
         for a in actions {
             let o = self.sim.execute(a);
+            self.history.push(a);
             info!("executed {a}: {} (step {})", o.name(), self.sim.steps());
             if let Err(e) = self.outcome_pub.publish(StringMsg {
                 data: o.name().into(),

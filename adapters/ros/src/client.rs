@@ -10,6 +10,9 @@ use ros2_client::{NodeName, NodeOptions, ServiceMapping};
 use std::ops::ControlFlow;
 use std::time::Duration;
 
+/// How often the client re-checks whether it has matched the server.
+const RECHECK: Duration = Duration::from_millis(500);
+
 /// How a goal ended.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FindOutcome {
@@ -79,15 +82,39 @@ pub fn find_object(
         .map_err(dds_err)?;
     let spin_task = smol::spawn(node.spinner().map_err(dds_err)?.spin());
     let outcome = smol::block_on(async {
-        within(timeout, "waiting for the find_object server", async {
-            futures::join!(
-                client.goal_client().wait_for_service(&node),
-                client.result_client().wait_for_service(&node),
-                client.cancel_client().wait_for_service(&node),
-                client.feedback_subscription().wait_for_publisher(&node),
+        // ros2-client's wait futures check the match state when created and
+        // then wait for a discovery event, but its event channels drop events
+        // when full (a burst while a participant is discovered): a future
+        // can miss its match and wait for ever. Re-creating them every
+        // RECHECK picks the match up from the state.
+        let started = std::time::Instant::now();
+        loop {
+            let matched = smol::future::FutureExt::or(
+                async {
+                    futures::join!(
+                        client.goal_client().wait_for_service(&node),
+                        client.result_client().wait_for_service(&node),
+                        client.cancel_client().wait_for_service(&node),
+                        client.feedback_subscription().wait_for_publisher(&node),
+                    );
+                    true
+                },
+                async {
+                    smol::Timer::after(RECHECK).await;
+                    false
+                },
             )
-        })
-        .await?;
+            .await;
+            if matched {
+                break;
+            }
+            if started.elapsed() >= timeout {
+                return Err(RosError::Other(format!(
+                    "timed out after {:.0} s waiting for the find_object server {action_name}",
+                    timeout.as_secs_f64()
+                )));
+            }
+        }
         let goal = FindObjectGoal {
             target_class: target.to_string(),
         };

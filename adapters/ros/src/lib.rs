@@ -7,6 +7,8 @@
 //! - [`bridge::SimBridge`]: the simulator as a ROS robot (ego view out,
 //!   `cmd_vel` in), for closed-loop tests through ROS alone.
 //! - [`client`]: a `find_object` goal client.
+//! - `onnx` (Cargo feature `onnx`): the YOLOX / YOLOv8 detector on real
+//!   cameras (`detector: onnx`).
 //! - [`netns`]: run DDS tests inside a private network namespace that has
 //!   only loopback.
 //!
@@ -23,6 +25,9 @@ pub mod motion;
 pub mod msg;
 pub mod netns;
 pub mod node;
+/// The ONNX detector (`detector: onnx`), with the Cargo feature `onnx`.
+#[cfg(feature = "onnx")]
+pub mod onnx;
 pub mod params;
 pub mod stats;
 

@@ -80,64 +80,135 @@ impl MotionProfile {
 
 /// Integrates `cmd_vel` into discrete actions (the sim bridge's base).
 ///
-/// While moving, an action fires when the accumulated distance (angle)
-/// reaches 90 % of a step, and one step is taken off the accumulator; a zero
-/// command rounds what is left (at least half a step fires one more action)
-/// and clears it, so a timed command of exactly one step is one action
-/// whatever the message latency.
+/// A *segment* is the time from a non-zero command on an axis (linear x or
+/// angular z) to the next zero (or reversal) on it. While the segment runs,
+/// an action fires each time the distance (angle) reaches 90 % of a step
+/// past the steps already taken, so a held command moves the robot step by
+/// step. When the segment ends, its length is rounded to whole steps (at
+/// least half a step is one) and the actions still missing fire: a timed
+/// command of one step is exactly one action whether the robot's clock ran
+/// a little fast or slow.
+///
+/// Times are seconds on any clock shared by all calls. Command times should
+/// be the publisher's (the DDS source timestamp): the segment's length is
+/// then what the node commanded, independent of delivery latency. A
+/// command older than the last [`advance`](Self::advance) (a stalled
+/// reader catching up) is integrated back to its own time, so a late zero
+/// never adds a step.
 #[derive(Debug, Clone)]
 pub struct TwistIntegrator {
-    step_m: f64,
-    rotation_step: f64,
-    current: Twist,
+    linear: Axis,
+    angular: Axis,
     last_time: Option<f64>,
-    dist: f64,
-    angle: f64,
+}
+
+/// One axis of a [`TwistIntegrator`], in steps.
+#[derive(Debug, Clone, Copy)]
+struct Axis {
+    step: f64,
+    /// Commanded rate, steps per second (signed).
+    rate: f64,
+    /// Steps travelled in this segment (signed).
+    travelled: f64,
+    /// Actions fired in this segment.
+    fired: u32,
 }
 
 const FIRE: f64 = 0.9;
 const ROUND: f64 = 0.5;
 
-impl TwistIntegrator {
-    pub fn new(step_m: f64, rotation_step: f64) -> Self {
-        TwistIntegrator {
-            step_m,
-            rotation_step,
-            current: Twist::ZERO,
-            last_time: None,
-            dist: 0.0,
-            angle: 0.0,
+impl Axis {
+    fn new(step: f64) -> Axis {
+        Axis {
+            step,
+            rate: 0.0,
+            travelled: 0.0,
+            fired: 0,
         }
     }
 
-    /// A new command received at `time` (seconds, any monotonic origin).
+    /// Integrate `dt` seconds (negative: take back what was over-integrated).
+    fn integrate(&mut self, dt: f64) {
+        self.travelled += self.rate * dt;
+    }
+
+    /// Actions due while moving (`at_end`: the segment ends, round).
+    fn due(&mut self, at_end: bool) -> u32 {
+        let t = self.travelled.abs();
+        let whole = if at_end {
+            (t + 1.0 - ROUND).floor()
+        } else {
+            (t + 1.0 - FIRE).floor()
+        };
+        let whole = if whole.is_finite() && whole > 0.0 {
+            whole.min(u32::MAX as f64) as u32
+        } else {
+            0
+        };
+        let n = whole.saturating_sub(self.fired);
+        self.fired += n;
+        n
+    }
+
+    /// A new rate; returns the actions that end the old segment.
+    fn set_rate(&mut self, rate: f64) -> u32 {
+        let ends = rate == 0.0 || rate.signum() != self.rate.signum();
+        let n = if ends && self.rate != 0.0 {
+            let n = self.due(true);
+            self.travelled = 0.0;
+            self.fired = 0;
+            n
+        } else {
+            0
+        };
+        self.rate = rate;
+        n
+    }
+
+    fn sign(&self) -> f64 {
+        if self.travelled != 0.0 {
+            self.travelled.signum()
+        } else {
+            self.rate.signum()
+        }
+    }
+}
+
+impl TwistIntegrator {
+    pub fn new(step_m: f64, rotation_step: f64) -> Self {
+        TwistIntegrator {
+            linear: Axis::new(step_m),
+            angular: Axis::new(rotation_step),
+            last_time: None,
+        }
+    }
+
+    /// A new command, published (or received) at `time`.
     pub fn command(&mut self, twist: Twist, time: f64) -> Vec<Action> {
-        let mut out = self.advance(time);
-        let linear = twist.linear.x.is_finite() && twist.linear.x != 0.0;
-        let angular = twist.angular.z.is_finite() && twist.angular.z != 0.0;
-        if !linear {
-            if self.dist.abs() >= ROUND * self.step_m {
-                out.push(if self.dist > 0.0 {
-                    Action::Forward
-                } else {
-                    Action::Backward
-                });
+        let mut out = Vec::new();
+        match self.last_time {
+            Some(t) if time < t => {
+                // Late command: undo the integration past its time.
+                self.linear.integrate(time - t);
+                self.angular.integrate(time - t);
+                self.last_time = Some(time);
             }
-            self.dist = 0.0;
+            _ => out = self.advance(time),
         }
-        if !angular {
-            if self.angle.abs() >= ROUND * self.rotation_step {
-                out.push(if self.angle > 0.0 {
-                    Action::RotateLeft
-                } else {
-                    Action::RotateRight
-                });
-            }
-            self.angle = 0.0;
-        }
-        self.current = Twist::planar(
-            if linear { twist.linear.x } else { 0.0 },
-            if angular { twist.angular.z } else { 0.0 },
+        let rate = |v: f64, step: f64| if v.is_finite() { v / step } else { 0.0 };
+        let lin_sign = self.linear.sign();
+        let n = self.linear.set_rate(rate(twist.linear.x, self.linear.step));
+        push(&mut out, n, lin_sign, Action::Forward, Action::Backward);
+        let ang_sign = self.angular.sign();
+        let n = self
+            .angular
+            .set_rate(rate(twist.angular.z, self.angular.step));
+        push(
+            &mut out,
+            n,
+            ang_sign,
+            Action::RotateLeft,
+            Action::RotateRight,
         );
         out
     }
@@ -148,32 +219,25 @@ impl TwistIntegrator {
             Some(t) => (time - t).max(0.0),
             None => 0.0,
         };
-        self.last_time = Some(time);
-        self.dist += self.current.linear.x * dt;
-        self.angle += self.current.angular.z * dt;
+        self.last_time = Some(self.last_time.map_or(time, |t| t.max(time)));
+        self.linear.integrate(dt);
+        self.angular.integrate(dt);
         let mut out = Vec::new();
-        while self.dist >= FIRE * self.step_m {
-            out.push(Action::Forward);
-            self.dist -= self.step_m;
-        }
-        while self.dist <= -FIRE * self.step_m {
-            out.push(Action::Backward);
-            self.dist += self.step_m;
-        }
-        while self.angle >= FIRE * self.rotation_step {
-            out.push(Action::RotateLeft);
-            self.angle -= self.rotation_step;
-        }
-        while self.angle <= -FIRE * self.rotation_step {
-            out.push(Action::RotateRight);
-            self.angle += self.rotation_step;
-        }
+        let (s, n) = (self.linear.sign(), self.linear.due(false));
+        push(&mut out, n, s, Action::Forward, Action::Backward);
+        let (s, n) = (self.angular.sign(), self.angular.due(false));
+        push(&mut out, n, s, Action::RotateLeft, Action::RotateRight);
         out
     }
 
     pub fn is_moving(&self) -> bool {
-        !self.current.is_zero()
+        self.linear.rate != 0.0 || self.angular.rate != 0.0
     }
+}
+
+fn push(out: &mut Vec<Action>, n: u32, sign: f64, positive: Action, negative: Action) {
+    let a = if sign < 0.0 { negative } else { positive };
+    out.extend(std::iter::repeat_n(a, n as usize));
 }
 
 #[cfg(test)]
@@ -226,6 +290,26 @@ mod tests {
         fired.extend(i.advance(1.5));
         fired.extend(i.command(Twist::ZERO, 1.5));
         assert_eq!(fired, vec![Action::Backward; 3]);
+        // a stalled reader: ticks ran past the zero's (source) time before
+        // the zero was read; still one action
+        let mut i = TwistIntegrator::new(0.25, FRAC_PI_4);
+        let m = p.motion(Action::Forward).unwrap();
+        let mut fired = i.command(m.twist, 0.0);
+        fired.extend(i.advance(0.8));
+        fired.extend(i.command(Twist::ZERO, 0.5));
+        assert_eq!(fired, vec![Action::Forward]);
+        // a late command start (the twist read late, the zero on time)
+        let mut i = TwistIntegrator::new(0.25, FRAC_PI_4);
+        let mut fired = i.advance(0.3);
+        fired.extend(i.command(m.twist, 0.0));
+        fired.extend(i.command(Twist::ZERO, 0.5));
+        assert_eq!(fired, vec![Action::Forward]);
+        // reversal without a zero ends the segment
+        let mut i = TwistIntegrator::new(0.25, FRAC_PI_4);
+        let mut fired = i.command(Twist::planar(0.5, 0.0), 0.0);
+        fired.extend(i.command(Twist::planar(-0.5, 0.0), 0.4));
+        fired.extend(i.command(Twist::ZERO, 0.9));
+        assert_eq!(fired, vec![Action::Forward, Action::Backward]);
         // a short twitch is nothing
         let mut i = TwistIntegrator::new(0.25, FRAC_PI_4);
         let mut fired = i.command(Twist::planar(0.5, 0.0), 0.0);

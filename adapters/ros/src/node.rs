@@ -6,14 +6,17 @@
 //! | `cmd_vel_topic` (`/cmd_vel`) | `geometry_msgs/Twist` | published: timed command per action, then zero |
 //! | `map_topic` (`/geosem/map`) | `visualization_msgs/MarkerArray` | published after each decision (latched) |
 //! | `status_topic` (`/geosem/status`) | `std_msgs/String` (JSON) | published after each decision (latched) |
-//! | `outcome_topic` (`/geosem/outcome`) | `std_msgs/String` | subscribed: `moved` / `blocked` from the base |
+//! | `outcome_topic` (`/geosem/outcome`) | `std_msgs/String` | subscribed: `moved` / `blocked` from the base (awaited after each action when `outcome_timeout_s > 0`) |
 //! | `action_name` (`/find_object`) | `geosem_interfaces/action/FindObject` | action server |
 //!
 //! Threads: the ROS entities live in one async task set (`smol`), with the
 //! spinner spawned on smol's executor; the brain and the timed motions run
 //! on a control thread, so a slow decision never stalls the image reader.
 //! The frame filter between them keeps only the newest frame and drops (and
-//! counts) frames that arrive while a decision and its motion run.
+//! counts) frames that arrive while a decision and its motion run. After a
+//! motion the control thread waits for the base's outcome report (when
+//! `outcome_timeout_s > 0`) and `settle_s`; only a frame that arrives after
+//! that is used, so each decision sees the view after the last action.
 //!
 //! Shutdown (the shutdown future resolves, e.g. on Ctrl-C): the control
 //! thread sends a zero twist and ends, then the spinner is stopped and
@@ -88,11 +91,13 @@ impl GeosemNode {
             params.step_m,
             params.rotation_step,
         )?;
-        if !(params.settle_s.is_finite() && params.settle_s >= 0.0) {
-            return Err(RosError::Other(format!(
-                "settle_s must be >= 0 (got {})",
-                params.settle_s
-            )));
+        for (name, v) in [
+            ("settle_s", params.settle_s),
+            ("outcome_timeout_s", params.outcome_timeout_s),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(RosError::Other(format!("{name} must be >= 0 (got {v})")));
+            }
         }
         let context = network.context()?;
         let mut node = context
@@ -420,6 +425,7 @@ async fn outcome_loop(sub: &Subscription<StringMsg>, shared: &Shared) {
                     }
                 };
                 shared.lock().outcome = Some(o);
+                shared.cv.notify_all();
             }
             Err(e) => warn!("dropped outcome sample: {e:?}"),
         }
@@ -719,8 +725,10 @@ impl Control {
                 if interrupted {
                     return;
                 }
-                let interrupted = self.sleep(Duration::from_secs_f64(self.params.settle_s));
-                let reported = self.shared.lock().outcome.take();
+                let (reported, interrupted) = self.await_outcome();
+                let interrupted =
+                    interrupted || self.sleep(Duration::from_secs_f64(self.params.settle_s));
+                let reported = reported.or_else(|| self.shared.lock().outcome.take());
                 let max = self.params.max_steps;
                 if let Some(g) = self.goal.as_mut() {
                     g.outcome = reported.unwrap_or(Outcome::Moved);
@@ -730,6 +738,39 @@ impl Control {
                     }
                 }
             }
+        }
+    }
+
+    /// With `outcome_timeout_s > 0`, wait for the base's report of the
+    /// action just commanded (at most that long; a missing report counts as
+    /// moved, with a warning). Returns the report and whether a command
+    /// interrupted the wait.
+    fn await_outcome(&self) -> (Option<Outcome>, bool) {
+        let timeout = self.params.outcome_timeout_s;
+        if timeout <= 0.0 {
+            return (None, false);
+        }
+        let deadline = Instant::now() + Duration::from_secs_f64(timeout);
+        let mut s = self.shared.lock();
+        loop {
+            if let Some(o) = s.outcome.take() {
+                return (Some(o), false);
+            }
+            if s.shutdown || s.cancel.is_some() || s.start.is_some() {
+                return (None, true);
+            }
+            let now = Instant::now();
+            if now >= deadline {
+                NodeStats::inc(&self.stats.outcomes_missed);
+                warn!("no moved/blocked report from the base within {timeout} s; counting the action as moved");
+                return (None, false);
+            }
+            s = self
+                .shared
+                .cv
+                .wait_timeout(s, deadline - now)
+                .map(|(g, _)| g)
+                .unwrap_or_else(|p| p.into_inner().0);
         }
     }
 
@@ -793,6 +834,7 @@ impl Control {
             "action": last.map(|d| d.action.name()).unwrap_or(""),
             "rule": last.map(|d| d.rule.as_str()).unwrap_or(""),
             "best_candidate": last.map(|d| d.best_candidate.as_str()).unwrap_or(""),
+            "detections": last.map(|d| d.detections.as_slice()).unwrap_or(&[]),
             "explanation": last.map(|d| d.explanation.as_str()).unwrap_or(""),
             "result": result.map(|r| serde_json::json!({"found": r.found, "steps": r.steps, "time_s": r.time_s, "reason": r.reason})),
             "stats": self.stats.snapshot(),

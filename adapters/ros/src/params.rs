@@ -86,13 +86,32 @@ pub struct NodeParams {
     /// Wait after a motion before a frame is used, s (the base settles, the
     /// camera catches up).
     pub settle_s: f64,
+    /// Wait at most this long after a motion for the base's `moved` /
+    /// `blocked` report on `outcome_topic` before the next frame is used, s;
+    /// 0: the base does not report (every action counts as moved). A base
+    /// that reports (the sim bridge) should get a positive value, so a slow
+    /// base never has its report or its new view missed.
+    pub outcome_timeout_s: f64,
     /// A goal stops as not found after this many actions.
     pub max_steps: u32,
     pub detector: DetectorKind,
-    /// ONNX model file (`detector: onnx`).
+    /// ONNX model file, YOLOX or Ultralytics YOLOv8/YOLO11 (`detector: onnx`).
     pub onnx_model: String,
-    /// Class map file (model label -> ontology class), `detector: onnx`.
+    /// Class names of the model, one per line (empty: the model's metadata,
+    /// else a `*classes.txt` beside the model).
+    pub onnx_classes: String,
+    /// Class map file, model label -> ontology class (empty: the COCO map
+    /// shipped in `models/classes/coco.yaml`).
     pub onnx_class_map: String,
+    /// Keep detections scoring at least this, 0..1.
+    pub onnx_score_threshold: f64,
+    /// ONNX Runtime intra-op threads (0: ONNX Runtime chooses).
+    pub onnx_threads: u32,
+    /// A second model run only on frames where `onnx_model` finds nothing
+    /// (the paper's detector chain); empty: none. It shares the class map
+    /// and threshold; its class names come from its metadata or a file
+    /// beside it.
+    pub onnx_fallback_model: String,
     /// Horizontal field of view of the camera, degrees.
     pub camera_hfov_deg: f64,
     /// `detector: colour-key`: the simulator world whose camera geometry the
@@ -121,10 +140,15 @@ impl Default for NodeParams {
             step_m: 0.25,
             rotation_step: std::f64::consts::FRAC_PI_4,
             settle_s: 0.2,
+            outcome_timeout_s: 0.0,
             max_steps: 500,
             detector: DetectorKind::ColourKey,
-            onnx_model: "models/yolox-nano/yolox_nano.onnx".into(),
+            onnx_model: String::new(),
+            onnx_classes: String::new(),
             onnx_class_map: String::new(),
+            onnx_score_threshold: 0.3,
+            onnx_threads: 1,
+            onnx_fallback_model: String::new(),
             camera_hfov_deg: 70.0,
             sim_world: String::new(),
             map_frame: "odom".into(),
@@ -278,11 +302,14 @@ mod example_file {
     fn shipped_parameter_file_parses() {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("params/geosem.yaml");
         let n: super::NodeParams = super::load(&path, "geosem").unwrap();
+        // The file writes pi/2 and pi/4 to 7 decimals.
+        assert!((n.angular_speed - std::f64::consts::FRAC_PI_2).abs() < 1e-6);
+        assert!((n.rotation_step - std::f64::consts::FRAC_PI_4).abs() < 1e-6);
         assert_eq!(
             n,
             super::NodeParams {
-                angular_speed: std::f64::consts::FRAC_PI_2 as _,
-                rotation_step: std::f64::consts::FRAC_PI_4 as _,
+                angular_speed: n.angular_speed,
+                rotation_step: n.rotation_step,
                 ..Default::default()
             }
         );

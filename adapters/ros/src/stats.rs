@@ -21,6 +21,9 @@ pub struct NodeStats {
     pub bad_messages: AtomicU64,
     pub decisions: AtomicU64,
     pub twists_published: AtomicU64,
+    /// Actions whose `moved` / `blocked` report did not come within
+    /// `outcome_timeout_s`.
+    pub outcomes_missed: AtomicU64,
 }
 
 /// A copy of the counters at one moment.
@@ -34,6 +37,7 @@ pub struct StatsSnapshot {
     pub bad_messages: u64,
     pub decisions: u64,
     pub twists_published: u64,
+    pub outcomes_missed: u64,
 }
 
 impl NodeStats {
@@ -51,6 +55,7 @@ impl NodeStats {
             bad_messages: g(&self.bad_messages),
             decisions: g(&self.decisions),
             twists_published: g(&self.twists_published),
+            outcomes_missed: g(&self.outcomes_missed),
         }
     }
 }

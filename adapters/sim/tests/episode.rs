@@ -49,3 +49,15 @@ fn an_episode_is_deterministic_for_a_seed() {
     assert_eq!(actions(&a), actions(&b));
     assert_eq!(a.path_length, b.path_length);
 }
+
+#[test]
+fn paper_office_orange_is_found_through_the_doors() {
+    let r = episode("paper-office", 0);
+    assert!(r.success, "not found after {} steps", r.steps);
+    let rules: Vec<&str> = r.records.iter().map(|s| s.decision.rule.as_str()).collect();
+    assert!(
+        rules.contains(&"zone_low_passage"),
+        "leaves the office through a door: {rules:?}"
+    );
+    assert_eq!(rules.last(), Some(&"target_found"), "{rules:?}");
+}
