@@ -43,6 +43,13 @@ enum Command {
     /// Run geosem as a ROS 2 node (`geosem ros`), the simulator as a ROS robot (`sim-bridge`), or send a find_object goal (`find`)
     #[cfg(feature = "ros")]
     Ros(cmd::ros::Args),
+    /// Benchmark policies on a suite of episodes: success rate, SPL, time; writes a table, a CSV and a plot
+    Bench(cmd::bench::BenchArgs),
+    /// Generate worlds: seeded houses and office floors (`world generate --seed N --kind house|office -o FILE`)
+    World {
+        #[command(subcommand)]
+        cmd: cmd::world::WorldCmd,
+    },
 }
 
 fn main() -> std::process::ExitCode {
@@ -68,5 +75,7 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Learn { cmd }) => cmd::learn::run(cmd),
         #[cfg(feature = "ros")]
         Some(Command::Ros(args)) => cmd::ros::run(args),
+        Some(Command::Bench(args)) => cmd::bench::run(args),
+        Some(Command::World { cmd }) => cmd::world::run(cmd),
     }
 }

@@ -41,6 +41,9 @@ fn observation() -> Observation {
 
 fn engine_with_map(cells: i32) -> Engine {
     let mut engine = Engine::with_defaults("Cup").expect("embedded defaults load");
+    if std::env::var_os("GEOSEM_BENCH_NO_LEARN").is_some() {
+        engine.set_learn_online(false);
+    }
     let side = (cells as f64).sqrt().ceil() as i32;
     let map = engine.map_mut();
     let mut n = 0;

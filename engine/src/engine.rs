@@ -4,6 +4,7 @@
 
 use crate::config::EngineConfig;
 use crate::facts::{evaluate, AreaDetection, Candidate, FactError, KnowledgeRows, Snapshot};
+use crate::learner::Learner;
 use crate::map::{GeoSemMap, Plan};
 use crate::perception::{DetectError, Detector, FreeSpaceEstimator};
 use crate::queries::QuerySet;
@@ -107,6 +108,20 @@ impl Perception {
     }
 }
 
+/// The objects seen from one location: one scene for updateRelations.
+struct Scene {
+    at: (i32, i32),
+    objects: std::collections::BTreeMap<String, f32>,
+    zone: Option<String>,
+}
+
+impl Drop for Engine {
+    fn drop(&mut self) {
+        // The last location's scene counts too.
+        let _ = self.flush_learning();
+    }
+}
+
 /// The reasoning core of one episode.
 pub struct Engine {
     config: EngineConfig,
@@ -127,6 +142,17 @@ pub struct Engine {
     target_seen_at: Option<((i32, i32), u8, u64)>,
     /// Object classes of the ontology (learning ignores anything else).
     known_classes: std::collections::HashSet<String>,
+    /// The worker that writes scene evidence, started at the first scene.
+    learner: Option<Learner>,
+    /// What was seen from the current location so far.
+    scene: Option<Scene>,
+    #[allow(clippy::type_complexity)]
+    distance_cache: std::cell::RefCell<
+        Option<(
+            (i32, i32, usize),
+            std::sync::Arc<HashMap<(i32, i32), usize>>,
+        )>,
+    >,
 }
 
 impl Engine {
@@ -163,6 +189,9 @@ impl Engine {
             history: VecDeque::new(),
             target_seen_at: None,
             known_classes,
+            learner: None,
+            scene: None,
+            distance_cache: Default::default(),
         })
     }
 
@@ -188,10 +217,34 @@ impl Engine {
     pub fn target(&self) -> &str {
         &self.target
     }
+    /// The knowledge store. Evidence of scenes not yet flushed
+    /// ([`Engine::flush_learning`]) may still be on its way.
     pub fn knowledge(&self) -> &Knowledge {
         &self.knowledge
     }
+
+    /// End the current scene and wait until the evidence of every scene is
+    /// in the store (call it when an episode ends).
+    pub fn flush_learning(&mut self) -> Result<(), EngineError> {
+        self.send_scene();
+        match &self.learner {
+            Some(l) => Ok(l.flush()?),
+            None => Ok(()),
+        }
+    }
+
+    fn send_scene(&mut self) {
+        let Some(sc) = self.scene.take() else { return };
+        if sc.objects.is_empty() {
+            return;
+        }
+        let objects: Vec<(String, f32)> = sc.objects.into_iter().collect();
+        self.learner
+            .get_or_insert_with(|| Learner::start(self.knowledge.clone()))
+            .scene(objects, sc.zone);
+    }
     pub fn knowledge_mut(&mut self) -> &mut Knowledge {
+        let _ = self.flush_learning();
         &mut self.knowledge
     }
     pub fn layout(&self) -> &SceneLayout {
@@ -199,6 +252,10 @@ impl Engine {
     }
     pub fn window(&self) -> &DetectionWindow {
         &self.window
+    }
+    /// Turn knowledge.updateRelations on or off for the rest of the episode.
+    pub fn set_learn_online(&mut self, on: bool) {
+        self.config.learn_online = on;
     }
     /// The map, for benches and tools that prepare a state.
     pub fn map_mut(&mut self) -> &mut GeoSemMap {
@@ -307,15 +364,26 @@ impl Engine {
         // 5. knowledge.updateRelations(objects, sa): evidence for what is seen
         // together and in which zone. Classes outside the ontology are left
         // out: a detector may report labels the knowledge does not have.
-        if self.config.learn_online && !objects.is_empty() {
-            let zone = eval.program.believed_zone.first().map(|(z, _)| *z);
-            let known: Vec<(String, f32)> = objects
-                .iter()
-                .filter(|(c, _)| self.known_classes.contains(c.as_str()))
-                .cloned()
-                .collect();
-            if !known.is_empty() {
-                self.knowledge.update_relations(&known, zone)?;
+        // A scene is what is seen from one location (all headings looked
+        // at there), not one frame: the camera's narrow view would make two
+        // objects of one room look rarely "together".
+        if self.config.learn_online {
+            if self.scene.as_ref().is_some_and(|sc| sc.at != here) {
+                self.send_scene();
+            }
+            let sc = self.scene.get_or_insert_with(|| Scene {
+                at: here,
+                objects: Default::default(),
+                zone: None,
+            });
+            for (c, conf) in &objects {
+                if self.known_classes.contains(c.as_str()) {
+                    let e = sc.objects.entry(c.clone()).or_insert(0.0);
+                    *e = e.max(*conf);
+                }
+            }
+            if let Some((z, _)) = eval.program.believed_zone.first() {
+                sc.zone = Some(z.to_string());
             }
         }
 
@@ -367,7 +435,12 @@ impl Engine {
         let layout = &self.config.layout;
         let clearance = self.config.params.get("clearance").copied().unwrap_or(0.5);
         let frontier = self.map.frontier(clearance);
-        let dist = self.map.distances();
+        // No frontier, nothing to walk to: skip the search.
+        let dist = if frontier.is_empty() {
+            Default::default()
+        } else {
+            self.distances()
+        };
         let backtrack_candidates = frontier
             .iter()
             .filter_map(|&(at, h, score)| {
@@ -424,6 +497,22 @@ impl Engine {
             best_heading,
             ahead_visited: self.map.ahead_visited(),
             frontier: frontier.len() as i64,
+        }
+    }
+
+    /// Path lengths from here over the travelled graph, cached: they change
+    /// only when the robot moves or a new move is recorded, not on turns.
+    fn distances(&self) -> std::sync::Arc<HashMap<(i32, i32), usize>> {
+        let p = self.map.pose();
+        let key = (p.x, p.y, self.map.link_count());
+        let mut cache = self.distance_cache.borrow_mut();
+        match &*cache {
+            Some((k, d)) if *k == key => d.clone(),
+            _ => {
+                let d = std::sync::Arc::new(self.map.distances());
+                *cache = Some((key, d.clone()));
+                d
+            }
         }
     }
 

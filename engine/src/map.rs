@@ -30,6 +30,9 @@ pub struct Cell {
     pub blocked: u16,
     /// Bit h set: the robot left this location moving at heading h.
     pub taken: u16,
+    /// Bit k set: a move to the neighbour in direction k of the eight
+    /// (east first, counter-clockwise) worked: the graph backtracking walks on.
+    pub links: u8,
     /// The best relational score (RP x confidence) seen per heading.
     pub heading_score: Vec<f64>,
     /// Free space seen straight ahead per heading, metres.
@@ -166,8 +169,7 @@ impl GeoSemMap {
                 let (dx, dy) = self.delta(dir);
                 let next = (p.x + dx, p.y + dy);
                 self.cell_mut(here).taken |= 1 << dir;
-                self.edges.insert((here, next));
-                self.edges.insert((next, here));
+                self.link(here, next);
                 self.cell_mut(next).visits += 1;
                 self.pose.x = next.0;
                 self.pose.y = next.1;
@@ -329,20 +331,28 @@ impl GeoSemMap {
     /// location to every location reachable on it: one breadth-first search.
     pub fn distances(&self) -> HashMap<(i32, i32), usize> {
         let start = (self.pose.x, self.pose.y);
-        let mut dist = HashMap::from([(start, 0usize)]);
-        let mut queue = VecDeque::from([start]);
-        while let Some(at) = queue.pop_front() {
-            let d = dist[&at];
-            for h in 0..8u8 {
-                let (dx, dy) = EIGHT[h as usize];
+        let mut dist = HashMap::with_capacity(self.cells.len());
+        dist.insert(start, 0usize);
+        let mut queue = VecDeque::from([(start, 0usize)]);
+        while let Some((at, d)) = queue.pop_front() {
+            let links = self.cells.get(&at).map_or(0, |c| c.links);
+            for (k, (dx, dy)) in EIGHT.iter().enumerate() {
+                if links & (1 << k) == 0 {
+                    continue;
+                }
                 let next = (at.0 + dx, at.1 + dy);
-                if self.edges.contains(&(at, next)) && !dist.contains_key(&next) {
-                    dist.insert(next, d + 1);
-                    queue.push_back(next);
+                if let std::collections::hash_map::Entry::Vacant(e) = dist.entry(next) {
+                    e.insert(d + 1);
+                    queue.push_back((next, d + 1));
                 }
             }
         }
         dist
+    }
+
+    /// How many moves are recorded (both ways): changes when the graph does.
+    pub fn link_count(&self) -> usize {
+        self.edges.len()
     }
 
     /// Record a move between two locations as travelled (for tests and
@@ -350,6 +360,19 @@ impl GeoSemMap {
     pub fn add_edge(&mut self, a: (i32, i32), b: (i32, i32)) {
         self.cell_mut(a).visits += 1;
         self.cell_mut(b).visits += 1;
+        self.link(a, b);
+    }
+
+    fn link(&mut self, a: (i32, i32), b: (i32, i32)) {
+        let dir = |from: (i32, i32), to: (i32, i32)| {
+            EIGHT
+                .iter()
+                .position(|&(dx, dy)| (from.0 + dx, from.1 + dy) == to)
+        };
+        if let (Some(ab), Some(ba)) = (dir(a, b), dir(b, a)) {
+            self.cell_mut(a).links |= 1 << ab;
+            self.cell_mut(b).links |= 1 << ba;
+        }
         self.edges.insert((a, b));
         self.edges.insert((b, a));
     }

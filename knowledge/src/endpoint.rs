@@ -96,6 +96,13 @@ impl SparqlEndpoint {
         Ok(text)
     }
 
+    /// The error for something that only the embedded store has.
+    pub(crate) fn in_endpoint(&self, what: &str) -> KnowledgeError {
+        self.error(format!(
+            "{what} cannot be used with an endpoint: the endpoint keeps what is learned (in <{LEARNED_GRAPH}>)"
+        ))
+    }
+
     /// Run a SELECT (or ASK: one column `boolean`) query.
     pub fn select(&self, sparql: &str) -> Result<Table, KnowledgeError> {
         let text = self.post(&self.query_url, "application/sparql-query", sparql)?;

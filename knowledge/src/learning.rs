@@ -447,6 +447,9 @@ fn learned_graph() -> NamedNode {
 impl Knowledge {
     /// Run any SELECT query and return a table.
     pub fn select(&self, origin: &Path, sparql: &str) -> Result<Table, KnowledgeError> {
+        if let Some(endpoint) = self.endpoint() {
+            return endpoint.select(sparql);
+        }
         let prepared = SparqlEvaluator::new()
             .parse_query(sparql)
             .map_err(|e| crate::query::syntax_error(origin, &e.to_string()))?;
@@ -535,6 +538,9 @@ impl Knowledge {
 
     /// Drop everything learned (the prior stays).
     pub fn reset_learned(&mut self) -> Result<(), KnowledgeError> {
+        if let Some(endpoint) = self.endpoint() {
+            return endpoint.update(&format!("DROP SILENT GRAPH <{LEARNED_GRAPH}>"));
+        }
         self.store()
             .clear_graph(NamedNodeRef::new_unchecked(LEARNED_GRAPH))
             .map_err(|e| KnowledgeError::Store(e.to_string()))
@@ -542,6 +548,9 @@ impl Knowledge {
 
     /// The learned graph as N-Triples, with the end marker.
     pub fn learned_ntriples(&self) -> Result<String, KnowledgeError> {
+        if let Some(endpoint) = self.endpoint() {
+            return Err(endpoint.in_endpoint("the learned graph"));
+        }
         let g = learned_graph();
         let mut lines: Vec<String> = Vec::new();
         for q in self.store().quads_for_pattern(
@@ -576,6 +585,9 @@ impl Knowledge {
     /// is no error (nothing learned yet: returns `Ok(false)`). A damaged file
     /// gives a located error and leaves the store as it was.
     pub fn load_learned(&mut self, path: &Path) -> Result<bool, KnowledgeError> {
+        if let Some(endpoint) = self.endpoint() {
+            return Err(endpoint.in_endpoint(&format!("{}: a learned file", path.display())));
+        }
         let text = match std::fs::read_to_string(path) {
             Ok(t) => t,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(false),

@@ -117,26 +117,15 @@ impl QueryFile {
         knowledge: &Knowledge,
         bind: &[(&str, &str)],
     ) -> Result<Vec<Row>, KnowledgeError> {
+        if let Some(endpoint) = knowledge.endpoint() {
+            return self.run_remote(endpoint, bind);
+        }
         // oxigraph substitutes only projected variables; `?target` is used
         // inside the pattern, so bind it with a VALUES block in the algebra.
         let prepared = if bind.is_empty() {
             self.prepared.clone()
         } else {
-            let mut vars = Vec::new();
-            let mut row = Vec::new();
-            for (var, local) in bind {
-                let iri = NamedNode::new(crate::gs(local)).map_err(|e| KnowledgeError::Query {
-                    location: Location::file(&self.path),
-                    message: format!("cannot bind ?{var} to {local:?}: {e}"),
-                })?;
-                let v = Variable::new(*var).map_err(|e| KnowledgeError::Query {
-                    location: Location::file(&self.path),
-                    message: e.to_string(),
-                })?;
-                vars.push(v);
-                row.push(Some(spargebra::term::GroundTerm::NamedNode(iri)));
-            }
-            SparqlEvaluator::new().for_query(bind_values(&self.parsed, vars, row))
+            SparqlEvaluator::new().for_query(self.bound(bind)?)
         };
         let eval_err = |e: String| KnowledgeError::Evaluation {
             location: Location::file(&self.path),
@@ -166,6 +155,62 @@ impl QueryFile {
             rows.push(row);
         }
         Ok(rows)
+    }
+}
+
+impl QueryFile {
+    /// The query with the given variables bound (a `VALUES` block joined
+    /// under the projection, as [`QueryFile::run`] evaluates it).
+    pub fn bound(&self, bind: &[(&str, &str)]) -> Result<spargebra::Query, KnowledgeError> {
+        if bind.is_empty() {
+            return Ok(self.parsed.clone());
+        }
+        let mut vars = Vec::new();
+        let mut row = Vec::new();
+        for (var, local) in bind {
+            let iri = NamedNode::new(crate::gs(local)).map_err(|e| KnowledgeError::Query {
+                location: Location::file(&self.path),
+                message: format!("cannot bind ?{var} to {local:?}: {e}"),
+            })?;
+            let v = Variable::new(*var).map_err(|e| KnowledgeError::Query {
+                location: Location::file(&self.path),
+                message: e.to_string(),
+            })?;
+            vars.push(v);
+            row.push(Some(spargebra::term::GroundTerm::NamedNode(iri)));
+        }
+        Ok(bind_values(&self.parsed, vars, row))
+    }
+
+    /// Send the bound query to the endpoint; columns in the order of
+    /// [`QueryFile::variables`].
+    fn run_remote(
+        &self,
+        endpoint: &crate::SparqlEndpoint,
+        bind: &[(&str, &str)],
+    ) -> Result<Vec<Row>, KnowledgeError> {
+        let text = self.bound(bind)?.to_string();
+        let table = endpoint
+            .select(&text)
+            .map_err(|e| KnowledgeError::Evaluation {
+                location: Location::file(&self.path),
+                message: e.to_string(),
+            })?;
+        let columns: Vec<Option<usize>> = self
+            .variables
+            .iter()
+            .map(|v| table.variables.iter().position(|t| t == v))
+            .collect();
+        Ok(table
+            .rows
+            .into_iter()
+            .map(|r| {
+                columns
+                    .iter()
+                    .map(|c| c.and_then(|c| r.get(c).cloned()).unwrap_or(Value::Unbound))
+                    .collect()
+            })
+            .collect())
     }
 }
 

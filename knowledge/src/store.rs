@@ -1,6 +1,15 @@
 //! The store: load Turtle files atomically (a file that fails to parse adds
 //! nothing), run prepared queries and updates.
+//!
+//! A [`Knowledge`] is either the embedded oxigraph store or, built with
+//! [`Knowledge::remote`], a SPARQL 1.1 endpoint: then queries
+//! ([`QueryFile::run`], [`Knowledge::select`]) and updates
+//! ([`Knowledge::update`], so online learning) go to the endpoint, and the
+//! local store stays empty. Cloning a `Knowledge` shares its store (oxigraph's
+//! store is a handle): what the engine learns through one clone, another clone
+//! can save.
 
+use crate::endpoint::SparqlEndpoint;
 use crate::error::{KnowledgeError, Location};
 use crate::query::QueryFile;
 use oxigraph::io::{RdfFormat, RdfParser};
@@ -16,11 +25,13 @@ pub struct SourceFile {
     pub triples: usize,
 }
 
-/// The knowledge store.
+/// The knowledge store. Clones share the store.
 #[derive(Clone)]
 pub struct Knowledge {
     store: Store,
     sources: Vec<SourceFile>,
+    /// Queries and updates go here instead of `store` when set.
+    remote: Option<SparqlEndpoint>,
 }
 
 /// The ontology shipped with geosem, embedded so the binary runs anywhere.
@@ -46,7 +57,21 @@ impl Knowledge {
         Ok(Knowledge {
             store: Store::new().map_err(|e| KnowledgeError::Store(e.to_string()))?,
             sources: Vec::new(),
+            remote: None,
         })
+    }
+
+    /// The knowledge in a SPARQL 1.1 endpoint: queries and updates are sent
+    /// there (nothing is sent yet). The ontology must already be in it.
+    pub fn remote(endpoint: SparqlEndpoint) -> Result<Self, KnowledgeError> {
+        let mut k = Knowledge::empty()?;
+        k.remote = Some(endpoint);
+        Ok(k)
+    }
+
+    /// The endpoint, for a knowledge built with [`Knowledge::remote`].
+    pub fn endpoint(&self) -> Option<&SparqlEndpoint> {
+        self.remote.as_ref()
     }
 
     /// The embedded default ontology (`ontology/*.ttl` at build time).
@@ -130,6 +155,9 @@ impl Knowledge {
 
     /// Run a SPARQL UPDATE (used by online learning).
     pub fn update(&self, origin: &Path, sparql: &str) -> Result<(), KnowledgeError> {
+        if let Some(endpoint) = &self.remote {
+            return endpoint.update(sparql);
+        }
         let prepared = SparqlEvaluator::new()
             .parse_update(sparql)
             .map_err(|e| crate::query::syntax_error(origin, &e.to_string()))?;

@@ -3,7 +3,7 @@
 //! (oxigraph's own server, oxigraph-cli, needs RocksDB: about 25 minutes to
 //! build on 2 cores, too slow for CI).
 
-use geosem_knowledge::{Backend, Knowledge, Relation, SparqlEndpoint};
+use geosem_knowledge::{Backend, Knowledge, QueryFile, Relation, SparqlEndpoint, Value};
 use oxigraph::model::Term;
 use oxigraph::sparql::{QueryResults, SparqlEvaluator};
 use oxigraph::store::Store;
@@ -158,4 +158,78 @@ fn an_endpoint_error_names_the_url_and_the_status() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("http://"), "{e}");
+}
+
+/// The policy's queries (`rules/queries/*.rq`, as the engine runs them) on a
+/// `Knowledge::remote` give the rows of the embedded store, before and after
+/// learning through it (the updates go to the endpoint too).
+#[test]
+fn the_policy_queries_on_a_remote_knowledge_give_the_embedded_rows() {
+    let url = serve(Knowledge::embedded().unwrap().store().clone());
+    let mut remote = Knowledge::remote(SparqlEndpoint::new(&url).unwrap()).unwrap();
+    let mut local = Knowledge::embedded().unwrap();
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../rules/queries");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "rq"))
+        .collect();
+    files.sort();
+    let queries: Vec<QueryFile> = files.iter().map(|f| QueryFile::load(f).unwrap()).collect();
+    assert!(queries.len() >= 3, "{files:?}");
+    let rows = |k: &Knowledge, q: &QueryFile, target: &str| {
+        let mut r: Vec<String> = q
+            .run(k, &[("target", target)])
+            .unwrap()
+            .iter()
+            .map(|row| {
+                row.iter()
+                    .map(|v| match v {
+                        Value::Number(n) => format!("{n:.9}"),
+                        other => format!("{other:?}"),
+                    })
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            })
+            .collect();
+        r.sort();
+        r
+    };
+    let scenes = [
+        (
+            vec![("Cup", 0.9f32), ("Bottle", 0.7), ("Table", 0.8)],
+            "Kitchen",
+        ),
+        (vec![("Cup", 0.6), ("Laptop", 0.9)], "Office"),
+        (vec![("Bottle", 1.0), ("Mug", 0.5)], "Kitchen"),
+    ];
+    for learned in [false, true] {
+        if learned {
+            for (objects, zone) in &scenes {
+                let objects: Vec<(String, f32)> =
+                    objects.iter().map(|(c, p)| (c.to_string(), *p)).collect();
+                remote.update_relations(&objects, Some(zone)).unwrap();
+                local.update_relations(&objects, Some(zone)).unwrap();
+            }
+        }
+        for q in &queries {
+            for target in ["Cup", "Mug", "Bottle"] {
+                let (r, l) = (rows(&remote, q, target), rows(&local, q, target));
+                assert_eq!(
+                    r,
+                    l,
+                    "{} for {target} (learned: {learned})",
+                    q.path.display()
+                );
+            }
+        }
+    }
+    // What was learned is in the endpoint, not in the remote's local store.
+    assert_eq!(remote.store().len().unwrap(), 0);
+    let e = remote.explain("Bottle", "Cup").unwrap();
+    assert_eq!(e.scenes, 3.0);
+    let err = remote
+        .save_learned(std::path::Path::new("x.nt"))
+        .unwrap_err();
+    assert!(err.to_string().contains(&url), "{err}");
 }

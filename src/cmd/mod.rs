@@ -1,4 +1,5 @@
 //! One module per subcommand; each has an `Args` struct and a `run` function.
+pub mod bench;
 #[cfg(feature = "onnx")]
 pub mod detect;
 pub mod knowledge;
@@ -7,3 +8,4 @@ pub mod learn;
 pub mod ros;
 pub mod rules;
 pub mod run;
+pub mod world;

@@ -29,6 +29,18 @@ pub struct RunArgs {
     /// Ontology directory (default: the embedded ontology)
     #[arg(long)]
     pub ontology: Option<PathBuf>,
+    /// Learn and last: read this learned graph before the episode, learn online, save it after (and on Ctrl-C). Without it (and without $GEOSEM_LEARNED) the run uses the prior only and writes nothing, so the same command gives the same episode
+    #[arg(long, value_name = "FILE")]
+    pub learned: Option<PathBuf>,
+    /// Run on the prior only: neither read nor write the learned graph
+    #[arg(long)]
+    pub ignore_learned: bool,
+    /// Use what was learned, but learn nothing in this episode (the file is left as it is)
+    #[arg(long)]
+    pub no_learn: bool,
+    /// Keep the knowledge in a SPARQL 1.1 endpoint (http://127.0.0.1:PORT/, loopback only): the policy's queries and the learning updates go there; no learned file
+    #[arg(long, value_name = "URL", conflicts_with_all = ["ontology", "learned", "ignore_learned"])]
+    pub knowledge: Option<String>,
     /// SPARQL query directory (default: the embedded rules/queries)
     #[arg(long)]
     pub queries: Option<PathBuf>,
@@ -46,6 +58,10 @@ impl Default for RunArgs {
             out: PathBuf::from("out"),
             max_steps: None,
             ontology: None,
+            learned: None,
+            ignore_learned: false,
+            no_learn: false,
+            knowledge: None,
             queries: None,
             quiet: false,
         }
@@ -69,15 +85,14 @@ pub fn load_world(spec: &str) -> Result<World> {
 pub fn run(args: RunArgs) -> Result<()> {
     let world = load_world(&args.world)?;
     let target = args.target.clone().unwrap_or_else(|| world.target.clone());
-    let knowledge = match &args.ontology {
-        Some(d) => Knowledge::load_dir(d)?,
-        None => Knowledge::embedded()?,
-    };
+    let (knowledge, learned) = open_knowledge(&args)?;
     let queries = match &args.queries {
         Some(d) => QuerySet::load_dir(d)?,
         None => QuerySet::embedded()?,
     };
-    let engine = Engine::new(engine_config_for(&world), knowledge, queries, &target)?;
+    let mut config = engine_config_for(&world);
+    config.learn_online = learned.is_some() || (args.knowledge.is_some() && !args.no_learn);
+    let engine = Engine::new(config, knowledge, queries, &target)?;
     println!(
         "geosem: world `{}`, find `{target}` (seed {})",
         world.name, args.seed
@@ -98,6 +113,10 @@ pub fn run(args: RunArgs) -> Result<()> {
             println!("{:>4}  {}{outcome}", r.step, r.decision);
         }
     })?;
+    if let Some(l) = &learned {
+        l.save()?;
+        println!("learned:       saved {}", l.path.display());
+    }
     let verdict = if result.success {
         "FOUND"
     } else if result.declared_found {
@@ -141,4 +160,73 @@ pub fn run(args: RunArgs) -> Result<()> {
     );
     println!("               {} (last ego view)", frame_path.display());
     Ok(())
+}
+
+/// Where learning is saved after the episode: a handle on the engine's store
+/// (a cloned [`Knowledge`] shares the store) and the file.
+struct LearnedFile {
+    knowledge: Knowledge,
+    path: PathBuf,
+    /// Held while saving, so the Ctrl-C handler and the end of the episode
+    /// never write the temporary file at the same time.
+    lock: std::sync::Arc<std::sync::Mutex<()>>,
+}
+
+impl LearnedFile {
+    fn save(&self) -> Result<()> {
+        let _guard = self.lock.lock().unwrap_or_else(|e| e.into_inner());
+        self.knowledge.save_learned(&self.path)?;
+        Ok(())
+    }
+}
+
+/// The knowledge for `geosem run`: the endpoint, or the ontology plus the
+/// learned graph (a damaged file is an error naming file and line). Returns
+/// the file to save after the episode unless nothing is to be written
+/// (`--ignore-learned`, `--no-learn`, an endpoint), and saves it on Ctrl-C.
+fn open_knowledge(args: &RunArgs) -> Result<(Knowledge, Option<LearnedFile>)> {
+    if let Some(url) = &args.knowledge {
+        let endpoint = geosem_knowledge::SparqlEndpoint::new(url)?;
+        return Ok((Knowledge::remote(endpoint)?, None));
+    }
+    let mut knowledge = match &args.ontology {
+        Some(d) => Knowledge::load_dir(d)?,
+        None => Knowledge::embedded()?,
+    };
+    let chosen = args
+        .learned
+        .clone()
+        .or_else(|| std::env::var_os("GEOSEM_LEARNED").map(PathBuf::from));
+    let Some(path) = chosen.filter(|_| !args.ignore_learned) else {
+        return Ok((knowledge, None));
+    };
+    knowledge.load_learned(&path)?;
+    if args.no_learn {
+        return Ok((knowledge, None));
+    }
+    let learned = LearnedFile {
+        knowledge: knowledge.clone(),
+        path,
+        lock: Default::default(),
+    };
+    let on_interrupt = LearnedFile {
+        knowledge: learned.knowledge.clone(),
+        path: learned.path.clone(),
+        lock: learned.lock.clone(),
+    };
+    // Best effort: another handler may be installed already.
+    let _ = ctrlc::set_handler(move || {
+        let code = match on_interrupt.save() {
+            Ok(()) => {
+                eprintln!("\ninterrupted: saved {}", on_interrupt.path.display());
+                130
+            }
+            Err(e) => {
+                eprintln!("\ninterrupted: error: {e:#}");
+                1
+            }
+        };
+        std::process::exit(code);
+    });
+    Ok((knowledge, Some(learned)))
 }

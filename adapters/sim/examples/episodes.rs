@@ -9,13 +9,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let verbose = args.iter().any(|a| a == "-v");
     let names: Vec<String> = args.iter().filter(|a| *a != "-v").cloned().collect();
     let names = if names.is_empty() {
-        World::embedded_names().iter().map(|s| s.to_string()).collect()
+        World::embedded_names()
+            .iter()
+            .map(|s| s.to_string())
+            .collect()
     } else {
         names
     };
     for name in names {
         let world = World::embedded(&name)?;
-        let engine = Engine::new(engine_config_for(&world), Knowledge::embedded()?, QuerySet::embedded()?, &world.target)?;
+        let engine = Engine::new(
+            engine_config_for(&world),
+            Knowledge::embedded()?,
+            QuerySet::embedded()?,
+            &world.target,
+        )?;
         let r = run_episode(&world, engine, &EpisodeOptions::default(), |s| {
             if verbose {
                 println!("{:>4} {}", s.step, s.decision);

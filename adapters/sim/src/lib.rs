@@ -25,6 +25,7 @@
 pub mod detector;
 pub mod episode;
 pub mod freespace;
+pub mod generate;
 pub mod geometry;
 pub mod palette;
 pub mod physics;
@@ -40,6 +41,7 @@ pub use episode::{
     StepRecord,
 };
 pub use freespace::FloorFreeSpace;
+pub use generate::{GenerateError, GenerateOptions, Generator};
 pub use palette::{Palette, PaletteError, Rgb};
 pub use render::{Frame, Renderer};
 pub use scene::{Piece, PieceKind, Scene};

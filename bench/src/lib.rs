@@ -1,0 +1,27 @@
+//! geosem-bench: the navigation benchmark of geosem (issue 4).
+//!
+//! A [`Suite`] (a YAML file; the default one is embedded) expands into
+//! [`Episode`]s: a world (embedded, a file, or generated on the fly by
+//! geosem-sim's generator), a target, a start pose, and the shortest lattice
+//! path to a success pose. Every [`PolicyKind`] runs exactly these episodes in
+//! one loop ([`run::run_episode`]), in parallel over threads
+//! ([`run::run_suite`]), and [`report`] turns the rows into a Markdown
+//! table, a CSV with one row per episode and an SVG plot.
+//!
+//! ```no_run
+//! use geosem_bench::{report, run, PolicyKind, Suite};
+//! let suite = Suite::default_suite()?;
+//! let episodes = suite.plan(suite.seed)?;
+//! let rows = run::run_suite(&episodes, &[PolicyKind::Geosem, PolicyKind::Frontier], 2, &|_| {});
+//! println!("{}", report::markdown("default suite", &rows));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+pub mod policy;
+pub mod report;
+pub mod run;
+pub mod suite;
+
+pub use policy::{EgoView, EpisodeStart, Policy, PolicyError, PolicyKind};
+pub use run::{run_episode, run_suite, EndReason, EpisodeRow};
+pub use suite::{Episode, Suite, SuiteError, DEFAULT_SUITE_YAML};

@@ -1,0 +1,920 @@
+//! Policies behind one trait, so every one runs the same episodes in the
+//! same loop ([`crate::run::run_episode`]).
+//!
+//! A policy sees what geosem sees: the rendered RGB ego view and the outcome
+//! of its last action, plus the robot's own calibration from the world file
+//! (camera, step, rotation), which a real robot also knows. Only the
+//! [`Oracle`] reads the world's ground truth (walls, objects), to bound SPL
+//! from above.
+//!
+//! | policy | what it is |
+//! |---|---|
+//! | `geosem` | the engine: rules/policy.dl over the embedded knowledge |
+//! | `geosem-no-knowledge` | the same rules with every relation probability (`rel`, `target_zone`, `located_at`) flattened to one constant and online learning off: what the knowledge buys |
+//! | `frontier` | nearest-frontier exploration (Yamauchi 1997) on an occupancy grid built from the same RGB floor free space, dead-reckoned on the same lattice |
+//! | `random` | a random walk |
+//! | `oracle` | the shortest lattice path to the nearest success pose (ground truth) |
+//!
+//! `frontier` and `random` stop the way geosem's rules do: when the target
+//! is detected with confidence >= `found_confidence` (0.5) and the floor free
+//! space toward it is at most `found_distance` (or the move toward it is
+//! blocked); a glimpse of it (>= `glimpse_confidence`) makes them turn to it
+//! and drive toward it first.
+
+use geosem_engine::knowledge::{Knowledge, KnowledgeError, Value};
+use geosem_engine::{
+    Action, DetectError, Detection, Detector, Engine, EngineError, FreeSpace, FreeSpaceEstimator,
+    KnowledgeRows, Outcome, Perception, Pose, QuerySet, RgbImage, SceneLayout, StopReason,
+};
+use geosem_sim::physics::Lattice;
+use geosem_sim::{
+    engine_config_for, CameraSpec, ColourKeyDetector, ColourKeyOptions, FloorFreeSpace, Palette,
+    Sim, SimError, World,
+};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashMap, HashSet, VecDeque};
+use std::fmt;
+use std::str::FromStr;
+
+/// Why a policy could not start or decide.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PolicyError {
+    #[error("unknown policy {name:?} (known: {})", known.join(", "))]
+    Unknown { name: String, known: Vec<String> },
+    #[error(transparent)]
+    Engine(#[from] EngineError),
+    #[error(transparent)]
+    Knowledge(#[from] KnowledgeError),
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    #[error("detection failed: {0}")]
+    Detect(#[from] DetectError),
+    #[error("policy {0}: decide called before start")]
+    NotStarted(&'static str),
+}
+
+/// What a policy is told when an episode starts. `world` is for the robot's
+/// calibration (`world.robot`, `world.camera`); only the oracle may read the
+/// rest (walls, objects).
+pub struct EpisodeStart<'a> {
+    pub world: &'a World,
+    pub target: &'a str,
+    /// Seed for the policy's own randomness.
+    pub seed: u64,
+}
+
+/// One frame as the robot sees it.
+pub struct EgoView<'a> {
+    pub image: &'a RgbImage,
+    /// Event time of the frame, simulated seconds since the start.
+    pub time: f64,
+}
+
+/// A navigation policy: one call per frame, one action back.
+pub trait Policy: Send {
+    fn name(&self) -> &str;
+    /// Reset for a new episode.
+    fn start(&mut self, episode: &EpisodeStart<'_>) -> Result<(), PolicyError>;
+    /// The next action for this frame, after the last action ended with
+    /// `outcome` ([`Outcome::Start`] on the first frame).
+    fn decide(&mut self, view: &EgoView<'_>, outcome: Outcome) -> Result<Action, PolicyError>;
+}
+
+/// The built-in policies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[non_exhaustive]
+pub enum PolicyKind {
+    Geosem,
+    GeosemNoKnowledge,
+    Frontier,
+    Random,
+    Oracle,
+}
+
+impl PolicyKind {
+    pub const ALL: [PolicyKind; 5] = [
+        PolicyKind::Geosem,
+        PolicyKind::GeosemNoKnowledge,
+        PolicyKind::Frontier,
+        PolicyKind::Random,
+        PolicyKind::Oracle,
+    ];
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            PolicyKind::Geosem => "geosem",
+            PolicyKind::GeosemNoKnowledge => "geosem-no-knowledge",
+            PolicyKind::Frontier => "frontier",
+            PolicyKind::Random => "random",
+            PolicyKind::Oracle => "oracle",
+        }
+    }
+
+    /// A fresh policy of this kind.
+    pub fn build(&self) -> Box<dyn Policy> {
+        match self {
+            PolicyKind::Geosem => Box::new(GeosemPolicy::new()),
+            PolicyKind::GeosemNoKnowledge => Box::new(GeosemPolicy::no_knowledge(FLAT_PROBABILITY)),
+            PolicyKind::Frontier => Box::new(FrontierPolicy::default()),
+            PolicyKind::Random => Box::new(RandomPolicy::default()),
+            PolicyKind::Oracle => Box::new(Oracle::default()),
+        }
+    }
+
+    /// A comma-separated list (`geosem,frontier`); `all` for every policy.
+    pub fn parse_list(s: &str) -> Result<Vec<PolicyKind>, PolicyError> {
+        if s.trim() == "all" {
+            return Ok(PolicyKind::ALL.to_vec());
+        }
+        let mut out = Vec::new();
+        for name in s.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+            let k: PolicyKind = name.parse()?;
+            if !out.contains(&k) {
+                out.push(k);
+            }
+        }
+        Ok(out)
+    }
+}
+
+impl fmt::Display for PolicyKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for PolicyKind {
+    type Err = PolicyError;
+    fn from_str(s: &str) -> Result<PolicyKind, PolicyError> {
+        PolicyKind::ALL
+            .iter()
+            .find(|k| k.name() == s)
+            .copied()
+            .ok_or_else(|| PolicyError::Unknown {
+                name: s.to_string(),
+                known: PolicyKind::ALL
+                    .iter()
+                    .map(|k| k.name().to_string())
+                    .collect(),
+            })
+    }
+}
+
+// ------------------------------------------------------------------ geosem
+
+/// The probability every relation gets in `geosem-no-knowledge`.
+pub const FLAT_PROBABILITY: f64 = 0.5;
+/// The knowledge relations whose last column is a probability.
+pub const PROBABILITY_RELATIONS: [&str; 3] = ["rel", "target_zone", "located_at"];
+
+/// The knowledge rows with the probability column of every
+/// [`PROBABILITY_RELATIONS`] row replaced by `p`.
+pub fn flatten_probabilities(rows: &KnowledgeRows, p: f64) -> KnowledgeRows {
+    let mut out = rows.clone();
+    for name in PROBABILITY_RELATIONS {
+        if let Some(rs) = out.get_mut(name) {
+            for r in rs.iter_mut() {
+                if let Some(last) = r.last_mut() {
+                    if matches!(last, Value::Number(_)) {
+                        *last = Value::Number(p);
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The engine with the embedded rules, queries and ontology, on the
+/// colour-key detector and the floor free-space estimator.
+pub struct GeosemPolicy {
+    flatten: Option<f64>,
+    state: Option<(Engine, Perception)>,
+}
+
+impl GeosemPolicy {
+    pub fn new() -> GeosemPolicy {
+        GeosemPolicy {
+            flatten: None,
+            state: None,
+        }
+    }
+    /// The ablation: every relation probability set to `p`, no online learning.
+    pub fn no_knowledge(p: f64) -> GeosemPolicy {
+        GeosemPolicy {
+            flatten: Some(p),
+            state: None,
+        }
+    }
+}
+
+impl Default for GeosemPolicy {
+    fn default() -> Self {
+        GeosemPolicy::new()
+    }
+}
+
+impl Policy for GeosemPolicy {
+    fn name(&self) -> &str {
+        match self.flatten {
+            None => "geosem",
+            Some(_) => "geosem-no-knowledge",
+        }
+    }
+
+    fn start(&mut self, ep: &EpisodeStart<'_>) -> Result<(), PolicyError> {
+        let mut config = engine_config_for(ep.world);
+        if self.flatten.is_some() {
+            config.learn_online = false;
+        }
+        let mut engine = Engine::new(
+            config,
+            Knowledge::embedded()?,
+            QuerySet::embedded()?,
+            ep.target,
+        )?;
+        if let Some(p) = self.flatten {
+            let rows = flatten_probabilities(engine.knowledge_rows(), p);
+            engine.set_knowledge_rows(rows);
+        }
+        let (detector, free) = ego_perception(ep.world);
+        let perception =
+            Perception::new(Box::new(detector), Box::new(free), engine.layout().clone());
+        self.state = Some((engine, perception));
+        Ok(())
+    }
+
+    fn decide(&mut self, view: &EgoView<'_>, outcome: Outcome) -> Result<Action, PolicyError> {
+        let (engine, perception) = self
+            .state
+            .as_mut()
+            .ok_or(PolicyError::NotStarted("geosem"))?;
+        let obs = perception.observe(view.image, view.time)?;
+        Ok(engine.decide(&obs, outcome)?.action)
+    }
+}
+
+/// The detector and free-space estimator every ego-view policy uses: the
+/// same as `geosem run` (noise-free colour key, default palette).
+fn ego_perception(world: &World) -> (ColourKeyDetector, FloorFreeSpace) {
+    let palette = Palette::default();
+    let floor = palette.floor;
+    (
+        ColourKeyDetector::new(palette, ColourKeyOptions::default()),
+        FloorFreeSpace::new(world.camera, floor),
+    )
+}
+
+// -------------------------------------------------------- target approach
+
+/// Turn to a glimpsed target, drive to it, stop when it is seen and near:
+/// the stopping rule of rules/policy.dl, in Rust, for the baselines.
+struct Approach {
+    target: String,
+    found_confidence: f32,
+    glimpse_confidence: f32,
+    found_distance: f32,
+    turn_threshold: f32,
+    layout: SceneLayout,
+}
+
+impl Approach {
+    fn new(world: &World, target: &str) -> Approach {
+        let config = engine_config_for(world);
+        let p = |k: &str, d: f64| config.params.get(k).copied().unwrap_or(d) as f32;
+        let half_turn = 0.5 * config.rotation_deg as f32 / (config.hfov_deg as f32).max(1.0);
+        Approach {
+            target: target.to_string(),
+            found_confidence: p("found_confidence", 0.5),
+            glimpse_confidence: p("glimpse_confidence", 0.3),
+            found_distance: p("found_distance", 1.2),
+            turn_threshold: half_turn.min(0.45),
+            layout: config.layout,
+        }
+    }
+
+    /// `None` when the target is not in view (or the way to a mere glimpse
+    /// is blocked): explore instead.
+    fn decide(
+        &self,
+        dets: &[Detection],
+        free: &FreeSpace,
+        size: (u32, u32),
+        blocked_ahead: bool,
+    ) -> Option<Action> {
+        let d = dets
+            .iter()
+            .filter(|d| d.class == self.target && d.confidence >= self.glimpse_confidence)
+            .max_by(|a, b| a.confidence.total_cmp(&b.confidence))?;
+        let x = d.bbox.center().0 / size.0.max(1) as f32;
+        let centred = (x - 0.5).abs() <= self.turn_threshold;
+        let area = self.layout.area_of(&d.bbox, size)?;
+        let room = free.per_area.get(area).copied().unwrap_or(f32::INFINITY);
+        let seen = d.confidence >= self.found_confidence;
+        if seen && ((room > 0.0 && room <= self.found_distance) || (blocked_ahead && centred)) {
+            return Some(Action::Stop(StopReason::Found));
+        }
+        if x < 0.5 - self.turn_threshold {
+            return Some(Action::RotateLeft);
+        }
+        if x > 0.5 + self.turn_threshold {
+            return Some(Action::RotateRight);
+        }
+        (!blocked_ahead).then_some(Action::Forward)
+    }
+}
+
+/// Dead reckoning on the robot's own lattice (cells of one step from the
+/// start, headings in rotation steps), as the engine's GeoSem map does.
+fn reckon(pose: Lattice, last: Option<Action>, outcome: Outcome) -> Lattice {
+    match (last, outcome) {
+        (Some(Action::Forward), Outcome::Moved) => pose.moved(1),
+        (Some(Action::Backward), Outcome::Moved) => pose.moved(-1),
+        (Some(Action::RotateLeft), _) => pose.turned(1),
+        (Some(Action::RotateRight), _) => pose.turned(-1),
+        _ => pose,
+    }
+}
+
+/// Rotations from heading `from` to `to` the short way round.
+fn turns(from: u8, to: u8, headings: u8) -> Vec<Action> {
+    let n = headings as i32;
+    let d = (to as i32 - from as i32).rem_euclid(n);
+    if d <= n / 2 {
+        vec![Action::RotateLeft; d as usize]
+    } else {
+        vec![Action::RotateRight; (n - d) as usize]
+    }
+}
+
+// ---------------------------------------------------------------- frontier
+
+/// Range up to which the floor boundary is trusted, metres.
+const RANGE: f32 = 3.0;
+/// Every how many image columns a ray is cast into the grid.
+const COLUMN_STRIDE: usize = 4;
+
+/// Nearest-frontier exploration (Yamauchi 1997): an occupancy grid in the
+/// start frame from the floor boundary of each image column
+/// ([`FloorFreeSpace::column_distances`], the estimator geosem reads per
+/// area), frontiers are known-free lattice cells next to unknown ones, and
+/// the robot drives the cheapest lattice path (time of turns and moves) to
+/// the nearest frontier, facing the unknown. Blocked moves are remembered.
+#[derive(Default)]
+pub struct FrontierPolicy {
+    state: Option<Frontier>,
+}
+
+struct Frontier {
+    approach: Approach,
+    detector: ColourKeyDetector,
+    free: FloorFreeSpace,
+    camera: CameraSpec,
+    step: f32,
+    res: f32,
+    pose: Lattice,
+    last: Option<Action>,
+    /// (free hits, occupied hits) per grid cell.
+    grid: HashMap<(i32, i32), (u16, u16)>,
+    blocked: HashSet<((i32, i32), (i32, i32))>,
+    visited: HashSet<(i32, i32)>,
+    plan: VecDeque<Action>,
+    goal: Option<(i32, i32, u8)>,
+    done_goals: HashSet<(i32, i32, u8)>,
+    scan_left: u32,
+    idle_turns: u32,
+    turn_s: f64,
+    move_s: f64,
+}
+
+impl Policy for FrontierPolicy {
+    fn name(&self) -> &str {
+        "frontier"
+    }
+
+    fn start(&mut self, ep: &EpisodeStart<'_>) -> Result<(), PolicyError> {
+        let r = &ep.world.robot;
+        let (detector, free) = ego_perception(ep.world);
+        let pose = Lattice::new(r.rotation_step);
+        let mut visited = HashSet::new();
+        visited.insert((0, 0));
+        self.state = Some(Frontier {
+            approach: Approach::new(ep.world, ep.target),
+            detector,
+            free,
+            camera: ep.world.camera,
+            step: r.step,
+            res: r.step * 0.5,
+            scan_left: pose.headings as u32,
+            pose,
+            last: None,
+            grid: HashMap::new(),
+            blocked: HashSet::new(),
+            visited,
+            plan: VecDeque::new(),
+            goal: None,
+            done_goals: HashSet::new(),
+            idle_turns: 0,
+            turn_s: (r.rotation_step / r.angular_speed) as f64,
+            move_s: (r.step / r.linear_speed) as f64,
+        });
+        Ok(())
+    }
+
+    fn decide(&mut self, view: &EgoView<'_>, outcome: Outcome) -> Result<Action, PolicyError> {
+        let s = self
+            .state
+            .as_mut()
+            .ok_or(PolicyError::NotStarted("frontier"))?;
+        s.decide(view.image, outcome)
+    }
+}
+
+/// A lattice cell and heading.
+type LatticeState = (i32, i32, u8);
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum CellState {
+    Unknown,
+    Free,
+    Occupied,
+}
+
+impl Frontier {
+    fn decide(&mut self, image: &RgbImage, outcome: Outcome) -> Result<Action, PolicyError> {
+        let before = (self.pose.i, self.pose.j);
+        if let (Some(Action::Forward), Outcome::Blocked) = (self.last, outcome) {
+            let ahead = self.pose.moved(1);
+            self.blocked.insert((before, (ahead.i, ahead.j)));
+            self.plan.clear();
+        }
+        self.pose = reckon(self.pose, self.last, outcome);
+        self.visited.insert((self.pose.i, self.pose.j));
+        let dets = self.detector.detect(image)?;
+        let fs = self.free.estimate(image, &self.approach.layout);
+        self.integrate(image);
+        let here = (self.pose.i, self.pose.j);
+        let ahead = self.pose.moved(1);
+        let blocked_ahead = self.blocked.contains(&(here, (ahead.i, ahead.j)));
+        let action = match self
+            .approach
+            .decide(&dets, &fs, image.dimensions(), blocked_ahead)
+        {
+            Some(a) => {
+                self.plan.clear();
+                self.goal = None;
+                a
+            }
+            None => self.explore(),
+        };
+        self.last = Some(action);
+        Ok(action)
+    }
+
+    fn explore(&mut self) -> Action {
+        if self.scan_left > 0 {
+            self.scan_left -= 1;
+            return Action::RotateLeft;
+        }
+        let here = (self.pose.i, self.pose.j, self.pose.heading);
+        if self.goal == Some(here) {
+            self.done_goals.insert(here);
+            self.goal = None;
+            self.plan.clear();
+        }
+        let valid = match self.plan.front() {
+            Some(Action::Forward) => {
+                let a = self.pose.moved(1);
+                self.passable((self.pose.i, self.pose.j), (a.i, a.j))
+            }
+            Some(_) => true,
+            None => false,
+        };
+        if !valid {
+            self.plan.clear();
+            self.replan();
+        }
+        match self.plan.pop_front() {
+            Some(a) => {
+                self.idle_turns = 0;
+                a
+            }
+            None if self.idle_turns < self.pose.headings as u32 => {
+                self.idle_turns += 1;
+                Action::RotateLeft
+            }
+            None => Action::Stop(StopReason::NotFound),
+        }
+    }
+
+    fn cell_of(&self, x: f32, y: f32) -> (i32, i32) {
+        ((x / self.res).floor() as i32, (y / self.res).floor() as i32)
+    }
+
+    fn state_of(&self, c: (i32, i32)) -> CellState {
+        match self.grid.get(&c) {
+            None => CellState::Unknown,
+            Some(&(f, o)) if o > 0 && 2 * o as u32 >= f as u32 => CellState::Occupied,
+            Some(&(f, _)) if f > 0 => CellState::Free,
+            Some(_) => CellState::Unknown,
+        }
+    }
+
+    fn node_xy(&self, n: (i32, i32)) -> (f32, f32) {
+        (n.0 as f32 * self.step, n.1 as f32 * self.step)
+    }
+
+    /// Rays of the image's floor boundary into the grid.
+    fn integrate(&mut self, image: &RgbImage) {
+        let (w, h) = image.dimensions();
+        let cols = self.free.column_distances(image);
+        let f = self.camera.focal_px(w);
+        let blind = self.free.blind_distance(w, h);
+        let (px, py) = self.node_xy((self.pose.i, self.pose.j));
+        let yaw = self.pose.heading_angle();
+        let mut free_cells = Vec::new();
+        let mut occ_cells = Vec::new();
+        for u in (0..w as usize).step_by(COLUMN_STRIDE) {
+            let a = yaw - ((u as f32 + 0.5 - w as f32 * 0.5) / f).atan();
+            let (c, s) = (a.cos(), a.sin());
+            let d = cols[u];
+            let (free_to, occ_at) = if d <= 0.0 {
+                (0.0, Some(blind * 0.8))
+            } else if !d.is_finite() || d > RANGE {
+                (RANGE, None)
+            } else {
+                ((d - 0.05).max(0.0), Some(d + 0.05))
+            };
+            let mut t = 0.0;
+            let dt = self.res * 0.5;
+            while t <= free_to {
+                free_cells.push(self.cell_of(px + c * t, py + s * t));
+                t += dt;
+            }
+            if let Some(o) = occ_at {
+                occ_cells.push(self.cell_of(px + c * o, py + s * o));
+            }
+        }
+        free_cells.sort_unstable();
+        free_cells.dedup();
+        occ_cells.sort_unstable();
+        occ_cells.dedup();
+        for c in free_cells {
+            let e = self.grid.entry(c).or_insert((0, 0));
+            e.0 = e.0.saturating_add(1);
+        }
+        for c in occ_cells {
+            let e = self.grid.entry(c).or_insert((0, 0));
+            e.1 = e.1.saturating_add(1);
+        }
+        // The robot stands here: its cell is floor.
+        let c = self.cell_of(px, py);
+        let e = self.grid.entry(c).or_insert((0, 0));
+        e.0 = e.0.saturating_add(2);
+    }
+
+    /// Known floor at a lattice node, no obstacle within the robot's radius.
+    fn traversable(&self, n: (i32, i32), cache: &mut HashMap<(i32, i32), bool>) -> bool {
+        if let Some(&t) = cache.get(&n) {
+            return t;
+        }
+        let (x, y) = self.node_xy(n);
+        let c = self.cell_of(x, y);
+        let t = (self.visited.contains(&n) || self.state_of(c) == CellState::Free) && {
+            let r = 0.22;
+            let k = (r / self.res).ceil() as i32;
+            let mut ok = true;
+            'scan: for di in -k..=k {
+                for dj in -k..=k {
+                    let q = (c.0 + di, c.1 + dj);
+                    if self.state_of(q) != CellState::Occupied {
+                        continue;
+                    }
+                    // Distance from the node to the nearest point of the cell.
+                    let (qx0, qy0) = (q.0 as f32 * self.res, q.1 as f32 * self.res);
+                    let dx = (qx0 - x).max(x - (qx0 + self.res)).max(0.0);
+                    let dy = (qy0 - y).max(y - (qy0 + self.res)).max(0.0);
+                    if (dx * dx + dy * dy).sqrt() < r {
+                        ok = false;
+                        break 'scan;
+                    }
+                }
+            }
+            ok
+        };
+        cache.insert(n, t);
+        t
+    }
+
+    fn passable(&self, a: (i32, i32), b: (i32, i32)) -> bool {
+        let mut cache = HashMap::new();
+        !self.blocked.contains(&(a, b)) && self.traversable(b, &mut cache)
+    }
+
+    /// Dijkstra over (node, heading) in seconds to the nearest frontier
+    /// state: a known-free node facing an unknown neighbour.
+    fn replan(&mut self) {
+        let n = self.pose.headings;
+        let start = (self.pose.i, self.pose.j, self.pose.heading);
+        let mut cache = HashMap::new();
+        let mut best: HashMap<(i32, i32, u8), u64> = HashMap::new();
+        let mut prev: HashMap<LatticeState, (LatticeState, Action)> = HashMap::new();
+        let mut heap = BinaryHeap::new();
+        best.insert(start, 0);
+        heap.push(Reverse((0u64, start)));
+        let ms = |s: f64| (s * 1000.0).round() as u64;
+        let mut found = None;
+        let mut expanded = 0usize;
+        while let Some(Reverse((cost, st))) = heap.pop() {
+            if best.get(&st).is_some_and(|&b| b < cost) {
+                continue;
+            }
+            expanded += 1;
+            if expanded > 200_000 {
+                break;
+            }
+            let l = Lattice {
+                i: st.0,
+                j: st.1,
+                heading: st.2,
+                headings: n,
+            };
+            let ahead = l.moved(1);
+            let node = (st.0, st.1);
+            if st != start && !self.done_goals.contains(&st) {
+                let (ax, ay) = self.node_xy((ahead.i, ahead.j));
+                if self.state_of(self.cell_of(ax, ay)) == CellState::Unknown
+                    && !self.visited.contains(&(ahead.i, ahead.j))
+                {
+                    found = Some(st);
+                    break;
+                }
+            }
+            let diagonal = ahead.i != st.0 && ahead.j != st.1;
+            let mut edges = vec![
+                (
+                    (st.0, st.1, l.turned(1).heading),
+                    Action::RotateLeft,
+                    ms(self.turn_s),
+                ),
+                (
+                    (st.0, st.1, l.turned(-1).heading),
+                    Action::RotateRight,
+                    ms(self.turn_s),
+                ),
+            ];
+            let next = (ahead.i, ahead.j);
+            if !self.blocked.contains(&(node, next)) && self.traversable(next, &mut cache) {
+                let c = if diagonal {
+                    self.move_s * std::f64::consts::SQRT_2
+                } else {
+                    self.move_s
+                };
+                edges.push(((next.0, next.1, st.2), Action::Forward, ms(c)));
+            }
+            for (to, a, c) in edges {
+                let nc = cost + c;
+                if best.get(&to).is_none_or(|&b| nc < b) {
+                    best.insert(to, nc);
+                    prev.insert(to, (st, a));
+                    heap.push(Reverse((nc, to)));
+                }
+            }
+        }
+        let Some(goal) = found else {
+            self.goal = None;
+            return;
+        };
+        let mut actions = Vec::new();
+        let mut cur = goal;
+        while cur != start {
+            let Some(&(p, a)) = prev.get(&cur) else { break };
+            actions.push(a);
+            cur = p;
+        }
+        actions.reverse();
+        self.plan = actions.into();
+        self.goal = Some(goal);
+    }
+}
+
+// ------------------------------------------------------------------ random
+
+/// A random walk: forward while the floor ahead is free, otherwise (and now
+/// and then) a few turns in a random direction.
+#[derive(Default)]
+pub struct RandomPolicy {
+    state: Option<RandomWalk>,
+}
+
+struct RandomWalk {
+    rng: ChaCha8Rng,
+    approach: Approach,
+    detector: ColourKeyDetector,
+    free: FloorFreeSpace,
+    last: Option<Action>,
+    turn: Action,
+    turns_left: u32,
+}
+
+impl Policy for RandomPolicy {
+    fn name(&self) -> &str {
+        "random"
+    }
+
+    fn start(&mut self, ep: &EpisodeStart<'_>) -> Result<(), PolicyError> {
+        let (detector, free) = ego_perception(ep.world);
+        self.state = Some(RandomWalk {
+            rng: ChaCha8Rng::seed_from_u64(ep.seed ^ 0x7261_6e64_6f6d),
+            approach: Approach::new(ep.world, ep.target),
+            detector,
+            free,
+            last: None,
+            turn: Action::RotateLeft,
+            turns_left: 0,
+        });
+        Ok(())
+    }
+
+    fn decide(&mut self, view: &EgoView<'_>, outcome: Outcome) -> Result<Action, PolicyError> {
+        let s = self
+            .state
+            .as_mut()
+            .ok_or(PolicyError::NotStarted("random"))?;
+        let dets = s.detector.detect(view.image)?;
+        let fs = s.free.estimate(view.image, &s.approach.layout);
+        let blocked = s.last == Some(Action::Forward) && outcome == Outcome::Blocked;
+        let action = if let Some(a) =
+            s.approach
+                .decide(&dets, &fs, view.image.dimensions(), blocked)
+        {
+            a
+        } else if s.turns_left > 0 {
+            s.turns_left -= 1;
+            s.turn
+        } else {
+            let middle = fs
+                .per_area
+                .get(fs.per_area.len() / 2)
+                .copied()
+                .unwrap_or(0.0);
+            if !blocked && middle > 0.5 && s.rng.random::<f32>() < 0.85 {
+                Action::Forward
+            } else {
+                s.turn = if s.rng.random::<bool>() {
+                    Action::RotateLeft
+                } else {
+                    Action::RotateRight
+                };
+                s.turns_left = s.rng.random_range(0..3);
+                s.turn
+            }
+        };
+        s.last = Some(action);
+        Ok(action)
+    }
+}
+
+// ------------------------------------------------------------------ oracle
+
+/// The upper bound: the shortest path on the robot's lattice to the nearest
+/// success pose, from the world's ground truth (its own copy of the
+/// simulator, driven with the same actions). SPL is 1 up to turns, which
+/// cost time but no path length.
+#[derive(Default)]
+pub struct Oracle {
+    state: Option<(Sim, String, VecDeque<Action>)>,
+}
+
+impl Oracle {
+    /// Actions from the simulator's current pose to a success pose, ending
+    /// with a stop; `None` when no success pose is reachable.
+    pub fn plan(sim: &Sim, target: &str) -> Option<VecDeque<Action>> {
+        let dist = sim.lattice_distances(200_000);
+        let world = sim.world();
+        let pose = sim.lattice_pose();
+        let headings = if world.robot.rotation_step >= 90.0 {
+            4
+        } else {
+            8
+        };
+        let targets: Vec<(f32, f32)> = world
+            .instances_of(target)
+            .map(|i| (world.objects[i].at[0], world.objects[i].at[1]))
+            .collect();
+        let mut cells: Vec<(&(i32, i32), &f64)> = dist.iter().collect();
+        cells.sort_by(|a, b| a.1.total_cmp(b.1).then(a.0.cmp(b.0)));
+        let mut goal = None;
+        'cells: for (&(i, j), _) in cells {
+            let (x, y, _) = sim.lattice_to_world(Pose {
+                x: i,
+                y: j,
+                heading: 0,
+            });
+            if !targets
+                .iter()
+                .any(|t| ((t.0 - x).powi(2) + (t.1 - y).powi(2)).sqrt() <= world.success_distance)
+            {
+                continue;
+            }
+            for h in 0..headings {
+                if sim.is_success_at(
+                    sim.lattice_to_world(Pose {
+                        x: i,
+                        y: j,
+                        heading: h,
+                    }),
+                    target,
+                ) {
+                    goal = Some((i, j, h));
+                    break 'cells;
+                }
+            }
+        }
+        let (gi, gj, gh) = goal?;
+        // Walk back along cells whose distances add up.
+        let step = world.robot.step as f64;
+        let mut path = vec![(gi, gj)];
+        let mut cur = (gi, gj);
+        let start = (pose.x, pose.y);
+        while cur != start {
+            let d = *dist.get(&cur)?;
+            let mut next = None;
+            for h in 0..headings {
+                let l = Lattice {
+                    i: cur.0,
+                    j: cur.1,
+                    heading: h,
+                    headings,
+                }
+                .moved(-1);
+                let p = (l.i, l.j);
+                let c = if l.i != cur.0 && l.j != cur.1 {
+                    step * std::f64::consts::SQRT_2
+                } else {
+                    step
+                };
+                if dist.get(&p).is_some_and(|&dp| (dp + c - d).abs() < 1e-6) {
+                    next = Some(p);
+                    break;
+                }
+            }
+            cur = next?;
+            path.push(cur);
+        }
+        path.reverse();
+        let mut actions = VecDeque::new();
+        let mut heading = pose.heading;
+        for w in path.windows(2) {
+            let want = (0..headings).find(|&h| {
+                let l = Lattice {
+                    i: w[0].0,
+                    j: w[0].1,
+                    heading: h,
+                    headings,
+                }
+                .moved(1);
+                (l.i, l.j) == w[1]
+            })?;
+            actions.extend(turns(heading, want, headings));
+            actions.push_back(Action::Forward);
+            heading = want;
+        }
+        actions.extend(turns(heading, gh, headings));
+        actions.push_back(Action::Stop(StopReason::Found));
+        Some(actions)
+    }
+}
+
+impl Policy for Oracle {
+    fn name(&self) -> &str {
+        "oracle"
+    }
+
+    fn start(&mut self, ep: &EpisodeStart<'_>) -> Result<(), PolicyError> {
+        let sim = Sim::new(ep.world, ep.seed)?;
+        let plan = Oracle::plan(&sim, ep.target).unwrap_or_default();
+        self.state = Some((sim, ep.target.to_string(), plan));
+        Ok(())
+    }
+
+    fn decide(&mut self, _view: &EgoView<'_>, outcome: Outcome) -> Result<Action, PolicyError> {
+        let (sim, target, plan) = self
+            .state
+            .as_mut()
+            .ok_or(PolicyError::NotStarted("oracle"))?;
+        if outcome == Outcome::Blocked {
+            *plan = Oracle::plan(sim, target).unwrap_or_default();
+        }
+        let action = plan
+            .pop_front()
+            .unwrap_or(Action::Stop(StopReason::NotFound));
+        if !action.is_stop() {
+            sim.execute(action);
+        }
+        Ok(action)
+    }
+}

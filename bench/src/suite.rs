@@ -1,0 +1,457 @@
+//! Suites: which episodes a benchmark runs. A suite is a YAML file of
+//! entries, each a world (embedded name, a file, or generated on the fly by
+//! kind and seed range), targets and a number of start poses; [`Suite::plan`]
+//! expands it into concrete [`Episode`]s, the same for every policy.
+//!
+//! ```yaml
+//! name: small
+//! seed: 1            # start poses and the random policy; `geosem bench --seed` overrides
+//! max_steps: 500
+//! entries:
+//!   - { world: paper-cup, world_start: true, starts: 2 }
+//!   - { generate: { kind: house, seeds: [1, 4], rooms: [3, 10] }, starts: 1 }
+//! ```
+//!
+//! A generated world is `geosem world generate --seed S --kind K --rooms R`
+//! exactly, so any episode can be re-run by hand. Start poses are drawn
+//! with [`geosem_sim::generate::sample_start`] (grid point, reachable success
+//! pose at least `min_shortest` metres away), seeded by the suite seed, the
+//! entry and the world.
+
+use geosem_sim::generate::{sample_start, GenerateOptions, Generator, Kind};
+use geosem_sim::{Sim, StartPose, World};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::Deserialize;
+use serde_saphyr::Spanned;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// The default suite (`bench/suites/default.yaml`), embedded.
+pub const DEFAULT_SUITE_YAML: &str = include_str!("../suites/default.yaml");
+
+/// A suite could not be read, parsed or expanded.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SuiteError {
+    #[error("{path}: cannot read suite: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{file}:{line}:{column}: {message}")]
+    Parse {
+        file: String,
+        line: u32,
+        column: u32,
+        message: String,
+    },
+    #[error("{file}:{line}: {field}: {problem}")]
+    Invalid {
+        file: String,
+        line: u32,
+        field: String,
+        problem: String,
+    },
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SuiteFile {
+    #[serde(default)]
+    name: Option<String>,
+    #[serde(default)]
+    seed: u64,
+    #[serde(default)]
+    max_steps: Option<u32>,
+    #[serde(default = "default_min_shortest")]
+    min_shortest: f32,
+    entries: Vec<Spanned<Entry>>,
+}
+
+fn default_min_shortest() -> f32 {
+    1.5
+}
+
+/// One line of a suite.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Entry {
+    /// An embedded world name or a file (relative to the suite file).
+    #[serde(default)]
+    world: Option<String>,
+    #[serde(default)]
+    generate: Option<GenerateSpec>,
+    /// Classes to find; the world's own target when empty.
+    #[serde(default)]
+    targets: Vec<String>,
+    /// Start poses drawn per world and target.
+    #[serde(default = "one")]
+    starts: u32,
+    /// Also run from the world file's own start pose.
+    #[serde(default)]
+    world_start: bool,
+}
+
+fn one() -> u32 {
+    1
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GenerateSpec {
+    kind: String,
+    /// Inclusive range of generator seeds.
+    seeds: [u64; 2],
+    /// Inclusive range of room counts, cycled over the seeds; drawn by the
+    /// generator when absent.
+    #[serde(default)]
+    rooms: Option<[u32; 2]>,
+}
+
+/// A parsed suite.
+#[derive(Debug, Clone)]
+pub struct Suite {
+    pub name: String,
+    pub seed: u64,
+    pub max_steps: Option<u32>,
+    pub min_shortest: f32,
+    file: String,
+    base: Option<PathBuf>,
+    entries: Vec<(u32, Entry)>,
+}
+
+/// One episode: a world with its start pose set, a target, a seed, and the
+/// shortest lattice path to a success pose (SPL's denominator, computed
+/// once here for every policy).
+#[derive(Debug, Clone)]
+pub struct Episode {
+    /// Position in the suite, from 0.
+    pub index: usize,
+    pub world: Arc<World>,
+    /// For tables: the embedded world's name, or `generated-house` etc.
+    pub group: String,
+    pub target: String,
+    pub seed: u64,
+    pub start: StartPose,
+    pub shortest: f64,
+}
+
+impl Suite {
+    /// The embedded default suite.
+    pub fn default_suite() -> Result<Suite, SuiteError> {
+        Suite::from_yaml_str(DEFAULT_SUITE_YAML, "bench/suites/default.yaml", None)
+    }
+
+    /// Reads a suite file; world files in it are relative to its directory.
+    pub fn load(path: impl AsRef<Path>) -> Result<Suite, SuiteError> {
+        let path = path.as_ref();
+        let label = path.display().to_string();
+        let src = std::fs::read_to_string(path).map_err(|source| SuiteError::Io {
+            path: label.clone(),
+            source,
+        })?;
+        Suite::from_yaml_str(&src, &label, path.parent().map(Path::to_path_buf))
+    }
+
+    /// Parses a suite's text; `file` labels messages.
+    pub fn from_yaml_str(
+        src: &str,
+        file: &str,
+        base: Option<PathBuf>,
+    ) -> Result<Suite, SuiteError> {
+        let raw: SuiteFile = serde_saphyr::from_str(src).map_err(|e| {
+            let (line, column) = e
+                .location()
+                .map(|l| (l.line() as u32, l.column() as u32))
+                .unwrap_or((0, 0));
+            SuiteError::Parse {
+                file: file.to_string(),
+                line,
+                column,
+                message: e
+                    .without_snippet()
+                    .to_string()
+                    .lines()
+                    .next()
+                    .unwrap_or("")
+                    .to_string(),
+            }
+        })?;
+        let name = raw.name.unwrap_or_else(|| {
+            Path::new(file)
+                .file_stem()
+                .and_then(|s| s.to_str())
+                .unwrap_or("suite")
+                .to_string()
+        });
+        let suite = Suite {
+            name,
+            seed: raw.seed,
+            max_steps: raw.max_steps,
+            min_shortest: raw.min_shortest,
+            file: file.to_string(),
+            base,
+            entries: raw
+                .entries
+                .into_iter()
+                .map(|e| (e.referenced.line().min(u32::MAX as u64) as u32, e.value))
+                .collect(),
+        };
+        suite.check()?;
+        Ok(suite)
+    }
+
+    /// Where the suite came from.
+    pub fn source_file(&self) -> &str {
+        &self.file
+    }
+
+    fn invalid(&self, line: u32, field: String, problem: impl Into<String>) -> SuiteError {
+        SuiteError::Invalid {
+            file: self.file.clone(),
+            line,
+            field,
+            problem: problem.into(),
+        }
+    }
+
+    fn check(&self) -> Result<(), SuiteError> {
+        if self.max_steps == Some(0) {
+            return Err(self.invalid(0, "max_steps".into(), "must be positive"));
+        }
+        if self.entries.is_empty() {
+            return Err(self.invalid(0, "entries".into(), "a suite needs at least one entry"));
+        }
+        for (i, (line, e)) in self.entries.iter().enumerate() {
+            let f = |s: &str| format!("entries[{i}]{s}");
+            match (&e.world, &e.generate) {
+                (Some(_), None) => {}
+                (None, Some(g)) => {
+                    g.kind
+                        .parse::<Kind>()
+                        .map_err(|err| self.invalid(*line, f(".generate.kind"), err.to_string()))?;
+                    if g.seeds[0] > g.seeds[1] {
+                        return Err(self.invalid(
+                            *line,
+                            f(".generate.seeds"),
+                            "needs [first, last] with first <= last",
+                        ));
+                    }
+                    if g.seeds[1] - g.seeds[0] > 10_000 {
+                        return Err(self.invalid(
+                            *line,
+                            f(".generate.seeds"),
+                            "more than 10000 worlds",
+                        ));
+                    }
+                    if let Some([a, b]) = g.rooms {
+                        if a > b
+                            || a < geosem_sim::generate::MIN_ROOMS
+                            || b > geosem_sim::generate::MAX_ROOMS
+                        {
+                            return Err(self.invalid(
+                                *line,
+                                f(".generate.rooms"),
+                                "needs [min, max] within 3..=10",
+                            ));
+                        }
+                    }
+                }
+                _ => {
+                    return Err(self.invalid(
+                        *line,
+                        f(""),
+                        "give exactly one of `world` or `generate`",
+                    ));
+                }
+            }
+            if e.starts == 0 && !e.world_start {
+                return Err(self.invalid(
+                    *line,
+                    f(".starts"),
+                    "no start poses (starts: 0 and no world_start)",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Expands the suite into episodes: loads or generates every world,
+    /// draws start poses and computes each episode's shortest path, over
+    /// all cores. Deterministic per suite and seed.
+    pub fn plan(&self, seed: u64) -> Result<Vec<Episode>, SuiteError> {
+        let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let generator = Generator::embedded()
+            .map_err(|e| self.invalid(0, "generator".into(), e.to_string()))?;
+        // 1. Where each world comes from.
+        enum Source {
+            Named(String),
+            Generated(GenerateOptions),
+        }
+        let mut sources: Vec<(usize, Source)> = Vec::new();
+        for (k, (line, e)) in self.entries.iter().enumerate() {
+            if let Some(spec) = &e.world {
+                sources.push((k, Source::Named(spec.clone())));
+            }
+            if let Some(g) = &e.generate {
+                let kind: Kind = g.kind.parse().map_err(|err: geosem_sim::GenerateError| {
+                    self.invalid(
+                        *line,
+                        format!("entries[{k}].generate.kind"),
+                        err.to_string(),
+                    )
+                })?;
+                for s in g.seeds[0]..=g.seeds[1] {
+                    let rooms = g
+                        .rooms
+                        .map(|[a, b]| a + ((s - g.seeds[0]) % (b - a + 1) as u64) as u32);
+                    sources.push((
+                        k,
+                        Source::Generated(GenerateOptions {
+                            kind,
+                            seed: s,
+                            rooms,
+                            target: None,
+                        }),
+                    ));
+                }
+            }
+        }
+        // 2. The worlds, in parallel.
+        let worlds = crate::run::par_map(&sources, jobs, |(k, src)| {
+            let line = self.entries[*k].0;
+            match src {
+                Source::Named(spec) => {
+                    let world = if World::embedded_names().contains(&spec.as_str()) {
+                        World::embedded(spec)
+                    } else {
+                        let p = match &self.base {
+                            Some(b) => b.join(spec),
+                            None => PathBuf::from(spec),
+                        };
+                        World::load(&p)
+                    }
+                    .map_err(|err| {
+                        self.invalid(line, format!("entries[{k}].world"), err.to_string())
+                    })?;
+                    let group = world.name.clone();
+                    Ok((world, group))
+                }
+                Source::Generated(o) => generator
+                    .generate(o)
+                    .map(|w| (w, format!("generated-{}", o.kind)))
+                    .map_err(|err| {
+                        self.invalid(
+                            line,
+                            format!("entries[{k}].generate"),
+                            format!("seed {}: {err}", o.seed),
+                        )
+                    }),
+            }
+        });
+        // 3. Start poses per (world, target), in parallel.
+        let mut tasks: Vec<(usize, usize, Arc<World>, String, String)> = Vec::new();
+        for (w, ((k, _), world)) in sources.iter().zip(worlds).enumerate() {
+            let (world, group) = world?;
+            let e = &self.entries[*k].1;
+            let targets = if e.targets.is_empty() {
+                vec![world.target.clone()]
+            } else {
+                e.targets.clone()
+            };
+            let world = Arc::new(world);
+            for t in targets {
+                tasks.push((*k, w, world.clone(), group.clone(), t));
+            }
+        }
+        let starts = crate::run::par_map(&tasks, jobs, |(k, w, world, _, target)| {
+            let (line, e) = &self.entries[*k];
+            let f = |s: &str| format!("entries[{k}]{s}");
+            let mut rng =
+                ChaCha8Rng::seed_from_u64(mix(&[seed, *k as u64, *w as u64, hash_str(target)]));
+            let mut starts: Vec<(StartPose, f64)> = Vec::new();
+            if e.world_start {
+                let sim = Sim::new(world, 0)
+                    .map_err(|err| self.invalid(*line, f(".world"), err.to_string()))?;
+                match sim.shortest_success_path(target) {
+                    Some(d) => starts.push((world.robot.start, d)),
+                    None => {
+                        return Err(self.invalid(
+                            *line,
+                            f(".world_start"),
+                            format!(
+                            "{}: no success pose for {target} is reachable from the world's start",
+                            world.name
+                        ),
+                        ))
+                    }
+                }
+            }
+            let wanted = starts.len() + e.starts as usize;
+            let mut tries = 0;
+            while starts.len() < wanted && tries < 2 * e.starts + 2 {
+                tries += 1;
+                if let Some((p, d)) = sample_start(world, target, &mut rng, self.min_shortest, 25) {
+                    if !starts.iter().any(|(q, _)| q == &p) {
+                        starts.push((p, d));
+                    }
+                }
+            }
+            if starts.is_empty() {
+                return Err(self.invalid(
+                    *line,
+                    f(""),
+                    format!(
+                        "{}: no start pose with a reachable {target} found",
+                        world.name
+                    ),
+                ));
+            }
+            Ok(starts)
+        });
+        // 4. Episodes, in suite order.
+        let mut episodes = Vec::new();
+        for ((_, _, world, group, target), starts) in tasks.iter().zip(starts) {
+            for (start, shortest) in starts? {
+                let mut wd = (**world).clone();
+                wd.robot.start = start;
+                if let Some(m) = self.max_steps {
+                    wd.max_steps = m;
+                }
+                let index = episodes.len();
+                episodes.push(Episode {
+                    index,
+                    world: Arc::new(wd),
+                    group: group.clone(),
+                    target: target.clone(),
+                    seed: mix(&[seed, index as u64]),
+                    start,
+                    shortest,
+                });
+            }
+        }
+        Ok(episodes)
+    }
+}
+
+/// A stable mix of numbers into a seed (splitmix64 steps).
+pub fn mix(parts: &[u64]) -> u64 {
+    let mut h: u64 = 0x9e37_79b9_7f4a_7c15;
+    for &p in parts {
+        h ^= p
+            .wrapping_add(0x9e37_79b9_7f4a_7c15)
+            .wrapping_add(h << 6)
+            .wrapping_add(h >> 2);
+        h = h.wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        h ^= h >> 31;
+    }
+    h
+}
+
+fn hash_str(s: &str) -> u64 {
+    s.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x1000_0000_01b3)
+    })
+}
