@@ -274,6 +274,8 @@ fn ego_perception(world: &World) -> (ColourKeyDetector, FloorFreeSpace) {
 /// the stopping rule of rules/policy.dl, in Rust, for the baselines.
 struct Approach {
     target: String,
+    /// Classes that count as the target (the world's `kinds`).
+    counts: Vec<String>,
     found_confidence: f32,
     glimpse_confidence: f32,
     found_distance: f32,
@@ -288,6 +290,7 @@ impl Approach {
         let half_turn = 0.5 * config.rotation_deg as f32 / (config.hfov_deg as f32).max(1.0);
         Approach {
             target: target.to_string(),
+            counts: world.kinds.get(target).cloned().unwrap_or_default(),
             found_confidence: p("found_confidence", 0.5),
             glimpse_confidence: p("glimpse_confidence", 0.3),
             found_distance: p("found_distance", 1.2),
@@ -307,7 +310,10 @@ impl Approach {
     ) -> Option<Action> {
         let d = dets
             .iter()
-            .filter(|d| d.class == self.target && d.confidence >= self.glimpse_confidence)
+            .filter(|d| {
+                (d.class == self.target || self.counts.contains(&d.class))
+                    && d.confidence >= self.glimpse_confidence
+            })
             .max_by(|a, b| a.confidence.total_cmp(&b.confidence))?;
         let x = d.bbox.center().0 / size.0.max(1) as f32;
         let centred = (x - 0.5).abs() <= self.turn_threshold;

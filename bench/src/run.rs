@@ -144,7 +144,7 @@ fn drive(kind: PolicyKind, episode: &Episode, row: &mut EpisodeRow) -> Result<()
         .pieces
         .iter()
         .enumerate()
-        .filter(|(_, p)| matches!(p.kind, PieceKind::Object(i) if world.objects[i].class == target))
+        .filter(|(_, p)| matches!(p.kind, PieceKind::Object(i) if world.counts_as(&world.objects[i].class, target)))
         .map(|(k, _)| k)
         .collect();
     let n_pieces = sim.scene().pieces.len();

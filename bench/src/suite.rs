@@ -361,6 +361,12 @@ impl Suite {
             } else {
                 e.targets.clone()
             };
+            let mut world = world;
+            for t in &targets {
+                world
+                    .kinds
+                    .insert(t.clone(), geosem_engine::classes_counting_as(t));
+            }
             let world = Arc::new(world);
             for t in targets {
                 tasks.push((*k, w, world.clone(), group.clone(), t));

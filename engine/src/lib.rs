@@ -34,6 +34,38 @@ pub use types::{
     Action, BBox, Detection, FreeSpace, Observation, Outcome, Pose, RgbImage, StopReason,
 };
 
+/// The classes that count as `target` in the embedded ontology (its
+/// subclasses, `target` itself included): what a simulator's success check
+/// should accept so that it agrees with the rules ("a Mug is a Cup").
+pub fn classes_counting_as(target: &str) -> Vec<String> {
+    use std::sync::OnceLock;
+    static KNOWLEDGE: OnceLock<Option<(geosem_knowledge::Knowledge, QuerySet)>> = OnceLock::new();
+    let Some((k, q)) = KNOWLEDGE
+        .get_or_init(|| {
+            Some((
+                geosem_knowledge::Knowledge::embedded().ok()?,
+                QuerySet::embedded().ok()?,
+            ))
+        })
+        .as_ref()
+    else {
+        return vec![target.to_string()];
+    };
+    let mut out: Vec<String> = q
+        .queries()
+        .iter()
+        .filter(|f| f.name == "target_class")
+        .filter_map(|f| f.run(k, &[("target", target)]).ok())
+        .flatten()
+        .filter_map(|row| row.first().and_then(|v| v.as_str().map(str::to_string)))
+        .collect();
+    if !out.iter().any(|c| c == target) {
+        out.push(target.to_string());
+    }
+    out.sort();
+    out
+}
+
 /// Names of the relations of rules/policy.dl.
 pub struct PolicyRelations;
 impl PolicyRelations {

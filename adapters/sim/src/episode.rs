@@ -121,6 +121,20 @@ pub fn run_episode(
         .target
         .clone()
         .unwrap_or_else(|| world.target.clone());
+    // Success agrees with the rules' class hierarchy: what counts as the
+    // target for the engine counts for the score.
+    let mut world = world.clone();
+    let kinds: Vec<String> = engine
+        .knowledge_rows()
+        .get("target_class")
+        .map(|rows| {
+            rows.iter()
+                .filter_map(|r| r.first().and_then(|v| v.as_str().map(str::to_string)))
+                .collect()
+        })
+        .unwrap_or_default();
+    world.kinds.insert(target.clone(), kinds);
+    let world = &world;
     let mut sim = Sim::new(world, options.seed)?;
     let shortest = sim.shortest_success_path(&target);
     let mut perception = Perception::new(

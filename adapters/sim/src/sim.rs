@@ -223,7 +223,9 @@ impl Sim {
             .iter()
             .zip(counts)
             .filter_map(|(p, n)| match p.kind {
-                PieceKind::Object(i) if n > 0 && self.world.objects[i].class == class => {
+                PieceKind::Object(i)
+                    if n > 0 && self.world.counts_as(&self.world.objects[i].class, class) =>
+                {
                     Some((i, n))
                 }
                 _ => None,
@@ -252,7 +254,7 @@ impl Sim {
             .pixel_counts(self.scene.pieces.len());
         self.scene.pieces.iter().zip(counts).any(|(piece, n)| {
             matches!(piece.kind, PieceKind::Object(i)
-                if n >= MIN_VISIBLE_PIXELS && self.world.objects[i].class == class && near(i))
+                if n >= MIN_VISIBLE_PIXELS && self.world.counts_as(&self.world.objects[i].class, class) && near(i))
         })
     }
 

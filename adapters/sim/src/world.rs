@@ -339,6 +339,11 @@ pub struct World {
     pub openings: Vec<Gap>,
     #[serde(default)]
     pub objects: Vec<Object>,
+    /// Classes that count as another for success ("a Mug is a Cup"): filled
+    /// by the harness from the knowledge's class hierarchy, not from the file,
+    /// so the simulator itself knows no ontology.
+    #[serde(skip)]
+    pub kinds: std::collections::BTreeMap<String, Vec<String>>,
     /// Where each item was defined, for error messages.
     #[serde(skip)]
     source: SourceMap,
@@ -531,6 +536,7 @@ impl World {
             doors,
             openings,
             objects,
+            kinds: Default::default(),
             source: SourceMap {
                 file: file.to_string(),
                 robot: Some(robot_line),
@@ -565,6 +571,7 @@ impl World {
             doors: Vec::new(),
             openings: Vec::new(),
             objects: Vec::new(),
+            kinds: Default::default(),
             source: SourceMap {
                 file: format!("generated:{name}"),
                 ..SourceMap::default()
@@ -640,8 +647,18 @@ impl World {
         self.objects
             .iter()
             .enumerate()
-            .filter(move |(_, o)| o.class == class)
+            .filter(move |(_, o)| self.counts_as(&o.class, class))
             .map(|(i, _)| i)
+    }
+
+    /// Whether an object of class `class` counts as a `target` (the same
+    /// class, or one of `kinds[target]`).
+    pub fn counts_as(&self, class: &str, target: &str) -> bool {
+        class == target
+            || self
+                .kinds
+                .get(target)
+                .is_some_and(|k| k.iter().any(|c| c == class))
     }
 
     /// The height of an object's base above the floor: its support's top
