@@ -4,8 +4,9 @@ loopback-only network namespace; see cyclone_interop.rs).
 
 Publishes sensor_msgs/Image under ROS 2 names (topic rt/camera/image_raw,
 type sensor_msgs::msg::dds_::Image_, reliable, XCDR1 as rmw uses): first a bad
-one (step too short), then good rgb8 frames; exits 0 once it receives a
-geometry_msgs/Twist on rt/cmd_vel that moves (linear.x or angular.z non-zero).
+one (step too short) in every five, the rest good rgb8 frames; exits 0 once it
+has received a geometry_msgs/Twist on rt/cmd_vel that moves (linear.x or
+angular.z non-zero) and sent a bad frame after that.
 """
 import sys
 import time
@@ -71,6 +72,7 @@ def main() -> int:
     pixels = list(bytes([90, 120, 200]) * (w * h))
     deadline = time.time() + timeout_s
     n = 0
+    got = None
     while time.time() < deadline:
         now = time.time()
         stamp = Time(sec=int(now), nanosec=int((now % 1) * 1e9))
@@ -78,9 +80,13 @@ def main() -> int:
         writer.write(Image(Header(stamp, "camera"), h, w, "rgb8", 0, step, pixels))
         n += 1
         for t in reader.take(N=20):
-            if t.linear.x != 0.0 or t.angular.z != 0.0:
-                print(f"cyclone peer: got Twist linear.x={t.linear.x} angular.z={t.angular.z} after {n} images", flush=True)
-                return 0
+            if got is None and (t.linear.x != 0.0 or t.angular.z != 0.0):
+                got = (t.linear.x, t.angular.z, n)
+        # Go on until a bad frame was sent after the node answered: frames
+        # written before discovery completes reach no one.
+        if got is not None and n >= got[2] + 6:
+            print(f"cyclone peer: got Twist linear.x={got[0]} angular.z={got[1]} after {got[2]} images", flush=True)
+            return 0
         time.sleep(0.05)
     print(f"cyclone peer: no moving Twist on rt/cmd_vel within {timeout_s} s ({n} images sent)", flush=True)
     return 1
