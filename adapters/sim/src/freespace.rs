@@ -16,8 +16,8 @@
 //!   its foot, not at its nearest point. In the sim objects are solid boxes,
 //!   so foot and face coincide.
 //! - A camera cannot see the floor right in front of it: with the default
-//!   camera (1 m high, no pitch, 70 degree hfov at 4:3) the floor appears
-//!   from about 1.9 m on ([`FloorFreeSpace::blind_distance`]). An obstacle
+//!   camera (0.8 m high, tilted 20 degrees down, 70 degree hfov at 4:3) the
+//!   floor appears from about 0.73 m on ([`FloorFreeSpace::blind_distance`]). An obstacle
 //!   covering the bottom row is closer than that and is reported as 0.
 //! - When the floor reaches the horizon (or the top of the image) the
 //!   column is unbounded: `f32::INFINITY`.
@@ -66,6 +66,11 @@ impl FloorFreeSpace {
             return f32::INFINITY;
         }
         let depth = self.camera.height / below.tan();
+        // A boundary within a pixel of the horizon is the floor running out
+        // of sight, not an obstacle: no finite reading is meaningful there.
+        if depth > MAX_RANGE_M {
+            return f32::INFINITY;
+        }
         let tan = (u - w as f32 * 0.5) / f;
         depth * (1.0 + tan * tan).sqrt()
     }
@@ -98,6 +103,9 @@ impl FloorFreeSpace {
             .collect()
     }
 }
+
+/// Beyond this many metres a floor boundary reads as open floor.
+const MAX_RANGE_M: f32 = 30.0;
 
 impl FreeSpaceEstimator for FloorFreeSpace {
     fn estimate(&self, image: &RgbImage, layout: &SceneLayout) -> FreeSpace {

@@ -7,9 +7,16 @@ use geosem_sim::{Sim, World};
 /// A closed 20 x 20 m room around the origin, the robot at the origin facing
 /// +x, plus the given object lines (YAML flow mappings).
 pub fn room_with(objects: &[&str]) -> World {
+    room_with_camera(objects, "")
+}
+
+/// As [`room_with`], with a `camera:` line (empty: the default camera).
+pub fn room_with_camera(objects: &[&str], camera: &str) -> World {
     let mut src = String::from(
-        "target: Cup\nrobot: { start: { x: 0, y: 0, yaw: 0 } }\nwalls:\n  - { id: outer, points: [[-10, -10], [10, -10], [10, 10], [-10, 10]], closed: true }\nobjects:\n",
+        "target: Cup\nrobot: { start: { x: 0, y: 0, yaw: 0 } }\nwalls:\n  - { id: outer, points: [[-10, -10], [10, -10], [10, 10], [-10, 10]], closed: true }\n",
     );
+    src.push_str(camera);
+    src.push_str("objects:\n");
     for o in objects {
         src.push_str("  - ");
         src.push_str(o);
@@ -23,6 +30,14 @@ pub fn room_with(objects: &[&str]) -> World {
 
 pub fn sim_of(objects: &[&str]) -> Sim {
     Sim::new(&room_with(objects), 0).unwrap()
+}
+
+/// A level camera 1 m high: the projection numbers in the render tests
+/// (horizon at row 120, focal 228.5 px) are worked out for it.
+pub const LEVEL_CAMERA: &str = "camera: { height: 1.0, pitch: 0 }\n";
+
+pub fn level_sim_of(objects: &[&str]) -> Sim {
+    Sim::new(&room_with_camera(objects, LEVEL_CAMERA), 0).unwrap()
 }
 
 pub fn colour(class: &str) -> [u8; 3] {

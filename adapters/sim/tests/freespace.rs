@@ -31,9 +31,12 @@ fn free_space_ahead_is_within_ten_percent_of_the_wall_distance() {
 
 #[test]
 fn obstacle_in_the_blind_zone_reads_zero_and_open_floor_reads_infinite() {
-    let sim = facing_wall_at(1.0);
+    // The default camera (0.8 m high, tilted 20 degrees down, 70 degree
+    // hfov at 4:3) sees the floor from 0.8 / tan(20 + 27.8 deg) = 0.73 m on.
+    let sim = facing_wall_at(0.5);
     let fs = sim.free_space_estimator();
-    assert!(fs.blind_distance(320, 240) > 1.8 && fs.blind_distance(320, 240) < 2.0);
+    let blind = fs.blind_distance(320, 240);
+    assert!(blind > 0.65 && blind < 0.8, "blind zone {blind}");
     let est = fs.estimate(&sim.render(), &SceneLayout::default());
     assert_eq!(est.per_area[1], 0.0);
 

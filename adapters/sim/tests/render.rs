@@ -7,7 +7,7 @@ use common::*;
 #[test]
 fn box_straight_ahead_fills_the_middle_columns() {
     // A 1 m wide box whose near face is 2.5 m ahead spans 228.5 * 0.5 / 2.5 = 45.7 px each side.
-    let sim = sim_of(&["{ id: a, class: Apple, at: [3, 0], size: [1, 1], height: 1.0 }"]);
+    let sim = level_sim_of(&["{ id: a, class: Apple, at: [3, 0], size: [1, 1], height: 1.0 }"]);
     let img = sim.render();
     assert_eq!((img.width(), img.height()), (320, 240));
     let cols = columns_with(&img, colour("Apple"));
@@ -27,7 +27,7 @@ fn box_straight_ahead_fills_the_middle_columns() {
 
 #[test]
 fn tall_chair_hides_a_short_cup_behind_it() {
-    let sim = sim_of(&[
+    let sim = level_sim_of(&[
         "{ id: chair, class: Chair, at: [2, 0], size: [0.6, 0.6], height: 1.0 }",
         "{ id: cup, class: Cup, at: [3, 0], size: [0.1, 0.1], height: 0.3 }",
     ]);
@@ -39,7 +39,7 @@ fn tall_chair_hides_a_short_cup_behind_it() {
 
 #[test]
 fn tall_lamp_behind_a_short_chair_shows_above_it() {
-    let sim = sim_of(&[
+    let sim = level_sim_of(&[
         "{ id: chair, class: Chair, at: [2, 0], size: [0.6, 0.6], height: 0.9 }",
         "{ id: lamp, class: FloorLamp, at: [3, 0], size: [0.3, 0.3], height: 1.7 }",
     ]);
@@ -57,7 +57,7 @@ fn tall_lamp_behind_a_short_chair_shows_above_it() {
 
 #[test]
 fn cup_on_a_table_is_drawn_over_the_table_top() {
-    let sim = sim_of(&[
+    let sim = level_sim_of(&[
         "{ id: table, class: Table, at: [2.5, 0], size: [1.2, 0.8], height: 0.75 }",
         "{ id: cup, class: Cup, at: [2.5, 0], size: [0.1, 0.1], height: 0.12, on: table }",
     ]);
@@ -79,7 +79,7 @@ fn cup_on_a_table_is_drawn_over_the_table_top() {
 
 #[test]
 fn door_frame_shows_posts_and_lintel_and_the_room_beyond() {
-    let src = "target: Cup\nrobot: { start: { x: 0, y: 0, yaw: 0 } }\nwalls:\n  - { id: outer, points: [[-10, -10], [10, -10], [10, 10], [-10, 10]], closed: true }\n  - { id: w, from: [4, -10], to: [4, 10] }\ndoors:\n  - { id: d, at: [4, 0], width: 1.0 }\nobjects:\n  - { id: far, class: Sofa, at: [8, 0], size: [1, 2], height: 0.8 }\n";
+    let src = "target: Cup\nrobot: { start: { x: 0, y: 0, yaw: 0 } }\nwalls:\n  - { id: outer, points: [[-10, -10], [10, -10], [10, 10], [-10, 10]], closed: true }\n  - { id: w, from: [4, -10], to: [4, 10] }\ndoors:\n  - { id: d, at: [4, 0], width: 1.0 }\ncamera: { height: 1.0, pitch: 0 }\nobjects:\n  - { id: far, class: Sofa, at: [8, 0], size: [1, 2], height: 0.8 }\n";
     let world = geosem_sim::World::from_yaml_str(src, "door.yaml").unwrap();
     let sim = geosem_sim::Sim::new(&world, 0).unwrap();
     let img = sim.render();
@@ -105,7 +105,8 @@ fn door_frame_shows_posts_and_lintel_and_the_room_beyond() {
 
 #[test]
 fn rendering_is_deterministic_and_owner_buffer_matches_colours() {
-    let sim = sim_of(&["{ id: a, class: Apple, at: [3, 0.5], size: [0.5, 0.5], height: 0.5 }"]);
+    let sim =
+        level_sim_of(&["{ id: a, class: Apple, at: [3, 0.5], size: [0.5, 0.5], height: 0.5 }"]);
     let f1 = sim.render_frame();
     let f2 = sim.render_frame();
     assert_eq!(f1.image, f2.image);

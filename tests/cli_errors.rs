@@ -1,0 +1,93 @@
+//! The binary on bad input: a broken fixture, Turtle file, SPARQL query or
+//! world gives a located message and a non-zero exit, never a panic.
+
+use std::process::Command;
+
+fn geosem(args: &[&str]) -> (i32, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_geosem"))
+        .args(args)
+        .output()
+        .expect("runs");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(!text.contains("panicked"), "{text}");
+    (out.status.code().unwrap_or(-1), text)
+}
+
+#[test]
+fn broken_fixture_gives_file_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("bad.yaml");
+    std::fs::write(
+        &f,
+        "cases:\n  - name: x\n    facts: {target: Cup, detections: [{class: Cup, confidence: [}\n",
+    )
+    .unwrap();
+    let (code, text) = geosem(&["rules", "test", f.to_str().unwrap()]);
+    assert_eq!(code, 1, "{text}");
+    assert!(
+        text.contains("bad.yaml") && text.contains("line 3"),
+        "{text}"
+    );
+}
+
+#[test]
+fn broken_turtle_gives_file_line_and_column() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("bad.ttl"),
+        "@prefix gs: <https://geosem.dev/ontology#> .\ngs:A a gs:B ;\n  gs:c .\n",
+    )
+    .unwrap();
+    let (code, text) = geosem(&[
+        "rules",
+        "test",
+        "rules/tests",
+        "--ontology",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{text}");
+    assert!(text.contains("bad.ttl:3:"), "{text}");
+}
+
+#[test]
+fn broken_query_gives_file_line_and_column() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("rel.rq"),
+        "SELECT ?a ?b ?c WHERE {\n  ?a ?b \n}\n",
+    )
+    .unwrap();
+    let (code, text) = geosem(&[
+        "rules",
+        "test",
+        "rules/tests",
+        "--queries",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{text}");
+    assert!(text.contains("rel.rq:3:"), "{text}");
+}
+
+#[test]
+fn broken_world_gives_file_line_and_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("w.yaml");
+    std::fs::write(
+        &f,
+        "target: Cup\nrobot:\n  start: {x: 1, y: 1}\nrooms: []\nwalls: []\nobjects:\n  - {id: c, class: Cup, at: [1, 1], size: [0.1, 0.1], height: 0.1, colour: red}\n",
+    )
+    .unwrap();
+    let (code, text) = geosem(&[
+        "run",
+        "--world",
+        f.to_str().unwrap(),
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{text}");
+    assert!(text.contains("w.yaml") && text.contains("colour"), "{text}");
+}
