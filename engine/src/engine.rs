@@ -564,7 +564,11 @@ impl Engine {
                     })
                     .min();
                 self.steps_since_backtrack = 0;
-                best.and_then(|(_, x, y, h)| self.map.backtrack_plan((x as i32, y as i32), h as u8))
+                let dist = self.distances();
+                best.and_then(|(_, x, y, h)| {
+                    self.map
+                        .backtrack_plan_with((x as i32, y as i32), h as u8, Some(&dist))
+                })
             }
             name => {
                 return match Action::from_name(name) {

@@ -306,25 +306,40 @@ impl GeoSemMap {
                 path.reverse();
                 return Some(path);
             }
-            for h in 0..8u8 {
-                let (dx, dy) = match h {
-                    0 => (1, 0),
-                    1 => (1, 1),
-                    2 => (0, 1),
-                    3 => (-1, 1),
-                    4 => (-1, 0),
-                    5 => (-1, -1),
-                    6 => (0, -1),
-                    _ => (1, -1),
-                };
+            let links = self.cells.get(&at).map_or(0, |c| c.links);
+            for (k, (dx, dy)) in EIGHT.iter().enumerate() {
                 let next = (at.0 + dx, at.1 + dy);
-                if self.edges.contains(&(at, next)) && seen.insert(next) {
+                if links & (1 << k) != 0 && seen.insert(next) {
                     prev.insert(next, at);
                     queue.push_back(next);
                 }
             }
         }
         None
+    }
+
+    /// The path to `goal` read off a distance map: from the goal, step to a
+    /// linked neighbour one move nearer, until the start.
+    fn path_from_distances(
+        &self,
+        dist: &HashMap<(i32, i32), usize>,
+        goal: (i32, i32),
+    ) -> Option<Vec<(i32, i32)>> {
+        let mut cur = goal;
+        let mut d = *dist.get(&goal)?;
+        let mut path = vec![goal];
+        while d > 0 {
+            let links = self.cells.get(&cur).map_or(0, |c| c.links);
+            let prev = EIGHT.iter().enumerate().find_map(|(k, (dx, dy))| {
+                let n = (cur.0 + dx, cur.1 + dy);
+                (links & (1 << k) != 0 && dist.get(&n) == Some(&(d - 1))).then_some(n)
+            })?;
+            path.push(prev);
+            cur = prev;
+            d -= 1;
+        }
+        path.reverse();
+        Some(path)
     }
 
     /// Path lengths (in moves) over the travelled graph from the current
@@ -406,7 +421,22 @@ impl GeoSemMap {
 
     /// A plan that walks the travelled path to `goal`, then faces `heading`.
     pub fn backtrack_plan(&self, goal: (i32, i32), heading: u8) -> Option<Plan> {
-        let path = self.path_to(goal)?;
+        self.backtrack_plan_with(goal, heading, None)
+    }
+
+    /// As [`GeoSemMap::backtrack_plan`], walking back from the goal over
+    /// `distances` (from [`GeoSemMap::distances`] at the current pose) when
+    /// given, instead of a new search.
+    pub fn backtrack_plan_with(
+        &self,
+        goal: (i32, i32),
+        heading: u8,
+        distances: Option<&HashMap<(i32, i32), usize>>,
+    ) -> Option<Plan> {
+        let path = match distances {
+            Some(d) => self.path_from_distances(d, goal)?,
+            None => self.path_to(goal)?,
+        };
         let mut steps = VecDeque::new();
         let mut h = self.pose.heading;
         for w in path.windows(2) {
@@ -496,6 +526,11 @@ mod tests {
         }
         assert_eq!((m.pose().x, m.pose().y), (2, 1));
         let plan = m.backtrack_plan((0, 0), 4).unwrap();
+        let dist = m.distances();
+        assert_eq!(
+            m.backtrack_plan_with((0, 0), 4, Some(&dist)),
+            Some(plan.clone())
+        );
         let mut sim = m.clone();
         for a in plan.steps.iter().copied() {
             sim.apply(a, Outcome::Moved);
