@@ -4,6 +4,13 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use geosem_engine::{BBox, Detection, Engine, FreeSpace, Observation, Outcome};
 use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+/// The map may grow this much before the bench starts over: every decision
+/// here moves the robot, and a map that grew to criterion's 100,000 decisions
+/// would measure something else than a 2,000-cell map.
+const CELLS: usize = 2000;
+const GROWTH: usize = 100;
 
 const CLASSES: [&str; 10] = [
     "Bottle",
@@ -66,22 +73,31 @@ fn engine_with_map(cells: i32) -> Engine {
 
 fn decision(c: &mut Criterion) {
     let obs = observation();
-    let mut engine = engine_with_map(2000);
+    let mut engine = engine_with_map(CELLS as i32);
     assert!(
-        engine.map().len() >= 2000,
+        engine.map().len() >= CELLS,
         "map has {} cells",
         engine.map().len()
     );
     // Frames 0.5 s apart in event time, as a base moving step by step gives.
     let mut obs = obs;
     c.bench_function("decide_50_detections_2000_cells", |b| {
-        b.iter(|| {
-            obs.time += 0.5;
-            black_box(
-                engine
-                    .decide(black_box(&obs), Outcome::Moved)
-                    .expect("decides"),
-            )
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            for _ in 0..iters {
+                if engine.map().len() > CELLS + GROWTH {
+                    engine = engine_with_map(CELLS as i32);
+                }
+                obs.time += 0.5;
+                let start = Instant::now();
+                black_box(
+                    engine
+                        .decide(black_box(&obs), Outcome::Moved)
+                        .expect("decides"),
+                );
+                total += start.elapsed();
+            }
+            total
         })
     });
     let knowledge = engine.knowledge_rows().clone();

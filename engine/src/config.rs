@@ -52,6 +52,8 @@ impl Default for EngineConfig {
             ("beta", 1.0),
             ("landmark_drop", 0.5),
             ("landmark_window", 6.0),
+            // Below this, the recent best landmark score is no landmark.
+            ("landmark_min", 0.1),
             // Half a 45 degree turn with a 70 degree camera, in image widths;
             // the engine sets it from rotation_deg and hfov_deg.
             ("turn_threshold", 0.32),

@@ -140,7 +140,8 @@ pub struct Engine {
     history: VecDeque<((i32, i32), f64)>,
     /// Where the target was last glimpsed: location, heading, decision number.
     target_seen_at: Option<((i32, i32), u8, u64)>,
-    /// Object classes of the ontology (learning ignores anything else).
+    /// Object classes of the ontology outside `gs:Structure` (learning
+    /// ignores anything else).
     known_classes: std::collections::HashSet<String>,
     /// The worker that writes scene evidence, started at the first scene.
     learner: Option<Learner>,
@@ -171,7 +172,14 @@ impl Engine {
             .params
             .insert("turn_threshold".into(), half_turn.min(0.45));
         let rows = queries.rows_for(&knowledge, target)?;
-        let known_classes = knowledge.object_classes()?;
+        // Doors and walls are in every zone and next to everything: as
+        // evidence they would only blur what learning is for.
+        let structure = knowledge.structure_classes()?;
+        let known_classes = knowledge
+            .object_classes()?
+            .into_iter()
+            .filter(|c| !structure.contains(c))
+            .collect();
         let map = GeoSemMap::new(config.headings(), config.step_m);
         let window = DetectionWindow::new(config.window_s);
         Ok(Engine {

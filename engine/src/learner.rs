@@ -4,6 +4,12 @@
 //! a busy scene (milliseconds) never delays the next action. Scenes are
 //! applied in order; [`Learner::flush`] waits until every scene sent so far
 //! is in the store, and reports the first error.
+//!
+//! Scenes that queue up while an update runs are written together in one
+//! update (counters are sums, so the result is the same), so a learner that
+//! falls behind catches up instead of falling further behind. On Linux the
+//! worker runs in the idle scheduling class: on a one-core computer a
+//! decision preempts it.
 
 use geosem_knowledge::{Knowledge, KnowledgeError};
 use std::sync::mpsc::{channel, Receiver, Sender};
@@ -27,11 +33,24 @@ impl Learner {
         let worker = std::thread::Builder::new()
             .name("geosem-learner".into())
             .spawn(move || {
+                lower_priority();
                 let mut first_error: Option<String> = None;
-                for job in rx {
+                let mut pending: Option<Job> = None;
+                while let Some(job) = pending.take().or_else(|| rx.recv().ok()) {
                     match job {
                         Job::Scene(objects, zone) => {
-                            if let Err(e) = knowledge.update_relations(&objects, zone.as_deref()) {
+                            let mut batch = vec![(objects, zone)];
+                            // Whatever queued meanwhile, up to the next flush.
+                            while let Ok(next) = rx.try_recv() {
+                                match next {
+                                    Job::Scene(o, z) => batch.push((o, z)),
+                                    flush => {
+                                        pending = Some(flush);
+                                        break;
+                                    }
+                                }
+                            }
+                            if let Err(e) = knowledge.update_relations_batch(&batch) {
                                 first_error.get_or_insert_with(|| e.to_string());
                             }
                         }
@@ -70,6 +89,22 @@ impl Learner {
             Ok(None) => Ok(()),
             Ok(Some(e)) => Err(KnowledgeError::Store(format!("updateRelations: {e}"))),
             Err(_) => Err(KnowledgeError::Store("the learning worker stopped".into())),
+        }
+    }
+}
+
+/// Put the calling thread in the idle scheduling class (Linux: per thread):
+/// it runs only when no ordinary thread wants the core, so a decision never
+/// waits for learning even on a one-core computer. Falls back to nice 19.
+fn lower_priority() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: plain system calls on the calling thread with a valid
+    // parameter block; failure leaves the priority as it was, harmlessly.
+    unsafe {
+        let tid = libc::syscall(libc::SYS_gettid) as libc::pid_t;
+        let param = libc::sched_param { sched_priority: 0 };
+        if libc::sched_setscheduler(tid, libc::SCHED_IDLE, &param) != 0 {
+            libc::setpriority(libc::PRIO_PROCESS, tid as libc::id_t, 19);
         }
     }
 }

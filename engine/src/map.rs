@@ -419,7 +419,10 @@ impl GeoSemMap {
             .unwrap_or(Action::Forward)
     }
 
-    /// A plan that walks the travelled path to `goal`, then faces `heading`.
+    /// A plan that walks the travelled path to `goal`, faces `heading` and
+    /// steps that way: the step into the unexplored direction is what the
+    /// backtrack was for, and taking it (or finding it blocked) spends the
+    /// candidate, so the next backtrack goes somewhere else.
     pub fn backtrack_plan(&self, goal: (i32, i32), heading: u8) -> Option<Plan> {
         self.backtrack_plan_with(goal, heading, None)
     }
@@ -446,6 +449,7 @@ impl GeoSemMap {
             h = need;
         }
         steps.extend(self.turns(h, heading));
+        steps.push_back(Action::Forward);
         Some(Plan {
             kind: "backtrack".into(),
             steps,
@@ -535,7 +539,34 @@ mod tests {
         for a in plan.steps.iter().copied() {
             sim.apply(a, Outcome::Moved);
         }
-        assert_eq!((sim.pose().x, sim.pose().y, sim.pose().heading), (0, 0, 4));
+        // Back at (0, 0), facing heading 4, one step taken that way.
+        assert_eq!(plan.steps.back(), Some(&Action::Forward));
+        assert_eq!((sim.pose().x, sim.pose().y, sim.pose().heading), (-1, 0, 4));
+    }
+
+    #[test]
+    fn a_backtrack_spends_the_frontier_it_went_back_for() {
+        // Regression: a plan that only turned toward the frontier left it a
+        // candidate, and the robot backtracked to the same place forever.
+        let mut m = GeoSemMap::new(8, 0.25);
+        m.record_view(&[], 1.0, 3.0);
+        m.apply(Action::RotateLeft, Outcome::Moved);
+        m.apply(Action::RotateLeft, Outcome::Moved);
+        m.apply(Action::Forward, Outcome::Moved);
+        let before = m.frontier(0.5);
+        assert!(
+            before.iter().any(|&(at, h, _)| at == (0, 0) && h == 0),
+            "{before:?}"
+        );
+        let plan = m.backtrack_plan((0, 0), 0).unwrap();
+        for a in plan.steps.iter().copied() {
+            m.apply(a, Outcome::Moved);
+        }
+        let after = m.frontier(0.5);
+        assert!(
+            !after.iter().any(|&(at, h, _)| at == (0, 0) && h == 0),
+            "{after:?}"
+        );
     }
 
     #[test]

@@ -27,13 +27,24 @@
 //!
 //! `p = (W * p0 + k) / (W + n)`
 //!
-//! where, for `CoLocatedWith(A, B)`, `k = k_AB` and `n = s_A + s_B - k_AB`
-//! (the scenes that held A or B, confidence-weighted); for `LocatedAt(A, Z)`,
-//! `k = k_AZ` and `n = v_Z`. `LocatedOnTopOf` and `OcclusionBy` are not
-//! learned online (`k = n = 0`, so `p = p0`). With no evidence, `p = p0`;
-//! after many scenes, `p` tends to the observed frequency `k / n`. The same
-//! formula is in `knowledge/queries/blended_relations.rq` ([`BLEND_QUERY`]), which
-//! the engine and `geosem knowledge explain` read.
+//! where, for `CoLocatedWith(A, B)`, `k = k_AB`; for `LocatedAt(A, Z)`,
+//! `k = k_AZ`; and in both `n = k`: only what was seen together counts, so
+//! evidence can raise a belief toward 1 but never lower it. `LocatedOnTopOf`
+//! and `OcclusionBy` are not learned online (`k = n = 0`, so `p = p0`). With
+//! no evidence, `p = p0`. The same formula is in
+//! `knowledge/queries/blended_relations.rq` ([`BLEND_QUERY`]), which the
+//! engine and `geosem knowledge explain` read.
+//!
+//! Why not `n` = the scenes that could have shown the pair (`s_A + s_B -
+//! k_AB`, or `v_Z` for a zone), the frequency the prior was computed as? The
+//! prior counts whole images and rooms; the robot's scene is one location
+//! seen through a 60-degree camera, which shows a small part of a room. Most
+//! objects of one room are never in one view, so that `n` read "seen apart"
+//! as "found apart" and lowered every relation: after one episode in the
+//! paper's office CoLocatedWith(Cup, Bottle) fell from 0.85 to about 0.6 and
+//! the second episode failed where the first had found the cup. The
+//! sightings (`s_A`) and zone visits (`v_Z`) are still recorded, for
+//! `explain` and for a better model of what a view can show.
 //!
 //! # Durability
 //!
@@ -181,14 +192,102 @@ fn inc_literal(x: f64) -> String {
     format!("{:.6}e0", x)
 }
 
-fn add_count(out: &mut Vec<String>, node: &str, kind: &str, props: &str, inc: f64) {
-    let g = LEARNED_GRAPH;
-    out.push(format!(
-        "DELETE {{ GRAPH <{g}> {{ <{node}> gs:count ?old }} }}
+/// Counter increments of one or more scenes, summed per evidence node (so a
+/// batch of scenes costs one update per counter, not one per scene).
+#[derive(Default)]
+struct Increments {
+    /// node IRI -> (class of the node, its other properties, increment)
+    by_node: BTreeMap<String, (&'static str, String, f64)>,
+}
+
+impl Increments {
+    fn add(&mut self, node: String, kind: &'static str, props: String, inc: f64) {
+        self.by_node.entry(node).or_insert((kind, props, 0.0)).2 += inc;
+    }
+
+    /// Add one scene; `false` when it holds nothing to record.
+    fn scene(
+        &mut self,
+        objects: &[(String, f32)],
+        zone: Option<&str>,
+    ) -> Result<bool, KnowledgeError> {
+        let seen = scene_objects(objects)?;
+        if let Some(z) = zone {
+            check_class_name(z)?;
+        }
+        if seen.is_empty() && zone.is_none() {
+            return Ok(false);
+        }
+        self.add(
+            format!("{LEARNED_NODE}scenes"),
+            "SceneCount",
+            String::new(),
+            1.0,
+        );
+        for (class, c) in &seen {
+            self.add(
+                format!("{LEARNED_NODE}seen/{class}"),
+                "Sighting",
+                format!("; gs:object gs:{class} "),
+                *c,
+            );
+        }
+        let list: Vec<(&str, f64)> = seen.iter().map(|(k, v)| (*k, *v)).collect();
+        for (i, (a, ca)) in list.iter().enumerate() {
+            for (b, cb) in &list[i + 1..] {
+                self.add(
+                    format!("{LEARNED_NODE}CoLocatedWith/{a}/{b}"),
+                    "Evidence",
+                    format!(
+                        "; gs:relation gs:CoLocatedWith ; gs:subject gs:{a} ; gs:object gs:{b} "
+                    ),
+                    ca.min(*cb),
+                );
+            }
+        }
+        if let Some(z) = zone {
+            self.add(
+                format!("{LEARNED_NODE}zone/{z}"),
+                "ZoneVisit",
+                format!("; gs:object gs:{z} "),
+                1.0,
+            );
+            for (class, c) in &seen {
+                self.add(
+                    format!("{LEARNED_NODE}LocatedAt/{class}/{z}"),
+                    "Evidence",
+                    format!(
+                        "; gs:relation gs:LocatedAt ; gs:subject gs:{class} ; gs:object gs:{z} "
+                    ),
+                    *c,
+                );
+            }
+        }
+        Ok(true)
+    }
+
+    fn update(&self) -> Option<String> {
+        if self.by_node.is_empty() {
+            return None;
+        }
+        let g = LEARNED_GRAPH;
+        let ops: Vec<String> = self
+            .by_node
+            .iter()
+            .map(|(node, (kind, props, inc))| {
+                format!(
+                    "DELETE {{ GRAPH <{g}> {{ <{node}> gs:count ?old }} }}
 INSERT {{ GRAPH <{g}> {{ <{node}> a gs:{kind} {props}; gs:count ?new }} }}
 WHERE {{ OPTIONAL {{ GRAPH <{g}> {{ <{node}> gs:count ?old }} }} BIND(COALESCE(?old, 0.0e0) + {} AS ?new) }}",
-        inc_literal(inc)
-    ));
+                    inc_literal(*inc)
+                )
+            })
+            .collect();
+        Some(format!(
+            "PREFIX gs: <https://geosem.dev/ontology#>\n{}",
+            ops.join(" ;\n")
+        ))
+    }
 }
 
 /// The SPARQL UPDATE that records one scene: the objects seen together (class,
@@ -198,65 +297,21 @@ pub fn scene_update(
     objects: &[(String, f32)],
     zone: Option<&str>,
 ) -> Result<Option<String>, KnowledgeError> {
-    let seen = scene_objects(objects)?;
-    if let Some(z) = zone {
-        check_class_name(z)?;
-    }
-    if seen.is_empty() && zone.is_none() {
-        return Ok(None);
-    }
-    let mut ops = Vec::new();
-    add_count(
-        &mut ops,
-        &format!("{LEARNED_NODE}scenes"),
-        "SceneCount",
-        "",
-        1.0,
-    );
-    for (class, c) in &seen {
-        add_count(
-            &mut ops,
-            &format!("{LEARNED_NODE}seen/{class}"),
-            "Sighting",
-            &format!("; gs:object gs:{class} "),
-            *c,
-        );
-    }
-    let list: Vec<(&str, f64)> = seen.iter().map(|(k, v)| (*k, *v)).collect();
-    for (i, (a, ca)) in list.iter().enumerate() {
-        for (b, cb) in &list[i + 1..] {
-            add_count(
-                &mut ops,
-                &format!("{LEARNED_NODE}CoLocatedWith/{a}/{b}"),
-                "Evidence",
-                &format!("; gs:relation gs:CoLocatedWith ; gs:subject gs:{a} ; gs:object gs:{b} "),
-                ca.min(*cb),
-            );
-        }
-    }
-    if let Some(z) = zone {
-        add_count(
-            &mut ops,
-            &format!("{LEARNED_NODE}zone/{z}"),
-            "ZoneVisit",
-            &format!("; gs:object gs:{z} "),
-            1.0,
-        );
-        for (class, c) in &seen {
-            add_count(
-                &mut ops,
-                &format!("{LEARNED_NODE}LocatedAt/{class}/{z}"),
-                "Evidence",
-                &format!("; gs:relation gs:LocatedAt ; gs:subject gs:{class} ; gs:object gs:{z} "),
-                *c,
-            );
-        }
-    }
-    Ok(Some(format!(
-        "PREFIX gs: <https://geosem.dev/ontology#>\n{}",
-        ops.join(" ;\n")
-    )))
+    scenes_update(&[(objects.to_vec(), zone.map(str::to_string))])
 }
+
+/// One SPARQL UPDATE for several scenes, as if each were recorded in turn
+/// (counters are sums). A bad class name in any scene records nothing.
+pub fn scenes_update(scenes: &[SceneEvidence]) -> Result<Option<String>, KnowledgeError> {
+    let mut inc = Increments::default();
+    for (objects, zone) in scenes {
+        inc.scene(objects, zone.as_deref())?;
+    }
+    Ok(inc.update())
+}
+
+/// One scene for [`scenes_update`]: (class, confidence) seen, believed zone.
+pub type SceneEvidence = (Vec<(String, f32)>, Option<String>);
 
 /// The blended belief in one relation statement.
 #[derive(Debug, Clone, PartialEq)]
@@ -268,7 +323,7 @@ pub struct Blend {
     pub prior: f64,
     /// Learned evidence `k` (confidence-weighted scenes that support it).
     pub count: f64,
-    /// Learned trials `n` (confidence-weighted scenes that could have).
+    /// Learned trials `n` (equal to `count`: see the module docs).
     pub trials: f64,
     /// `(W * prior + count) / (W + trials)`.
     pub probability: f64,
@@ -458,7 +513,7 @@ impl Knowledge {
             message: e,
         };
         let results = prepared
-            .on_store(self.store())
+            .on_store(&self.store())
             .execute()
             .map_err(|e| eval(e.to_string()))?;
         let QueryResults::Solutions(solutions) = results else {
@@ -494,6 +549,18 @@ impl Knowledge {
         zone: Option<&str>,
     ) -> Result<(), KnowledgeError> {
         match scene_update(objects, zone)? {
+            Some(update) => self.update(Path::new("<updateRelations>"), &update),
+            None => Ok(()),
+        }
+    }
+
+    /// [`Knowledge::update_relations`] for several scenes in one update, as
+    /// if recorded in turn (a learner that fell behind catches up at once).
+    pub fn update_relations_batch(
+        &mut self,
+        scenes: &[SceneEvidence],
+    ) -> Result<(), KnowledgeError> {
+        match scenes_update(scenes)? {
             Some(update) => self.update(Path::new("<updateRelations>"), &update),
             None => Ok(()),
         }
@@ -541,9 +608,7 @@ impl Knowledge {
         if let Some(endpoint) = self.endpoint() {
             return endpoint.update(&format!("DROP SILENT GRAPH <{LEARNED_GRAPH}>"));
         }
-        self.store()
-            .clear_graph(NamedNodeRef::new_unchecked(LEARNED_GRAPH))
-            .map_err(|e| KnowledgeError::Store(e.to_string()))
+        self.write(|s| s.clear_graph(NamedNodeRef::new_unchecked(LEARNED_GRAPH)))
     }
 
     /// The learned graph as N-Triples, with the end marker.
@@ -600,9 +665,7 @@ impl Knowledge {
         };
         let quads = parse_learned(path, &text)?;
         self.reset_learned()?;
-        self.store()
-            .extend(quads)
-            .map_err(|e| KnowledgeError::Store(e.to_string()))?;
+        self.write(|s| s.extend(quads))?;
         Ok(true)
     }
 }

@@ -21,7 +21,7 @@ pub use error::{KnowledgeError, Location};
 pub use learning::{Blend, Explanation, Table, LEARNED_GRAPH};
 pub use query::{QueryFile, Row, Value};
 pub use relation::{Relation, Statement};
-pub use store::{Knowledge, SourceFile};
+pub use store::{Knowledge, SourceFile, COMPACT_EVERY};
 
 /// The geosem ontology namespace.
 pub const GS: &str = "https://geosem.dev/ontology#";

@@ -132,7 +132,7 @@ impl QueryFile {
             message: e,
         };
         let results = prepared
-            .on_store(knowledge.store())
+            .on_store(&knowledge.store())
             .execute()
             .map_err(|e| eval_err(e.to_string()))?;
         let QueryResults::Solutions(solutions) = results else {

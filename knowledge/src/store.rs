@@ -8,6 +8,13 @@
 //! local store stays empty. Cloning a `Knowledge` shares its store (oxigraph's
 //! store is a handle): what the engine learns through one clone, another clone
 //! can save.
+//!
+//! oxigraph's in-memory store never frees a removed quad (it keeps every
+//! version for its readers), and every online-learning update replaces
+//! counters, so a long-running robot would see its store, and every scan of
+//! the learned graph, grow without end. The store is therefore compacted
+//! (copied live quads only into a fresh store, swapped in for every clone)
+//! after [`COMPACT_EVERY`] updates.
 
 use crate::endpoint::SparqlEndpoint;
 use crate::error::{KnowledgeError, Location};
@@ -17,6 +24,11 @@ use oxigraph::model::{GraphName, Quad};
 use oxigraph::sparql::SparqlEvaluator;
 use oxigraph::store::Store;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, PoisonError, RwLock};
+
+/// Updates between two compactions of the embedded store.
+pub const COMPACT_EVERY: usize = 256;
 
 /// One loaded source file, kept for `explain` and error messages.
 #[derive(Debug, Clone)]
@@ -25,10 +37,18 @@ pub struct SourceFile {
     pub triples: usize,
 }
 
+/// The store all clones of one [`Knowledge`] share. Writers hold the lock
+/// shared (oxigraph orders their transactions); compaction holds it
+/// exclusively, so no write goes into a store being replaced.
+struct Shared {
+    store: RwLock<Store>,
+    updates: AtomicUsize,
+}
+
 /// The knowledge store. Clones share the store.
 #[derive(Clone)]
 pub struct Knowledge {
-    store: Store,
+    shared: Arc<Shared>,
     sources: Vec<SourceFile>,
     /// Queries and updates go here instead of `store` when set.
     remote: Option<SparqlEndpoint>,
@@ -55,7 +75,10 @@ impl Knowledge {
     /// An empty store.
     pub fn empty() -> Result<Self, KnowledgeError> {
         Ok(Knowledge {
-            store: Store::new().map_err(|e| KnowledgeError::Store(e.to_string()))?,
+            shared: Arc::new(Shared {
+                store: RwLock::new(Store::new().map_err(|e| KnowledgeError::Store(e.to_string()))?),
+                updates: AtomicUsize::new(0),
+            }),
             sources: Vec::new(),
             remote: None,
         })
@@ -115,9 +138,7 @@ impl Knowledge {
     pub fn load_turtle(&mut self, path: &Path, text: &str) -> Result<(), KnowledgeError> {
         let quads = parse_turtle(path, text, GraphName::DefaultGraph)?;
         let n = quads.len();
-        self.store
-            .extend(quads)
-            .map_err(|e| KnowledgeError::Store(e.to_string()))?;
+        self.write(|s| s.extend(quads))?;
         self.sources.push(SourceFile {
             path: path.to_path_buf(),
             triples: n,
@@ -125,9 +146,60 @@ impl Knowledge {
         Ok(())
     }
 
-    /// The underlying oxigraph store.
-    pub fn store(&self) -> &Store {
-        &self.store
+    /// The underlying oxigraph store (a handle: cheap to clone). A handle
+    /// kept across a compaction reads the store as it was.
+    pub fn store(&self) -> Store {
+        self.shared
+            .store
+            .read()
+            .unwrap_or_else(PoisonError::into_inner)
+            .clone()
+    }
+
+    /// Change the store; counts as one update toward the next compaction.
+    pub(crate) fn write<T>(
+        &self,
+        change: impl FnOnce(&Store) -> Result<T, oxigraph::store::StorageError>,
+    ) -> Result<T, KnowledgeError> {
+        let out = {
+            let store = self
+                .shared
+                .store
+                .read()
+                .unwrap_or_else(PoisonError::into_inner);
+            change(&store).map_err(|e| KnowledgeError::Store(e.to_string()))?
+        };
+        self.updated()?;
+        Ok(out)
+    }
+
+    fn updated(&self) -> Result<(), KnowledgeError> {
+        if self.shared.updates.fetch_add(1, Ordering::Relaxed) + 1 >= COMPACT_EVERY {
+            self.compact()?;
+        }
+        Ok(())
+    }
+
+    /// Copy the live quads into a fresh store and swap it in, dropping what
+    /// removed quads oxigraph still holds. Done every [`COMPACT_EVERY`]
+    /// updates; callable any time.
+    pub fn compact(&self) -> Result<(), KnowledgeError> {
+        let mut store = self
+            .shared
+            .store
+            .write()
+            .unwrap_or_else(PoisonError::into_inner);
+        self.shared.updates.store(0, Ordering::Relaxed);
+        let fresh = Store::new().map_err(|e| KnowledgeError::Store(e.to_string()))?;
+        let quads = store
+            .iter()
+            .collect::<Result<Vec<Quad>, _>>()
+            .map_err(|e| KnowledgeError::Store(e.to_string()))?;
+        fresh
+            .extend(quads)
+            .map_err(|e| KnowledgeError::Store(e.to_string()))?;
+        *store = fresh;
+        Ok(())
     }
 
     pub fn sources(&self) -> &[SourceFile] {
@@ -137,11 +209,26 @@ impl Knowledge {
     /// Local names of every class under `gs:Object` (the ones a detection
     /// may carry).
     pub fn object_classes(&self) -> Result<std::collections::HashSet<String>, KnowledgeError> {
+        self.classes_under("gs:Object")
+    }
+
+    /// Local names of every class under `gs:Structure` (doors, walls,
+    /// windows: found in every zone, so online learning leaves them out).
+    pub fn structure_classes(&self) -> Result<std::collections::HashSet<String>, KnowledgeError> {
+        self.classes_under("gs:Structure")
+    }
+
+    fn classes_under(
+        &self,
+        root: &str,
+    ) -> Result<std::collections::HashSet<String>, KnowledgeError> {
         let q = QueryFile::parse(
-            Path::new("<object classes>"),
-            "PREFIX gs: <https://geosem.dev/ontology#>\n\
-             PREFIX rdfs: <http://www.w3.org/2000/01/rdf-schema#>\n\
-             SELECT DISTINCT ?c WHERE { ?c rdfs:subClassOf* gs:Object }",
+            Path::new("<classes>"),
+            &format!(
+                "PREFIX gs: <https://geosem.dev/ontology#>\n\
+                 PREFIX rdfs: <http://www.w3.org/2000/01/rdf-schema#>\n\
+                 SELECT DISTINCT ?c WHERE {{ ?c rdfs:subClassOf* {root} }}"
+            ),
         )?;
         Ok(q.run(self, &[])?
             .into_iter()
@@ -161,13 +248,21 @@ impl Knowledge {
         let prepared = SparqlEvaluator::new()
             .parse_update(sparql)
             .map_err(|e| crate::query::syntax_error(origin, &e.to_string()))?;
-        prepared
-            .on_store(&self.store)
-            .execute()
-            .map_err(|e| KnowledgeError::Evaluation {
-                location: Location::file(origin),
-                message: e.to_string(),
-            })
+        {
+            let store = self
+                .shared
+                .store
+                .read()
+                .unwrap_or_else(PoisonError::into_inner);
+            prepared
+                .on_store(&store)
+                .execute()
+                .map_err(|e| KnowledgeError::Evaluation {
+                    location: Location::file(origin),
+                    message: e.to_string(),
+                })?;
+        }
+        self.updated()
     }
 }
 

@@ -40,16 +40,16 @@ fn co_location_blends_prior_and_confidence_weighted_evidence() {
     let mut k = prior();
     scenes(&mut k);
     // s_Cup = 1.0 + 0.8 = 1.8, s_Bottle = 0.5 + 1.0 = 1.5, k = min(1.0, 0.5) = 0.5,
-    // n = 1.8 + 1.5 - 0.5 = 2.8, prior = max(0.6, 0.4) = 0.6:
-    // p = (10 * 0.6 + 0.5) / (10 + 2.8) = 6.5 / 12.8
+    // n = k = 0.5 (only scenes with both count), prior = max(0.6, 0.4) = 0.6:
+    // p = (10 * 0.6 + 0.5) / (10 + 0.5) = 6.5 / 10.5
     let b = k.blended(Relation::CoLocatedWith, "Cup", "Bottle").unwrap();
     assert!(close(b.prior, 0.6), "{b:?}");
-    assert!(close(b.count, 0.5) && close(b.trials, 2.8), "{b:?}");
-    assert!(close(b.probability, 6.5 / 12.8), "{b:?}");
+    assert!(close(b.count, 0.5) && close(b.trials, 0.5), "{b:?}");
+    assert!(close(b.probability, 6.5 / 10.5), "{b:?}");
     // Symmetric: the other direction reads the same.
     let r = k.blended(Relation::CoLocatedWith, "Bottle", "Cup").unwrap();
     assert!(close(r.probability, b.probability), "{r:?}");
-    assert!(close(blend(0.6, 0.5, 2.8), 6.5 / 12.8));
+    assert!(close(blend(0.6, 0.5, 0.5), 6.5 / 10.5));
     assert_eq!(PRIOR_WEIGHT, 10.0);
 }
 
@@ -57,18 +57,46 @@ fn co_location_blends_prior_and_confidence_weighted_evidence() {
 fn located_at_learns_from_scenes_in_the_believed_zone() {
     let mut k = prior();
     scenes(&mut k);
-    // Two scenes in Office, Cup seen with 1.0 and 0.8: p = (10*0.5 + 1.8) / (10 + 2)
+    // Two scenes in Office, Cup seen with 1.0 and 0.8: k = n = 1.8,
+    // p = (10*0.5 + 1.8) / (10 + 1.8)
     let b = k.blended(Relation::LocatedAt, "Cup", "Office").unwrap();
-    assert!(close(b.probability, 6.8 / 12.0), "{b:?}");
-    // No prior: p = 0.5 / 12.
+    assert!(close(b.probability, 6.8 / 11.8), "{b:?}");
+    // No prior: p = 0.5 / 10.5.
     let b = k.blended(Relation::LocatedAt, "Bottle", "Office").unwrap();
     assert!(
-        close(b.prior, 0.0) && close(b.probability, 0.5 / 12.0),
+        close(b.prior, 0.0) && close(b.probability, 0.5 / 10.5),
         "{b:?}"
     );
     // Not learned online: the prior.
     let b = k.blended(Relation::LocatedOnTopOf, "Cup", "Table").unwrap();
     assert!(close(b.probability, 0.85), "{b:?}");
+}
+
+#[test]
+fn seeing_one_object_without_the_other_does_not_lower_their_relations() {
+    // A narrow view that shows the cup alone, or an office without the cup,
+    // says nothing about what is next to it: regression for the blend that
+    // counted such scenes against the relation (issue 7).
+    let mut k = prior();
+    let before = k.blended(Relation::CoLocatedWith, "Cup", "Bottle").unwrap();
+    let at_before = k.blended(Relation::LocatedAt, "Cup", "Office").unwrap();
+    for _ in 0..20 {
+        k.update_relations(&[("Cup".into(), 1.0)], None).unwrap();
+        k.update_relations(&[("Bottle".into(), 1.0)], Some("Office"))
+            .unwrap();
+    }
+    let after = k.blended(Relation::CoLocatedWith, "Cup", "Bottle").unwrap();
+    let at_after = k.blended(Relation::LocatedAt, "Cup", "Office").unwrap();
+    assert!(close(after.probability, before.probability), "{after:?}");
+    assert!(
+        close(at_after.probability, at_before.probability),
+        "{at_after:?}"
+    );
+    // Seen together, the belief rises.
+    k.update_relations(&[("Cup".into(), 1.0), ("Bottle".into(), 1.0)], None)
+        .unwrap();
+    let together = k.blended(Relation::CoLocatedWith, "Cup", "Bottle").unwrap();
+    assert!(together.probability > before.probability, "{together:?}");
 }
 
 #[test]
@@ -259,7 +287,7 @@ fn the_blend_query_file_runs_with_bound_variables_like_the_engine_binds_them() {
         .unwrap();
     assert_eq!(rows.len(), 1, "{rows:?}");
     assert_eq!(rows[0][2].as_str(), Some("Bottle"));
-    assert!(close(rows[0][3].as_f64().unwrap(), 6.5 / 12.8));
+    assert!(close(rows[0][3].as_f64().unwrap(), 6.5 / 10.5));
 }
 
 #[test]
@@ -290,4 +318,31 @@ fn explain_shows_prior_sources_evidence_and_final_probability() {
         text.contains("k = 2.70") && text.contains("hand-written"),
         "{text}"
     );
+}
+
+#[test]
+fn compaction_keeps_what_was_learned_and_every_clone_sees_later_learning() {
+    let mut k = prior();
+    let mut other = k.clone();
+    // Enough scenes to cross the automatic compaction at least once.
+    let n = geosem_knowledge::COMPACT_EVERY + 10;
+    for _ in 0..n {
+        k.update_relations(&[("Cup".into(), 1.0)], Some("Office"))
+            .unwrap();
+    }
+    let b = other.blended(Relation::LocatedAt, "Cup", "Office").unwrap();
+    assert!(
+        close(b.count, n as f64) && close(b.trials, n as f64),
+        "{b:?}"
+    );
+    let (len, learned) = (k.store().len().unwrap(), k.learned_ntriples().unwrap());
+    k.compact().unwrap();
+    assert_eq!(k.store().len().unwrap(), len);
+    assert_eq!(k.learned_ntriples().unwrap(), learned);
+    // Learning through the other clone lands in the store both read.
+    other
+        .update_relations(&[("Cup".into(), 1.0)], Some("Office"))
+        .unwrap();
+    let b = k.blended(Relation::LocatedAt, "Cup", "Office").unwrap();
+    assert!(close(b.count, n as f64 + 1.0), "{b:?}");
 }

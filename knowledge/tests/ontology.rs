@@ -8,7 +8,7 @@ fn select(k: &Knowledge, q: &str) -> Vec<Vec<String>> {
     let QueryResults::Solutions(sol) = SparqlEvaluator::new()
         .parse_query(q)
         .unwrap()
-        .on_store(k.store())
+        .on_store(&k.store())
         .execute()
         .unwrap()
     else {
