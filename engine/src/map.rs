@@ -57,8 +57,9 @@ pub struct GeoSemMap {
     step_m: f64,
     pose: Pose,
     cells: HashMap<(i32, i32), Cell>,
-    /// Moves that worked, both ways: the graph backtracking walks on.
-    edges: HashSet<((i32, i32), (i32, i32))>,
+    /// Moves that worked, counted both ways (the graph itself is the
+    /// cells' link bits): a key for caches of searches over the graph.
+    link_count: usize,
     path: Vec<Pose>,
 }
 
@@ -73,7 +74,7 @@ impl GeoSemMap {
                 heading: 0,
             },
             cells: HashMap::new(),
-            edges: HashSet::new(),
+            link_count: 0,
             path: vec![Pose {
                 x: 0,
                 y: 0,
@@ -367,7 +368,7 @@ impl GeoSemMap {
 
     /// How many moves are recorded (both ways): changes when the graph does.
     pub fn link_count(&self) -> usize {
-        self.edges.len()
+        self.link_count
     }
 
     /// Record a move between two locations as travelled (for tests and
@@ -385,11 +386,14 @@ impl GeoSemMap {
                 .position(|&(dx, dy)| (from.0 + dx, from.1 + dy) == to)
         };
         if let (Some(ab), Some(ba)) = (dir(a, b), dir(b, a)) {
-            self.cell_mut(a).links |= 1 << ab;
-            self.cell_mut(b).links |= 1 << ba;
+            for (at, bit) in [(a, 1 << ab), (b, 1 << ba)] {
+                let c = self.cell_mut(at);
+                if c.links & bit == 0 {
+                    c.links |= bit;
+                    self.link_count += 1;
+                }
+            }
         }
-        self.edges.insert((a, b));
-        self.edges.insert((b, a));
     }
 
     /// The heading (in this map's units) of a one-step move `from -> to`.
