@@ -1,0 +1,121 @@
+//! A minimal SPARQL 1.1 Protocol server over an in-memory oxigraph store,
+//! for knowledge/tests/endpoint.rs and the sparql_server example (which
+//! includes this file). oxigraph's own server, oxigraph-cli, needs RocksDB:
+//! about 25 minutes to build on 2 cores, too slow for CI. Loopback only.
+
+use oxigraph::model::Term;
+use oxigraph::sparql::{QueryResults, SparqlEvaluator};
+use oxigraph::store::Store;
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpListener;
+
+/// Serve SPARQL on 127.0.0.1 (a random port) from `store` on a thread of
+/// its own; returns the endpoint's URL.
+#[allow(dead_code)]
+pub fn serve(store: Store) -> String {
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let url = format!("http://{}/", listener.local_addr().unwrap());
+    std::thread::spawn(move || serve_on(store, listener));
+    url
+}
+
+/// Answer SPARQL 1.1 Protocol requests from `store` on `listener`, one at
+/// a time, until the listener fails: POST /query and POST /update.
+pub fn serve_on(store: Store, listener: TcpListener) {
+    {
+        for conn in listener.incoming() {
+            let Ok(conn) = conn else { continue };
+            let mut reader = BufReader::new(conn.try_clone().unwrap());
+            let mut request_line = String::new();
+            if reader.read_line(&mut request_line).is_err() {
+                continue;
+            }
+            let mut length = 0usize;
+            loop {
+                let mut h = String::new();
+                if reader.read_line(&mut h).unwrap_or(0) == 0 || h == "\r\n" {
+                    break;
+                }
+                if let Some((k, v)) = h.split_once(':') {
+                    if k.eq_ignore_ascii_case("content-length") {
+                        length = v.trim().parse().unwrap_or(0);
+                    }
+                }
+            }
+            let mut body = vec![0; length];
+            if reader.read_exact(&mut body).is_err() {
+                continue;
+            }
+            let body = String::from_utf8_lossy(&body).into_owned();
+            let path = request_line.split_whitespace().nth(1).unwrap_or("");
+            let (status, answer) = match path {
+                "/query" => answer_query(&store, &body),
+                "/update" => match SparqlEvaluator::new().parse_update(&body) {
+                    Ok(u) => match u.on_store(&store).execute() {
+                        Ok(()) => ("204 No Content", String::new()),
+                        Err(e) => ("500 Internal Server Error", e.to_string()),
+                    },
+                    Err(e) => ("400 Bad Request", e.to_string()),
+                },
+                _ => ("404 Not Found", "no such endpoint".into()),
+            };
+            let mut conn = conn;
+            let _ = write!(
+                conn,
+                "HTTP/1.1 {status}\r\nContent-Type: application/sparql-results+json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{answer}",
+                answer.len()
+            );
+        }
+    }
+}
+
+fn answer_query(store: &Store, q: &str) -> (&'static str, String) {
+    let prepared = match SparqlEvaluator::new().parse_query(q) {
+        Ok(p) => p,
+        Err(e) => return ("400 Bad Request", e.to_string()),
+    };
+    match prepared.on_store(store).execute() {
+        Ok(QueryResults::Solutions(sol)) => {
+            let vars: Vec<String> = sol
+                .variables()
+                .iter()
+                .map(|v| v.as_str().to_string())
+                .collect();
+            let mut bindings = Vec::new();
+            for s in sol {
+                let Ok(s) = s else {
+                    return ("500 Internal Server Error", "evaluation".into());
+                };
+                let mut b = serde_json::Map::new();
+                for v in &vars {
+                    if let Some(t) = s.get(v.as_str()) {
+                        let j = match t {
+                            Term::NamedNode(n) => {
+                                serde_json::json!({"type": "uri", "value": n.as_str()})
+                            }
+                            Term::BlankNode(n) => {
+                                serde_json::json!({"type": "bnode", "value": n.as_str()})
+                            }
+                            Term::Literal(l) => {
+                                serde_json::json!({"type": "literal", "value": l.value(), "datatype": l.datatype().as_str()})
+                            }
+                            #[allow(unreachable_patterns)]
+                            _ => continue,
+                        };
+                        b.insert(v.clone(), j);
+                    }
+                }
+                bindings.push(serde_json::Value::Object(b));
+            }
+            let out =
+                serde_json::json!({"head": {"vars": vars}, "results": {"bindings": bindings}});
+            ("200 OK", out.to_string())
+        }
+        Ok(QueryResults::Boolean(b)) => (
+            "200 OK",
+            serde_json::json!({"head": {}, "boolean": b}).to_string(),
+        ),
+        Ok(_) => ("400 Bad Request", "graph results not supported".into()),
+        Err(e) => ("500 Internal Server Error", e.to_string()),
+    }
+}
