@@ -110,56 +110,36 @@ impl GeosemNode {
             Reliability::Reliable => dds::reliable(1),
             Reliability::BestEffort => dds::best_effort(1),
         };
-        let image_topic = node
-            .create_topic(
-                &dds::name(&params.camera_topic)?,
-                msg::types::image(),
-                &image_qos,
-            )
-            .map_err(dds_err)?;
-        let image_sub = node
-            .create_subscription::<Image>(&image_topic, None)
-            .map_err(dds_err)?;
-        let outcome_topic = node
-            .create_topic(
-                &dds::name(&params.outcome_topic)?,
-                msg::types::string(),
-                &dds::reliable(10),
-            )
-            .map_err(dds_err)?;
-        let outcome_sub = node
-            .create_subscription::<StringMsg>(&outcome_topic, None)
-            .map_err(dds_err)?;
-        let cmd_topic = node
-            .create_topic(
-                &dds::name(&params.cmd_vel_topic)?,
-                msg::types::twist(),
-                &dds::reliable(10),
-            )
-            .map_err(dds_err)?;
-        let cmd_vel = node
-            .create_publisher::<Twist>(&cmd_topic, None)
-            .map_err(dds_err)?;
-        let map_topic = node
-            .create_topic(
-                &dds::name(&params.map_topic)?,
-                msg::types::marker_array(),
-                &dds::latched(),
-            )
-            .map_err(dds_err)?;
-        let map = node
-            .create_publisher::<MarkerArray>(&map_topic, None)
-            .map_err(dds_err)?;
-        let status_topic = node
-            .create_topic(
-                &dds::name(&params.status_topic)?,
-                msg::types::string(),
-                &dds::latched(),
-            )
-            .map_err(dds_err)?;
-        let status = node
-            .create_publisher::<StringMsg>(&status_topic, None)
-            .map_err(dds_err)?;
+        let image_sub = subscribe::<Image>(
+            &mut node,
+            &params.camera_topic,
+            msg::types::image(),
+            &image_qos,
+        )?;
+        let outcome_sub = subscribe::<StringMsg>(
+            &mut node,
+            &params.outcome_topic,
+            msg::types::string(),
+            &dds::reliable(10),
+        )?;
+        let cmd_vel = advertise::<Twist>(
+            &mut node,
+            &params.cmd_vel_topic,
+            msg::types::twist(),
+            &dds::reliable(10),
+        )?;
+        let map = advertise::<MarkerArray>(
+            &mut node,
+            &params.map_topic,
+            msg::types::marker_array(),
+            &dds::latched(),
+        )?;
+        let status = advertise::<StringMsg>(
+            &mut node,
+            &params.status_topic,
+            msg::types::string(),
+            &dds::latched(),
+        )?;
         let q = dds::action_qos();
         let server = AsyncActionServer::new(
             node.create_action_server::<FindObjectGoal, FindObjectResult, FindObjectFeedback>(
@@ -845,4 +825,30 @@ impl Control {
             warn!("cannot publish status: {e:?}");
         }
     }
+}
+
+/// A subscription to `topic` (a ROS name from the parameters).
+fn subscribe<T: 'static>(
+    node: &mut Node,
+    topic: &str,
+    type_name: ros2_client::MessageTypeName,
+    qos: &ros2_client::QosProfile,
+) -> Result<Subscription<T>, RosError> {
+    let topic = node
+        .create_topic(&dds::name(topic)?, type_name, qos)
+        .map_err(dds_err)?;
+    node.create_subscription::<T>(&topic, None).map_err(dds_err)
+}
+
+/// A publisher on `topic` (a ROS name from the parameters).
+fn advertise<T: serde::Serialize>(
+    node: &mut Node,
+    topic: &str,
+    type_name: ros2_client::MessageTypeName,
+    qos: &ros2_client::QosProfile,
+) -> Result<Publisher<T>, RosError> {
+    let topic = node
+        .create_topic(&dds::name(topic)?, type_name, qos)
+        .map_err(dds_err)?;
+    node.create_publisher::<T>(&topic, None).map_err(dds_err)
 }
