@@ -43,15 +43,16 @@ fn run_episode(dir: &Path, learned: &Path, extra: &[&str]) -> Output {
     geosem(&args, dir)
 }
 
-/// The `CoLocatedWith(Bottle, Cup)` line of `explain`: (k, n, p).
+/// The `CoLocatedWith(Cup, Table)` line of `explain Table Cup`: (k, n, p).
+/// (The cup stands on a table in paper-cup: every episode sees them together.)
 fn blend_line(explain: &str) -> (f64, f64, f64) {
     let line = explain
         .lines()
         .find(|l| {
             l.trim_start()
-                .starts_with("CoLocatedWith(Bottle, Cup): prior")
+                .starts_with("CoLocatedWith(Cup, Table): prior")
         })
-        .unwrap_or_else(|| panic!("no blended CoLocatedWith(Bottle, Cup) line in\n{explain}"));
+        .unwrap_or_else(|| panic!("no blended CoLocatedWith(Cup, Table) line in\n{explain}"));
     let field = |key: &str| -> f64 {
         let rest = &line[line.find(key).unwrap_or_else(|| panic!("{key} in {line}")) + key.len()..];
         rest.split(|c: char| c == ',' || c.is_whitespace())
@@ -73,7 +74,7 @@ fn three_episodes_change_a_probability_and_it_survives_a_restart() {
         &[
             "knowledge",
             "explain",
-            "Bottle",
+            "Table",
             "Cup",
             "--learned",
             learned.to_str().unwrap(),
@@ -97,7 +98,7 @@ fn three_episodes_change_a_probability_and_it_survives_a_restart() {
             &[
                 "knowledge",
                 "explain",
-                "Bottle",
+                "Table",
                 "Cup",
                 "--learned",
                 learned.to_str().unwrap(),
@@ -126,7 +127,7 @@ fn three_episodes_change_a_probability_and_it_survives_a_restart() {
         &[
             "knowledge",
             "explain",
-            "Bottle",
+            "Table",
             "Cup",
             "--learned",
             learned.to_str().unwrap(),
@@ -152,7 +153,7 @@ fn three_episodes_change_a_probability_and_it_survives_a_restart() {
         &[
             "knowledge",
             "explain",
-            "Bottle",
+            "Table",
             "Cup",
             "--learned",
             learned.to_str().unwrap(),
@@ -204,7 +205,7 @@ fn a_truncated_learned_file_is_a_located_error_and_the_prior_still_runs() {
         &[
             "knowledge",
             "explain",
-            "Bottle",
+            "Table",
             "Cup",
             "--learned",
             learned.to_str().unwrap(),

@@ -252,8 +252,8 @@ impl Policy for GeosemPolicy {
             .state
             .as_mut()
             .ok_or(PolicyError::NotStarted("geosem"))?;
-        let obs = perception.observe(view.image, view.time)?;
-        Ok(engine.decide(&obs, outcome)?.action)
+        let (obs, floor) = perception.observe_floor(view.image, view.time)?;
+        Ok(engine.decide_with_floor(&obs, &floor, outcome)?.action)
     }
 }
 

@@ -34,6 +34,23 @@ pub struct EngineConfig {
     /// co-occurrence evidence to the learned graph (read by the queries when
     /// the engine is next built, so learning carries over between episodes).
     pub learn_online: bool,
+    /// The robot's radius, metres: how far the floor grid keeps paths from
+    /// obstacles.
+    pub robot_radius_m: f64,
+    /// The nearest floor the camera sees, metres (a column whose bottom
+    /// pixel is not floor has an obstacle about this close).
+    pub floor_blind_m: f64,
+    /// Seconds per rotation step and per forward step: the costs of the
+    /// floor grid's paths.
+    pub turn_s: f64,
+    pub move_s: f64,
+    /// Apparent size per object class, metres: `[width, height]` as a
+    /// camera sees the object. A detection's distance (`det_distance`) is
+    /// focal length x size / box size: the larger side of each, or the
+    /// width alone when the box is cut at the top or bottom of the image
+    /// (the height alone when cut at a side). Classes not listed get no
+    /// estimate.
+    pub object_size_m: BTreeMap<String, [f64; 2]>,
     /// Values the rules read as `param(name, value)`.
     pub params: BTreeMap<String, f64>,
 }
@@ -44,6 +61,12 @@ impl Default for EngineConfig {
             ("found_confidence", 0.5),
             ("glimpse_confidence", 0.3),
             ("found_distance", 0.9),
+            // Metres: a target estimated this near (box size) is found; one
+            // this near is found when the way to it is blocked.
+            ("found_estimate", 1.2),
+            ("found_blocked", 1.4),
+            // Rotations on the spot after which turning toward things stops.
+            ("max_spins", 12.0),
             ("obstacle_near", 0.45),
             ("clearance", 0.5),
             ("zone_low", 0.2),
@@ -74,9 +97,39 @@ impl Default for EngineConfig {
             landmark_history: 12,
             learn_online: true,
             novelty_range_m: 2.0,
+            robot_radius_m: 0.22,
+            floor_blind_m: 0.73,
+            turn_s: 0.5,
+            move_s: 0.5,
+            object_size_m: default_object_sizes(),
             params,
         }
     }
+}
+
+/// The apparent size `[width, height]` (metres) of the small objects the
+/// robot is asked to find: seen at an angle a box shows more than its side
+/// (up to its diagonal), and a camera above it sees its top as well; about
+/// 1.3 x the footprint's side across and 1.15 x the height up.
+fn default_object_sizes() -> BTreeMap<String, [f64; 2]> {
+    [
+        ("Cup", [0.105, 0.14]),
+        ("Mug", [0.118, 0.12]),
+        ("WineGlass", [0.10, 0.18]),
+        ("Bottle", [0.09, 0.28]),
+        ("Apple", [0.105, 0.092]),
+        ("Orange", [0.105, 0.092]),
+        ("Banana", [0.22, 0.06]),
+        ("Bowl", [0.28, 0.10]),
+        ("Plate", [0.30, 0.05]),
+        ("Book", [0.32, 0.10]),
+        ("Laptop", [0.40, 0.25]),
+        ("RemoteControl", [0.19, 0.04]),
+        ("Vase", [0.19, 0.35]),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect()
 }
 
 /// A configuration file could not be used.

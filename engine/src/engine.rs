@@ -4,6 +4,7 @@
 
 use crate::config::EngineConfig;
 use crate::facts::{evaluate, AreaDetection, Candidate, FactError, KnowledgeRows, Snapshot};
+use crate::grid::{ExplorePlan, FloorGrid, State};
 use crate::learner::Learner;
 use crate::map::{GeoSemMap, Plan};
 use crate::perception::{DetectError, Detector, FreeSpaceEstimator};
@@ -96,6 +97,17 @@ impl Perception {
         }
     }
 
+    /// [`Perception::observe`] plus the free floor per image column (for
+    /// [`Engine::decide_with_floor`]).
+    pub fn observe_floor(
+        &mut self,
+        image: &RgbImage,
+        time: f64,
+    ) -> Result<(Observation, Vec<f32>), DetectError> {
+        let obs = self.observe(image, time)?;
+        Ok((obs, self.free_space.columns(image)))
+    }
+
     pub fn observe(&mut self, image: &RgbImage, time: f64) -> Result<Observation, DetectError> {
         let detections = self.detector.detect(image)?;
         let free_space = self.free_space.estimate(image, &self.layout);
@@ -106,6 +118,31 @@ impl Perception {
             free_space,
         })
     }
+}
+
+/// Views of a target's estimated place that may miss it before it is given up.
+const MAX_VIEW_MISSES: usize = 4;
+
+/// The distance to an object of apparent `size` ([width, height], metres)
+/// whose box is `bbox` in an image of `image` pixels with focal length
+/// `focal` pixels: the larger side of each; only the width when the box is
+/// cut at the top or bottom (the object reaches out of view), only the
+/// height when cut at a side. A box cut both ways gives an over-estimate.
+fn box_distance(
+    bbox: &crate::types::BBox,
+    image: (u32, u32),
+    size: [f64; 2],
+    focal: f64,
+) -> Option<f64> {
+    let (w, h) = (bbox.width() as f64, bbox.height() as f64);
+    let cut_v = bbox.y0 <= 0.5 || bbox.y1 >= image.1 as f32 - 0.5;
+    let cut_h = bbox.x0 <= 0.5 || bbox.x1 >= image.0 as f32 - 0.5;
+    let (s, px) = match (cut_h, cut_v) {
+        (false, true) => (size[0], w),
+        (true, false) => (size[1], h),
+        _ => (size[0].max(size[1]), w.max(h)),
+    };
+    (px > 0.0).then(|| focal * s / px)
 }
 
 /// The objects seen from one location: one scene for updateRelations.
@@ -131,9 +168,23 @@ pub struct Engine {
     rows: KnowledgeRows,
     /// RP per class, read back from the rules for explanations.
     map: GeoSemMap,
+    /// Free floor seen so far, from the per-column floor boundary.
+    grid: FloorGrid,
+    /// The way to the nearest unseen floor, and the state its next step
+    /// starts from (a plan not followed is replanned).
+    explore: Option<(ExplorePlan, State)>,
+    /// Where the target was estimated to be (metres, start frame) and the
+    /// decision that saw it; the next step toward a view of it.
+    target_at: Option<((f64, f64), u64)>,
+    /// Views of the target's place reached without seeing it.
+    view_misses: std::collections::HashSet<State>,
+    approach: Option<ExplorePlan>,
     window: DetectionWindow,
     plan: Option<Plan>,
     last_action: Option<Action>,
+    last_rule: Option<String>,
+    /// Rotations in a row since the last move.
+    spins: i64,
     steps: u64,
     steps_since_backtrack: i64,
     /// Semantic landmark scores of the recent path (one per new location).
@@ -181,6 +232,7 @@ impl Engine {
             .filter(|c| !structure.contains(c))
             .collect();
         let map = GeoSemMap::new(config.headings(), config.step_m);
+        let grid = FloorGrid::new(config.headings(), config.step_m, config.robot_radius_m);
         let window = DetectionWindow::new(config.window_s);
         Ok(Engine {
             config,
@@ -189,9 +241,16 @@ impl Engine {
             target: target.to_string(),
             rows,
             map,
+            grid,
+            explore: None,
+            target_at: None,
+            view_misses: Default::default(),
+            approach: None,
             window,
             plan: None,
             last_action: None,
+            last_rule: None,
+            spins: 0,
             steps: 0,
             steps_since_backtrack: 0,
             history: VecDeque::new(),
@@ -287,13 +346,43 @@ impl Engine {
     /// Decide the next action for what was perceived after the last action
     /// ended with `outcome`.
     pub fn decide(&mut self, obs: &Observation, outcome: Outcome) -> Result<Decision, EngineError> {
+        self.decide_with_floor(obs, &[], outcome)
+    }
+
+    /// [`Engine::decide`] with the free floor per image column
+    /// ([`Perception::observe_floor`]): it feeds the floor grid, whose way to
+    /// unseen floor the rules read as `explore_step`.
+    pub fn decide_with_floor(
+        &mut self,
+        obs: &Observation,
+        floor: &[f32],
+        outcome: Outcome,
+    ) -> Result<Decision, EngineError> {
         // 1. The outcome of the last action moves the pose (dead reckoning).
+        let before = self.map.pose();
         if let Some(last) = self.last_action {
             self.map.apply(last, outcome);
             if outcome == Outcome::Blocked {
                 self.plan = None;
+                if last == Action::Forward {
+                    self.grid.block(before);
+                    self.explore = None;
+                }
             }
         }
+        match (self.last_action, outcome) {
+            (Some(Action::RotateLeft | Action::RotateRight), _) => self.spins += 1,
+            (Some(Action::Forward | Action::Backward), Outcome::Moved) => self.spins = 0,
+            _ => {}
+        }
+        self.grid.arrive(self.map.pose());
+        self.grid.integrate(
+            self.map.pose(),
+            floor,
+            self.config.hfov_deg,
+            self.config.floor_blind_m,
+        );
+        self.update_explore();
         self.steps += 1;
         self.steps_since_backtrack += 1;
         let pose = self.map.pose();
@@ -301,6 +390,8 @@ impl Engine {
 
         // 2. The frame, in scene areas.
         let layout = &self.config.layout;
+        let focal = (obs.image_size.0.max(1) as f64 * 0.5)
+            / (self.config.hfov_deg.to_radians() * 0.5).tan();
         let detections: Vec<AreaDetection> = obs
             .detections
             .iter()
@@ -309,12 +400,18 @@ impl Engine {
                 let a = layout.area_of(&d.bbox, obs.image_size)?;
                 let x = (d.bbox.center().0 / obs.image_size.0.max(1) as f32) as f64;
                 let bearing = (0.5 - x) * self.config.hfov_deg.to_radians();
+                let distance = self
+                    .config
+                    .object_size_m
+                    .get(&d.class)
+                    .and_then(|size| box_distance(&d.bbox, obs.image_size, *size, focal));
                 Some(AreaDetection {
                     class: d.class.clone(),
                     confidence: d.confidence.clamp(0.0, 1.0) as f64,
                     area: layout.areas[a].name.clone(),
                     x: Some(x),
                     novelty: Some(self.map.novelty(bearing, self.config.novelty_range_m)),
+                    distance,
                 })
             })
             .collect();
@@ -368,6 +465,24 @@ impl Engine {
         if !eval.program.target_glimpse.is_empty() {
             self.target_seen_at = Some((here, pose.heading, self.steps));
         }
+        // Where the best glimpse of the target is, from its estimated distance.
+        let best = eval
+            .program
+            .target_glimpse
+            .iter()
+            .filter_map(|(id, _, c)| {
+                let d = snap.detections.get(*id as usize)?;
+                Some((c.0, d.x?, d.distance?))
+            })
+            .max_by(|a, b| a.0.total_cmp(&b.0));
+        if let Some((_, x, d)) = best {
+            let (px, py) = self.map.metric(here);
+            let yaw = pose.heading as f64 * std::f64::consts::TAU / self.config.headings() as f64;
+            let f = 0.5 / (self.config.hfov_deg.to_radians() * 0.5).tan();
+            let a = yaw + ((0.5 - x) / f).atan();
+            self.target_at = Some(((px + d * a.cos(), py + d * a.sin()), self.steps));
+            self.view_misses.clear();
+        }
 
         // 5. knowledge.updateRelations(objects, sa): evidence for what is seen
         // together and in which zone. Classes outside the ontology are left
@@ -397,6 +512,19 @@ impl Engine {
 
         // 6. The action, expanding plans.
         let (action, plan_kind) = self.resolve(&winner, &eval)?;
+        self.last_rule = Some(winner.rule.clone());
+        // Following the way to unseen floor: its next step is taken.
+        let follows = self
+            .explore
+            .as_ref()
+            .and_then(|(p, at)| (p.steps.front() == Some(&action)).then_some(*at));
+        if let Some(from) = follows {
+            let next = self.next_state(from, action);
+            if let Some((p, at)) = &mut self.explore {
+                p.steps.pop_front();
+                *at = next;
+            }
+        }
         self.last_action = Some(action);
         let rp: HashMap<&str, f64> = eval.program.rp.iter().map(|(c, r)| (*c, r.0)).collect();
         let why = Explanation {
@@ -505,6 +633,103 @@ impl Engine {
             best_heading,
             ahead_visited: self.map.ahead_visited(),
             frontier: frontier.len() as i64,
+            approach: self
+                .approach
+                .as_ref()
+                .and_then(|p| p.steps.front().map(|a| (a.name().to_string(), p.cost))),
+            last_rule: self.last_rule.clone(),
+            spins: self.spins,
+            explore: self
+                .explore
+                .as_ref()
+                .and_then(|(p, _)| p.steps.front().map(|a| (a.name().to_string(), p.cost))),
+        }
+    }
+
+    /// Keep the way to unseen floor current: a new one when the robot left
+    /// it, reached its goal, the goal is seen now, or the next step looks
+    /// blocked.
+    fn update_explore(&mut self) {
+        if self.grid.is_empty() {
+            self.explore = None;
+            return;
+        }
+        let pose = self.map.pose();
+        let here: State = (pose.x, pose.y, pose.heading);
+        let valid = match &self.explore {
+            Some((p, at)) if *at == here => {
+                if p.goal == here {
+                    self.grid.done(p.goal);
+                    false
+                } else if !self.grid.still_frontier(p.goal) {
+                    false
+                } else {
+                    match p.steps.front() {
+                        Some(Action::Forward) => self.grid.passable_ahead(pose),
+                        Some(_) => true,
+                        None => false,
+                    }
+                }
+            }
+            _ => false,
+        };
+        if !valid {
+            self.explore = self
+                .grid
+                .plan(pose, self.config.turn_s, self.config.move_s)
+                .map(|p| (p, here));
+        }
+        if self.explore.is_none() && self.grid.reopen() {
+            // Every frontier tried: the ones reached and left unknown again.
+            self.explore = self
+                .grid
+                .plan(pose, self.config.turn_s, self.config.move_s)
+                .map(|p| (p, here));
+        }
+        // A target seen before: the way to a view of it from near.
+        let reach = self
+            .config
+            .params
+            .get("found_estimate")
+            .copied()
+            .unwrap_or(1.2)
+            * 0.95;
+        // Facing its place from near and it is not in view: hidden from
+        // here (or not there); another view of it, a few at most.
+        if self
+            .target_at
+            .is_some_and(|(at, _)| self.grid.faces(pose, at, reach))
+            && self.view_misses.insert(here)
+            && self.view_misses.len() >= MAX_VIEW_MISSES
+        {
+            self.target_at = None;
+        }
+        self.approach = self.target_at.and_then(|(at, _)| {
+            self.grid.plan_to_view(
+                pose,
+                at,
+                reach,
+                &self.view_misses,
+                self.config.turn_s,
+                self.config.move_s,
+            )
+        });
+        if self.approach.is_none() {
+            self.target_at = None;
+        }
+    }
+
+    /// The state after `action` from `at`.
+    fn next_state(&self, at: State, action: Action) -> State {
+        let n = self.config.headings();
+        match action {
+            Action::RotateLeft => (at.0, at.1, (at.2 + 1) % n),
+            Action::RotateRight => (at.0, at.1, (at.2 + n - 1) % n),
+            Action::Forward => {
+                let (dx, dy) = self.map.delta(at.2);
+                (at.0 + dx, at.1 + dy, at.2)
+            }
+            _ => at,
         }
     }
 

@@ -24,6 +24,10 @@ pub struct AreaDetection {
     /// along its bearing (1 when not given).
     #[serde(default)]
     pub novelty: Option<f64>,
+    /// Estimated distance, metres, from the box size and the class's
+    /// typical size (none for a class of unknown size).
+    #[serde(default)]
+    pub distance: Option<f64>,
 }
 
 /// The facts of one decision, apart from knowledge.
@@ -49,6 +53,17 @@ pub struct Snapshot {
     pub best_heading: Option<(String, f64)>,
     pub ahead_visited: bool,
     pub frontier: i64,
+    /// The next step toward the nearest unseen floor of the floor grid and
+    /// the seconds the whole way takes (none: no such place is reachable).
+    pub explore: Option<(String, f64)>,
+    /// The next step of the cheapest way to a place near the target's
+    /// estimated position, facing it, and the seconds it takes (the target
+    /// was seen and its distance estimated).
+    pub approach: Option<(String, f64)>,
+    /// The rule that chose the last action.
+    pub last_rule: Option<String>,
+    /// Rotations in a row since the robot last moved.
+    pub spins: i64,
 }
 
 impl Default for Snapshot {
@@ -75,6 +90,10 @@ impl Default for Snapshot {
             best_heading: None,
             ahead_visited: false,
             frontier: 10,
+            explore: None,
+            approach: None,
+            last_rule: None,
+            spins: 0,
         }
     }
 }
@@ -146,6 +165,9 @@ pub fn evaluate(
         p.det
             .push((i as i64, s(&d.class), F(d.confidence), s(&d.area), F(x)));
         p.novelty.push((i as i64, F(d.novelty.unwrap_or(1.0))));
+        if let Some(dist) = d.distance {
+            p.det_distance.push((i as i64, F(dist)));
+        }
     }
     for (i, (name, toward)) in snap.areas.iter().enumerate() {
         p.area.push((s(name), i as i64, s(toward)));
@@ -178,6 +200,16 @@ pub fn evaluate(
     }
     p.ahead_visited.push((snap.ahead_visited as i64,));
     p.frontier.push((snap.frontier,));
+    if let Some((a, cost)) = &snap.approach {
+        p.approach_path.push((s(a), F(*cost)));
+    }
+    if let Some(r) = &snap.last_rule {
+        p.last_rule.push((s(r),));
+    }
+    p.spins.push((snap.spins,));
+    if let Some((a, cost)) = &snap.explore {
+        p.explore_step.push((s(a), F(*cost)));
+    }
     for (relation, rows) in knowledge {
         p.push_rows(relation, rows)
             .map_err(|source| FactError::Row {

@@ -12,6 +12,7 @@ pub mod config;
 pub mod engine;
 pub mod facts;
 pub mod fixtures;
+pub mod grid;
 pub mod learner;
 pub mod map;
 pub mod perception;

@@ -35,6 +35,13 @@ pub trait Detector: Send {
 /// estimator for the ground-plane geometry and its limits).
 pub trait FreeSpaceEstimator: Send {
     fn estimate(&self, image: &RgbImage, layout: &SceneLayout) -> FreeSpace;
+    /// Free floor per image column, metres along the column's bearing (0:
+    /// no floor visible at the bottom, INFINITY: open floor), left to right;
+    /// empty when the estimator cannot tell (the engine then keeps no floor
+    /// grid).
+    fn columns(&self, _image: &RgbImage) -> Vec<f32> {
+        Vec::new()
+    }
 }
 
 /// The paper's chain: run `primary`; when it finds nothing, run `fallback`.

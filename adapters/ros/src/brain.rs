@@ -219,10 +219,10 @@ impl Brain for EngineBrain {
         time: f64,
         last_outcome: Outcome,
     ) -> Result<BrainDecision, BrainError> {
-        let obs = self.perception.observe(image, time)?;
+        let (obs, floor) = self.perception.observe_floor(image, time)?;
         let d = self
             .engine
-            .decide(&obs, last_outcome)
+            .decide_with_floor(&obs, &floor, last_outcome)
             .map_err(|e| BrainError::Engine(e.to_string()))?;
         let dets = &d.why.detections;
         let target = dets

@@ -2,7 +2,7 @@ use geosem_engine::{Action, Detector, FreeSpaceEstimator, SceneLayout};
 fn main() {
     let name = std::env::args().nth(1).unwrap_or("paper-cup".into());
     let acts = std::env::args().nth(2).unwrap_or_default();
-    let w = geosem_sim::World::embedded(&name).unwrap();
+    let w = geosem_sim::World::resolve(&name).unwrap();
     let mut sim = geosem_sim::Sim::new(&w, 0).unwrap();
     for c in acts.chars() {
         let a = match c {

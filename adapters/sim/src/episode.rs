@@ -34,6 +34,9 @@ pub struct EpisodeOptions {
     /// At most this many actions; the world's `max_steps` when `None`.
     pub max_steps: Option<u32>,
     pub detector: ColourKeyOptions,
+    /// Give the engine only the per-area free space, not the free floor
+    /// per image column: no floor grid, the paper's Algorithm 1 alone.
+    pub no_floor_grid: bool,
 }
 
 /// One step as it happened.
@@ -101,10 +104,17 @@ impl EpisodeResult {
 
 /// The engine configuration that matches a world's robot and camera.
 pub fn engine_config_for(world: &World) -> EngineConfig {
+    let r = &world.robot;
+    let [w, h] = world.camera.image;
+    let blind = crate::FloorFreeSpace::new(world.camera, [0, 0, 0]).blind_distance(w, h);
     EngineConfig {
-        step_m: world.robot.step as f64,
-        rotation_deg: world.robot.rotation_step.round() as u32,
+        step_m: r.step as f64,
+        rotation_deg: r.rotation_step.round() as u32,
         hfov_deg: world.camera.hfov as f64,
+        robot_radius_m: r.radius as f64 + 0.02,
+        floor_blind_m: blind as f64,
+        turn_s: (r.rotation_step / r.angular_speed) as f64,
+        move_s: (r.step / r.linear_speed) as f64,
         ..EngineConfig::default()
     }
 }
@@ -151,10 +161,13 @@ pub fn run_episode(
     for step in 1..=max_steps {
         let image = sim.render();
         let t0 = Instant::now();
-        let obs = perception
-            .observe(&image, sim.sim_time() + decision_time_total)
+        let (obs, mut floor) = perception
+            .observe_floor(&image, sim.sim_time() + decision_time_total)
             .map_err(|source| EpisodeError::Detect { step, source })?;
-        let decision = engine.decide(&obs, outcome)?;
+        if options.no_floor_grid {
+            floor.clear();
+        }
+        let decision = engine.decide_with_floor(&obs, &floor, outcome)?;
         let dt = t0.elapsed();
         decision_time_total += dt.as_secs_f64();
         last_frame = image;

@@ -127,4 +127,7 @@ impl FreeSpaceEstimator for FloorFreeSpace {
             .collect();
         FreeSpace { per_area }
     }
+    fn columns(&self, image: &RgbImage) -> Vec<f32> {
+        self.column_distances(image)
+    }
 }

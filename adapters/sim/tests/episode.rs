@@ -7,6 +7,15 @@ use geosem_engine::{Engine, QuerySet};
 use geosem_sim::{engine_config_for, run_episode, EpisodeOptions, EpisodeResult, World};
 
 fn episode(name: &str, seed: u64) -> EpisodeResult {
+    episode_with(name, seed, false)
+}
+
+/// Without the floor grid: the paper's Algorithm 1 alone (its narrative).
+fn paper_episode(name: &str, seed: u64) -> EpisodeResult {
+    episode_with(name, seed, true)
+}
+
+fn episode_with(name: &str, seed: u64, no_floor_grid: bool) -> EpisodeResult {
     let world = World::embedded(name).unwrap();
     let engine = Engine::new(
         engine_config_for(&world),
@@ -17,6 +26,7 @@ fn episode(name: &str, seed: u64) -> EpisodeResult {
     .unwrap();
     let options = EpisodeOptions {
         seed,
+        no_floor_grid,
         ..EpisodeOptions::default()
     };
     run_episode(&world, engine, &options, |_| {}).unwrap()
@@ -24,7 +34,7 @@ fn episode(name: &str, seed: u64) -> EpisodeResult {
 
 #[test]
 fn paper_cup_is_found_by_moving_toward_bottle_table_and_chair() {
-    let r = episode("paper-cup", 0);
+    let r = paper_episode("paper-cup", 0);
     assert!(r.success, "not found after {} steps", r.steps);
     let rules: Vec<&str> = r.records.iter().map(|s| s.decision.rule.as_str()).collect();
     assert_eq!(rules.first(), Some(&"relational_objects"), "{rules:?}");
@@ -52,7 +62,7 @@ fn an_episode_is_deterministic_for_a_seed() {
 
 #[test]
 fn paper_office_orange_is_found_through_the_doors() {
-    let r = episode("paper-office", 0);
+    let r = paper_episode("paper-office", 0);
     assert!(r.success, "not found after {} steps", r.steps);
     let rules: Vec<&str> = r.records.iter().map(|s| s.decision.rule.as_str()).collect();
     assert!(
@@ -60,4 +70,30 @@ fn paper_office_orange_is_found_through_the_doors() {
         "leaves the office through a door: {rules:?}"
     );
     assert_eq!(rules.last(), Some(&"target_found"), "{rules:?}");
+}
+
+#[test]
+fn with_the_floor_grid_both_paper_scenes_are_solved() {
+    let cup = episode("paper-cup", 0);
+    assert!(cup.success, "paper-cup not found after {} steps", cup.steps);
+    let rules: Vec<&str> = cup
+        .records
+        .iter()
+        .map(|s| s.decision.rule.as_str())
+        .collect();
+    assert_eq!(rules.first(), Some(&"relational_objects"), "{rules:?}");
+    assert_eq!(rules.last(), Some(&"target_found"), "{rules:?}");
+    assert!(cup.spl() > 0.5, "SPL {}", cup.spl());
+    let office = episode("paper-office", 0);
+    assert!(
+        office.success,
+        "paper-office not found after {} steps",
+        office.steps
+    );
+    let rules: Vec<&str> = office
+        .records
+        .iter()
+        .map(|s| s.decision.rule.as_str())
+        .collect();
+    assert!(rules.contains(&"explore_frontier"), "{rules:?}");
 }

@@ -1,0 +1,103 @@
+# The floor grid and the distance estimate: the branches that use the
+# per-column floor boundary (explore_step, approach_path) and the box-size
+# distance (det_distance), and the guards against turning on the spot.
+cases:
+  - name: target glimpsed with low confidence but estimated near -> stop found
+    facts:
+      target: Cup
+      detections: [{class: Cup, confidence: 0.4, area: middle, distance: 1.0}]
+      free: {left: 3.0, middle: 3.0, right: 3.0}
+    expect:
+      action: stop_found
+      rule: target_found
+
+  - name: target seen well but estimated far (the floor boundary is near) -> approach, no stop
+    facts:
+      target: Cup
+      detections: [{class: Cup, confidence: 0.8, area: middle, distance: 2.5}]
+      free: {left: 0.8, middle: 0.8, right: 0.8}
+    expect:
+      action: forward
+      rule: approach_target
+      relations:
+        target_close: []
+
+  - name: blocked toward a target estimated far -> not found, a way around on the grid
+    facts:
+      target: Cup
+      detections: [{class: Cup, confidence: 0.8, area: middle, distance: 2.5}]
+      last: [forward, blocked]
+      approach: [rotate_left, 4.0]
+    expect:
+      action: rotate_left
+      rule: approach_target_path
+      relations:
+        target_close: []
+
+  - name: target seen before and out of view, its place estimated -> the way to a view of it
+    facts:
+      target: Cup
+      detections: [{class: Sofa, confidence: 0.8, area: middle}]
+      target_memory: rotate_right
+      approach: [forward, 3.0]
+    expect:
+      action: forward
+      rule: approach_target_path
+
+  - name: nothing relational, a way to unseen floor -> explore it, no rotation scan
+    facts:
+      target: Cup
+      detections: [{class: Toilet, confidence: 0.8, area: middle}]
+      scan: [1, 8, 0]
+      explore: [rotate_right, 2.5]
+    knowledge:
+      rows: {rel: []}
+    expect:
+      action: rotate_right
+      rule: explore_frontier
+
+  - name: a way to unseen floor replaces the landmark backtrack
+    facts:
+      target: Cup
+      detections: [{class: Toilet, confidence: 0.8, area: middle}]
+      recent_landmark: 0.8
+      steps_since_backtrack: 10
+      backtrack_candidates: [[0, 0, 2, 0.6, 5]]
+      explore: [forward, 2.0]
+    knowledge:
+      rows: {rel: []}
+    expect:
+      action: forward
+      rule: explore_frontier
+
+  - name: relational objects to the left right after a right turn -> no turn back (explore)
+    facts:
+      target: Cup
+      detections: [{class: DiningTable, confidence: 0.9, area: left, x: 0.1}]
+      last: [rotate_right, moved]
+      explore: [rotate_right, 2.0]
+    expect:
+      action: rotate_right
+      rule: explore_frontier
+
+  - name: turned on the spot too long -> no turn toward the glimpse, explore instead
+    facts:
+      target: Cup
+      detections: [{class: Cup, confidence: 0.4, area: left, x: 0.1}]
+      spins: 20
+      explore: [forward, 2.0]
+    expect:
+      action: forward
+      rule: explore_frontier
+
+  - name: the memory does not undo the turn toward a glimpse that was lost
+    facts:
+      target: Cup
+      detections: [{class: Sofa, confidence: 0.8, area: middle}]
+      target_memory: rotate_right
+      last: [rotate_left, moved]
+      last_rule: approach_target
+      explore: [forward, 2.0]
+    expect:
+      action: forward
+      rule: explore_frontier
