@@ -47,6 +47,9 @@ pub struct RunArgs {
     /// Print only the summary
     #[arg(long, short)]
     pub quiet: bool,
+    /// No floor grid: the paper's Algorithm 1 alone, on per-area free space
+    #[arg(long)]
+    pub no_floor_grid: bool,
 }
 
 impl Default for RunArgs {
@@ -64,6 +67,7 @@ impl Default for RunArgs {
             knowledge: None,
             queries: None,
             quiet: false,
+            no_floor_grid: false,
         }
     }
 }
@@ -101,6 +105,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         target: Some(target.clone()),
         seed: args.seed,
         max_steps: args.max_steps,
+        no_floor_grid: args.no_floor_grid,
         ..EpisodeOptions::default()
     };
     let quiet = args.quiet;
