@@ -97,16 +97,7 @@ impl FloorGrid {
         } else {
             heading
         } % 8;
-        [
-            (1, 0),
-            (1, 1),
-            (0, 1),
-            (-1, 1),
-            (-1, 0),
-            (-1, -1),
-            (0, -1),
-            (1, -1),
-        ][eighth as usize]
+        crate::map::EIGHT[eighth as usize]
     }
 
     fn cell_of(&self, x: f64, y: f64) -> (i32, i32) {

@@ -9,7 +9,8 @@
 use crate::types::{Action, Outcome, Pose};
 use std::collections::{BTreeMap, HashMap, HashSet, VecDeque};
 
-const EIGHT: [(i32, i32); 8] = [
+/// The eight lattice neighbours, counter-clockwise from +x (heading order).
+pub(crate) const EIGHT: [(i32, i32); 8] = [
     (1, 0),
     (1, 1),
     (0, 1),
