@@ -162,21 +162,12 @@ impl Suite {
         base: Option<PathBuf>,
     ) -> Result<Suite, SuiteError> {
         let raw: SuiteFile = serde_saphyr::from_str(src).map_err(|e| {
-            let (line, column) = e
-                .location()
-                .map(|l| (l.line() as u32, l.column() as u32))
-                .unwrap_or((0, 0));
+            let (line, column, message) = geosem_sim::world::yaml_error_parts(&e);
             SuiteError::Parse {
                 file: file.to_string(),
                 line,
                 column,
-                message: e
-                    .without_snippet()
-                    .to_string()
-                    .lines()
-                    .next()
-                    .unwrap_or("")
-                    .to_string(),
+                message,
             }
         })?;
         let name = raw.name.unwrap_or_else(|| {

@@ -240,21 +240,12 @@ impl Generator {
     /// class needs a colour in the default palette, numbers must make sense.
     pub fn from_yaml_str(src: &str, file: &str) -> Result<Generator, GenerateError> {
         let model: PlacementModel = serde_saphyr::from_str(src).map_err(|e| {
-            let (line, column) = e
-                .location()
-                .map(|l| (l.line() as u32, l.column() as u32))
-                .unwrap_or((0, 0));
+            let (line, column, message) = crate::world::yaml_error_parts(&e);
             GenerateError::ModelParse {
                 file: file.to_string(),
                 line,
                 column,
-                message: e
-                    .without_snippet()
-                    .to_string()
-                    .lines()
-                    .next()
-                    .unwrap_or("")
-                    .to_string(),
+                message,
             }
         })?;
         let g = Generator {

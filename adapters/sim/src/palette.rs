@@ -75,16 +75,13 @@ impl Default for Palette {
 impl Palette {
     /// Parses a palette file's text; `file` labels messages.
     pub fn from_yaml_str(src: &str, file: &str) -> Result<Palette, PaletteError> {
-        let raw: PaletteFile = serde_saphyr::from_str(src).map_err(|e| PaletteError::Parse {
-            file: file.to_string(),
-            line: e.location().map(|l| l.line() as u32).unwrap_or(0),
-            message: e
-                .without_snippet()
-                .to_string()
-                .lines()
-                .next()
-                .unwrap_or("")
-                .to_string(),
+        let raw: PaletteFile = serde_saphyr::from_str(src).map_err(|e| {
+            let (line, _, message) = crate::world::yaml_error_parts(&e);
+            PaletteError::Parse {
+                file: file.to_string(),
+                line,
+                message,
+            }
         })?;
         let mut p = Palette {
             wall: raw.wall,

@@ -1008,6 +1008,25 @@ impl World {
 
 /// The parser's message without its snippet or its own " at line N, column M"
 /// (the error already starts with `file:line:column`).
+/// Where a YAML parse error is (1-based line and column, 0 when unknown)
+/// and the first line of its message without the source snippet: what the
+/// located `Parse` errors of worlds, placement models, palettes and bench
+/// suites carry.
+pub fn yaml_error_parts(e: &serde_saphyr::Error) -> (u32, u32, String) {
+    let (line, column) = e
+        .location()
+        .map(|l| (l.line() as u32, l.column() as u32))
+        .unwrap_or((0, 0));
+    let message = e
+        .without_snippet()
+        .to_string()
+        .lines()
+        .next()
+        .unwrap_or("")
+        .to_string();
+    (line, column, message)
+}
+
 fn first_line(s: &str) -> String {
     let line = s
         .lines()
