@@ -43,6 +43,20 @@ fn run_episode(dir: &Path, learned: &Path, extra: &[&str]) -> Output {
     geosem(&args, dir)
 }
 
+/// `geosem knowledge explain Table Cup --learned LEARNED [extra]`.
+fn explain_table_cup(dir: &Path, learned: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "knowledge",
+        "explain",
+        "Table",
+        "Cup",
+        "--learned",
+        learned.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    geosem(&args, dir)
+}
+
 /// The `CoLocatedWith(Cup, Table)` line of `explain Table Cup`: (k, n, p).
 /// (The cup stands on a table in paper-cup: every episode sees them together.)
 fn blend_line(explain: &str) -> (f64, f64, f64) {
@@ -70,17 +84,7 @@ fn three_episodes_change_a_probability_and_it_survives_a_restart() {
     let learned = dir.path().join("state").join("learned.nt");
 
     // The prior alone (nothing learned yet: the file does not exist).
-    let prior = geosem(
-        &[
-            "knowledge",
-            "explain",
-            "Table",
-            "Cup",
-            "--learned",
-            learned.to_str().unwrap(),
-        ],
-        dir.path(),
-    );
+    let prior = explain_table_cup(dir.path(), &learned, &[]);
     assert!(prior.status.success(), "{}", text(&prior));
     let (k0, n0, p0) = blend_line(&String::from_utf8_lossy(&prior.stdout));
     assert_eq!((k0, n0), (0.0, 0.0));
@@ -94,17 +98,7 @@ fn three_episodes_change_a_probability_and_it_survives_a_restart() {
             "episode {episode} saved nothing: {}",
             text(&o)
         );
-        let e = geosem(
-            &[
-                "knowledge",
-                "explain",
-                "Table",
-                "Cup",
-                "--learned",
-                learned.to_str().unwrap(),
-            ],
-            dir.path(),
-        );
+        let e = explain_table_cup(dir.path(), &learned, &[]);
         assert!(e.status.success(), "{}", text(&e));
         let out = String::from_utf8_lossy(&e.stdout).into_owned();
         let processed: f64 = out
@@ -123,17 +117,7 @@ fn three_episodes_change_a_probability_and_it_survives_a_restart() {
 
     // A fresh process reads the saved graph: the evidence is there and
     // moves the probability away from the prior.
-    let after = geosem(
-        &[
-            "knowledge",
-            "explain",
-            "Table",
-            "Cup",
-            "--learned",
-            learned.to_str().unwrap(),
-        ],
-        dir.path(),
-    );
+    let after = explain_table_cup(dir.path(), &learned, &[]);
     assert!(after.status.success(), "{}", text(&after));
     let (k, n, p) = blend_line(&String::from_utf8_lossy(&after.stdout));
     assert!(k > 0.0 && n > 0.0, "no learned evidence: k = {k}, n = {n}");
@@ -149,18 +133,7 @@ fn three_episodes_change_a_probability_and_it_survives_a_restart() {
 
     // --ignore-learned: the prior, and the file is left as it is.
     let before = std::fs::read(&learned).unwrap();
-    let ignored = geosem(
-        &[
-            "knowledge",
-            "explain",
-            "Table",
-            "Cup",
-            "--learned",
-            learned.to_str().unwrap(),
-            "--ignore-learned",
-        ],
-        dir.path(),
-    );
+    let ignored = explain_table_cup(dir.path(), &learned, &["--ignore-learned"]);
     assert_eq!(blend_line(&String::from_utf8_lossy(&ignored.stdout)).2, p0);
     let o = run_episode(dir.path(), &learned, &["--ignore-learned"]);
     assert!(o.status.success(), "{}", text(&o));
@@ -201,17 +174,7 @@ fn a_truncated_learned_file_is_a_located_error_and_the_prior_still_runs() {
         .take_while(char::is_ascii_digit)
         .collect();
     assert!(!line.is_empty(), "no line number in:\n{err}");
-    let e = geosem(
-        &[
-            "knowledge",
-            "explain",
-            "Table",
-            "Cup",
-            "--learned",
-            learned.to_str().unwrap(),
-        ],
-        dir.path(),
-    );
+    let e = explain_table_cup(dir.path(), &learned, &[]);
     assert!(
         !e.status.success(),
         "explain accepted the truncated file: {}",
