@@ -5,42 +5,16 @@
 //! over when it has grown by 100 cells. `OUTCOME=start` keeps the robot in
 //! place instead; `NO_LEARN=1` turns online learning off.
 //! `cargo run --release -p geosem-engine --example decision_latency`
-use geosem_engine::{BBox, Detection, Engine, FreeSpace, Observation, Outcome};
+use geosem_engine::Outcome;
 use std::time::{Duration, Instant};
 
-const CLASSES: [&str; 10] = [
-    "Bottle",
-    "DiningTable",
-    "Chair",
-    "Sofa",
-    "Laptop",
-    "Book",
-    "Bowl",
-    "HousePlant",
-    "Door",
-    "Fridge",
-];
-
-fn fresh_engine() -> Engine {
-    let mut engine = Engine::with_defaults("Cup").unwrap();
-    if std::env::var_os("NO_LEARN").is_some() {
-        engine.set_learn_online(false);
-    }
-    let side = 45;
-    for y in 0..side {
-        for x in 0..side {
-            if x + 1 < side {
-                engine.map_mut().add_edge((x, y), (x + 1, y));
-            }
-            if y + 1 < side {
-                engine.map_mut().add_edge((x, y), (x, y + 1));
-            }
-        }
-    }
-    engine
-}
+#[path = "../benches/support/workload.rs"]
+mod workload;
 
 fn report(name: &str, v: &mut [Duration]) {
+    if v.is_empty() {
+        return;
+    }
     v.sort();
     let mean = v.iter().sum::<Duration>() / v.len() as u32;
     println!(
@@ -53,23 +27,7 @@ fn report(name: &str, v: &mut [Duration]) {
 }
 
 fn main() {
-    let mut obs = Observation {
-        time: 1.0,
-        image_size: (320, 240),
-        detections: (0..50)
-            .map(|i| {
-                let x = (i * 6) as f32;
-                Detection {
-                    class: CLASSES[i % 10].into(),
-                    confidence: 0.4 + (i % 5) as f32 * 0.1,
-                    bbox: BBox::new(x, 60.0, x + 20.0, 120.0 + (i % 7) as f32 * 10.0),
-                }
-            })
-            .collect(),
-        free_space: FreeSpace {
-            per_area: vec![2.0, 3.0, 1.5],
-        },
-    };
+    let mut obs = workload::observation();
     let outcome = match std::env::var("OUTCOME").as_deref() {
         Ok("start") => Outcome::Start,
         _ => Outcome::Moved,
@@ -78,13 +36,13 @@ fn main() {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(3000);
-    let mut engine = fresh_engine();
+    let mut engine = workload::engine_with_map();
     let cells = engine.map().len();
     let mut all = Vec::with_capacity(n);
     let mut per: std::collections::BTreeMap<String, Vec<Duration>> = Default::default();
     for _ in 0..n {
         if engine.map().len() > cells + 100 {
-            engine = fresh_engine();
+            engine = workload::engine_with_map();
         }
         obs.time += 0.5;
         let t = Instant::now();
