@@ -324,6 +324,8 @@ fn explain_shows_prior_sources_evidence_and_final_probability() {
 fn compaction_keeps_what_was_learned_and_every_clone_sees_later_learning() {
     let mut k = prior();
     let mut other = k.clone();
+    // A handle taken now reads the store as it is until it is replaced.
+    let handle = k.store();
     // Enough scenes to cross the automatic compaction at least once.
     let n = geosem_knowledge::COMPACT_EVERY + 10;
     for _ in 0..n {
@@ -335,6 +337,12 @@ fn compaction_keeps_what_was_learned_and_every_clone_sees_later_learning() {
         close(b.count, n as f64) && close(b.trials, n as f64),
         "{b:?}"
     );
+    // The store was swapped: the old handle misses what is learned now.
+    k.update_relations(&[("Bottle".into(), 1.0)], None).unwrap();
+    assert!(
+        handle.len().unwrap() < k.store().len().unwrap(),
+        "no compaction after {n} updates"
+    );
     let (len, learned) = (k.store().len().unwrap(), k.learned_ntriples().unwrap());
     k.compact().unwrap();
     assert_eq!(k.store().len().unwrap(), len);
@@ -345,4 +353,28 @@ fn compaction_keeps_what_was_learned_and_every_clone_sees_later_learning() {
         .unwrap();
     let b = k.blended(Relation::LocatedAt, "Cup", "Office").unwrap();
     assert!(close(b.count, n as f64 + 1.0), "{b:?}");
+}
+
+#[test]
+fn a_batch_of_scenes_records_what_the_scenes_one_by_one_record() {
+    let scenes: Vec<(Vec<(String, f32)>, Option<String>)> = vec![
+        (
+            vec![("Cup".into(), 1.0), ("Bottle".into(), 0.5)],
+            Some("Office".into()),
+        ),
+        (vec![("Cup".into(), 0.8)], Some("Office".into())),
+        (vec![("Bottle".into(), 1.0)], None),
+    ];
+    let mut one_by_one = prior();
+    for (objects, zone) in &scenes {
+        one_by_one
+            .update_relations(objects, zone.as_deref())
+            .unwrap();
+    }
+    let mut batched = prior();
+    batched.update_relations_batch(&scenes).unwrap();
+    assert_eq!(
+        batched.learned_ntriples().unwrap(),
+        one_by_one.learned_ntriples().unwrap()
+    );
 }
