@@ -357,7 +357,7 @@ fn compaction_keeps_what_was_learned_and_every_clone_sees_later_learning() {
 
 #[test]
 fn a_batch_of_scenes_records_what_the_scenes_one_by_one_record() {
-    let scenes: Vec<(Vec<(String, f32)>, Option<String>)> = vec![
+    let scenes: Vec<geosem_knowledge::learning::SceneEvidence> = vec![
         (
             vec![("Cup".into(), 1.0), ("Bottle".into(), 0.5)],
             Some("Office".into()),
