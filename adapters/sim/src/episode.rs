@@ -47,7 +47,10 @@ pub struct StepRecord {
     pub outcome: Option<Outcome>,
     /// World pose after the action (x, y, yaw).
     pub pose: (f32, f32, f32),
+    /// Perception and decision, frame in to action out.
     pub decision_time: Duration,
+    /// The part of `decision_time` spent in the engine's decision alone.
+    pub engine_time: Duration,
 }
 
 /// How an episode ended.
@@ -167,7 +170,9 @@ pub fn run_episode(
         if options.no_floor_grid {
             floor.clear();
         }
+        let t1 = Instant::now();
         let decision = engine.decide_with_floor(&obs, &floor, outcome)?;
+        let engine_time = t1.elapsed();
         let dt = t0.elapsed();
         decision_time_total += dt.as_secs_f64();
         last_frame = image;
@@ -184,6 +189,7 @@ pub fn run_episode(
             outcome: result,
             pose: sim.pose(),
             decision_time: dt,
+            engine_time,
         };
         on_step(&record);
         records.push(record);
