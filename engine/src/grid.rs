@@ -6,10 +6,15 @@
 //! there": a cheapest path over (lattice location, heading) states in
 //! seconds of turning and driving to a state facing unknown floor (a
 //! frontier, Yamauchi 1997). The rules decide whether to take it.
+//!
+//! The grid and the search's tables are dense arrays, not hash maps: a
+//! search touches every known state, and hashing each of them made the
+//! slowest decisions of an episode take over 10 ms.
 
 use crate::types::{Action, Pose};
+use std::cell::RefCell;
 use std::cmp::Reverse;
-use std::collections::{BinaryHeap, HashMap, HashSet, VecDeque};
+use std::collections::{BinaryHeap, HashSet, VecDeque};
 
 /// Range up to which a floor boundary is trusted, metres.
 const RANGE: f64 = 3.0;
@@ -54,6 +59,77 @@ enum CellState {
     Occupied,
 }
 
+/// A 2-D array over integer coordinates that grows to hold what is
+/// written; reads outside it give `T::default()`.
+#[derive(Debug, Clone, Default)]
+struct Dense<T> {
+    x0: i32,
+    y0: i32,
+    w: i32,
+    h: i32,
+    data: Vec<T>,
+}
+
+impl<T: Copy + Default> Dense<T> {
+    fn index(&self, c: (i32, i32)) -> Option<usize> {
+        let (i, j) = (c.0 - self.x0, c.1 - self.y0);
+        (i >= 0 && j >= 0 && i < self.w && j < self.h).then(|| (j * self.w + i) as usize)
+    }
+
+    fn get(&self, c: (i32, i32)) -> T {
+        self.index(c).map_or_else(T::default, |k| self.data[k])
+    }
+
+    fn get_mut(&mut self, c: (i32, i32)) -> &mut T {
+        if self.index(c).is_none() {
+            self.grow_to(c);
+        }
+        let k = self.index(c).expect("grown to hold c");
+        &mut self.data[k]
+    }
+
+    fn is_empty(&self) -> bool {
+        self.data.is_empty()
+    }
+
+    /// The covered range `(x0, y0, x1, y1)`, ends exclusive.
+    fn bounds(&self) -> Option<(i32, i32, i32, i32)> {
+        (!self.is_empty()).then_some((self.x0, self.y0, self.x0 + self.w, self.y0 + self.h))
+    }
+
+    /// Grow with a margin, so that a robot driving on grows it rarely.
+    fn grow_to(&mut self, c: (i32, i32)) {
+        const MARGIN: i32 = 16;
+        let (x0, y0, x1, y1) = match self.bounds() {
+            None => (c.0 - MARGIN, c.1 - MARGIN, c.0 + MARGIN, c.1 + MARGIN),
+            Some((x0, y0, x1, y1)) => {
+                let (mx, my) = (MARGIN.max(self.w / 2), MARGIN.max(self.h / 2));
+                (
+                    if c.0 < x0 { c.0 - mx } else { x0 },
+                    if c.1 < y0 { c.1 - my } else { y0 },
+                    if c.0 >= x1 { c.0 + 1 + mx } else { x1 },
+                    if c.1 >= y1 { c.1 + 1 + my } else { y1 },
+                )
+            }
+        };
+        let mut grown = Dense {
+            x0,
+            y0,
+            w: x1 - x0,
+            h: y1 - y0,
+            data: vec![T::default(); ((x1 - x0) * (y1 - y0)) as usize],
+        };
+        for j in 0..self.h {
+            for i in 0..self.w {
+                let v = self.data[(j * self.w + i) as usize];
+                let k = grown.index((self.x0 + i, self.y0 + j)).expect("inside");
+                grown.data[k] = v;
+            }
+        }
+        *self = grown;
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct FloorGrid {
     headings: u8,
@@ -61,29 +137,32 @@ pub struct FloorGrid {
     res: f64,
     radius: f64,
     /// (floor hits, obstacle hits) per grid cell.
-    cells: HashMap<(i32, i32), (u16, u16)>,
+    cells: Dense<(u16, u16)>,
     /// Lattice moves that were blocked (from, to).
     blocked: HashSet<((i32, i32), (i32, i32))>,
-    visited: HashSet<(i32, i32)>,
+    /// Lattice nodes the robot stood on.
+    visited: Dense<bool>,
     /// Frontier states reached (or given up): not goals again.
     done: HashSet<State>,
+    scratch: RefCell<Scratch>,
 }
 
 impl FloorGrid {
     /// A grid for a lattice of `headings` and `step_m`, for a robot of
     /// `radius_m`.
     pub fn new(headings: u8, step_m: f64, radius_m: f64) -> FloorGrid {
-        let mut visited = HashSet::new();
-        visited.insert((0, 0));
+        let mut visited = Dense::default();
+        *visited.get_mut((0, 0)) = true;
         FloorGrid {
             headings,
             step: step_m,
             res: step_m * 0.5,
             radius: radius_m,
-            cells: HashMap::new(),
+            cells: Dense::default(),
             blocked: HashSet::new(),
             visited,
             done: HashSet::new(),
+            scratch: RefCell::default(),
         }
     }
 
@@ -109,17 +188,16 @@ impl FloorGrid {
     }
 
     fn state_of(&self, c: (i32, i32)) -> CellState {
-        match self.cells.get(&c) {
-            None => CellState::Unknown,
-            Some(&(f, o)) if o > 0 && 2 * o as u32 >= f as u32 => CellState::Occupied,
-            Some(&(f, _)) if f > 0 => CellState::Free,
-            Some(_) => CellState::Unknown,
+        match self.cells.get(c) {
+            (f, o) if o > 0 && 2 * o as u32 >= f as u32 => CellState::Occupied,
+            (f, _) if f > 0 => CellState::Free,
+            _ => CellState::Unknown,
         }
     }
 
     /// The robot is at `pose` (after the last move).
     pub fn arrive(&mut self, pose: Pose) {
-        self.visited.insert((pose.x, pose.y));
+        *self.visited.get_mut((pose.x, pose.y)) = true;
     }
 
     /// A forward move from `from` at `heading` was blocked.
@@ -169,27 +247,24 @@ impl FloorGrid {
         occ_cells.sort_unstable();
         occ_cells.dedup();
         for c in free_cells {
-            let e = self.cells.entry(c).or_insert((0, 0));
+            let e = self.cells.get_mut(c);
             e.0 = e.0.saturating_add(1);
         }
         for c in occ_cells {
-            let e = self.cells.entry(c).or_insert((0, 0));
+            let e = self.cells.get_mut(c);
             e.1 = e.1.saturating_add(1);
         }
         // The robot stands here: its cell is floor.
         let c = self.cell_of(px, py);
-        let e = self.cells.entry(c).or_insert((0, 0));
+        let e = self.cells.get_mut(c);
         e.0 = e.0.saturating_add(2);
     }
 
     /// Known floor at a lattice node with no obstacle within the robot's radius.
-    fn traversable(&self, n: (i32, i32), r: f64, cache: &mut HashMap<(i32, i32), bool>) -> bool {
-        if let Some(&t) = cache.get(&n) {
-            return t;
-        }
+    fn traversable(&self, n: (i32, i32), r: f64) -> bool {
         let (x, y) = self.node_xy(n);
         let c = self.cell_of(x, y);
-        let t = (self.visited.contains(&n) || self.state_of(c) == CellState::Free) && {
+        (self.visited.get(n) || self.state_of(c) == CellState::Free) && {
             let k = (r / self.res).ceil() as i32;
             let mut ok = true;
             'scan: for di in -k..=k {
@@ -208,9 +283,7 @@ impl FloorGrid {
                 }
             }
             ok
-        };
-        cache.insert(n, t);
-        t
+        }
     }
 
     /// A forward move from `pose` looks possible on the grid.
@@ -218,7 +291,7 @@ impl FloorGrid {
         let (dx, dy) = self.delta(pose.heading);
         let next = (pose.x + dx, pose.y + dy);
         !self.blocked.contains(&((pose.x, pose.y), next))
-            && self.traversable(next, self.radius * TIGHT, &mut HashMap::new())
+            && self.traversable(next, self.radius * TIGHT)
     }
 
     /// The state ahead of a frontier goal is still unknown.
@@ -226,7 +299,7 @@ impl FloorGrid {
         let (dx, dy) = self.delta(goal.2);
         let ahead = (goal.0 + dx, goal.1 + dy);
         let (ax, ay) = self.node_xy(ahead);
-        self.state_of(self.cell_of(ax, ay)) == CellState::Unknown && !self.visited.contains(&ahead)
+        self.state_of(self.cell_of(ax, ay)) == CellState::Unknown && !self.visited.get(ahead)
     }
 
     /// The frontier state `goal` was reached (and looked from): what is
@@ -238,7 +311,7 @@ impl FloorGrid {
             let (dx, dy) = self.delta(goal.2);
             let (ax, ay) = self.node_xy((goal.0 + dx, goal.1 + dy));
             let c = self.cell_of(ax, ay);
-            let e = self.cells.entry(c).or_insert((0, 0));
+            let e = self.cells.get_mut(c);
             e.1 = e.1.saturating_add(1);
         }
     }
@@ -296,6 +369,22 @@ impl FloorGrid {
         off.min(std::f64::consts::TAU - off) <= turn * 0.5 + 1e-6
     }
 
+    /// The lattice nodes a search can reach: every node whose cell is in
+    /// the grid (a node's cell is about twice its coordinates), and every
+    /// visited one.
+    fn node_domain(&self) -> (i32, i32, i32, i32) {
+        let mut d = self.visited.bounds().unwrap_or((0, 0, 1, 1));
+        if let Some((x0, y0, x1, y1)) = self.cells.bounds() {
+            d = (
+                d.0.min(x0.div_euclid(2) - 1),
+                d.1.min(y0.div_euclid(2) - 1),
+                d.2.max(x1.div_euclid(2) + 2),
+                d.3.max(y1.div_euclid(2) + 2),
+            );
+        }
+        d
+    }
+
     fn search(
         &self,
         pose: Pose,
@@ -306,17 +395,25 @@ impl FloorGrid {
     ) -> Option<ExplorePlan> {
         let n = self.headings;
         let start: State = (pose.x, pose.y, pose.heading);
-        let mut cache = HashMap::new();
-        let mut best: HashMap<State, u64> = HashMap::new();
-        let mut prev: HashMap<State, (State, Action)> = HashMap::new();
+        let (x0, y0, x1, y1) = self.node_domain();
+        let (w, h) = (x1 - x0, y1 - y0);
+        let node = |p: (i32, i32)| {
+            let (i, j) = (p.0 - x0, p.1 - y0);
+            (i >= 0 && j >= 0 && i < w && j < h).then(|| (j * w + i) as usize)
+        };
+        let index = |st: State| node((st.0, st.1)).map(|k| k * n as usize + st.2 as usize);
+        let mut tables = self.scratch.borrow_mut();
+        let t = tables.begin((w * h) as usize, n as usize);
+        let start_index = index(start)?;
+        t.set_best(start_index, 0, None);
         let mut heap = BinaryHeap::new();
-        best.insert(start, 0);
         heap.push(Reverse((0u64, start)));
         let ms = |s: f64| (s * 1000.0).round() as u64;
         let mut found = None;
         let mut expanded = 0usize;
         while let Some(Reverse((cost, st))) = heap.pop() {
-            if best.get(&st).is_some_and(|&b| b < cost) {
+            let k = index(st).expect("queued states are in the domain");
+            if t.best(k).is_some_and(|b| b < cost) {
                 continue;
             }
             expanded += 1;
@@ -330,29 +427,30 @@ impl FloorGrid {
             let (dx, dy) = self.delta(st.2);
             let next = (st.0 + dx, st.1 + dy);
             let diagonal = dx != 0 && dy != 0;
-            let mut edges = vec![
-                ((st.0, st.1, (st.2 + 1) % n), Action::RotateLeft, ms(turn_s)),
-                (
+            let mut edges = [
+                Some(((st.0, st.1, (st.2 + 1) % n), Action::RotateLeft, ms(turn_s))),
+                Some((
                     (st.0, st.1, (st.2 + n - 1) % n),
                     Action::RotateRight,
                     ms(turn_s),
-                ),
+                )),
+                None,
             ];
             if !self.blocked.contains(&((st.0, st.1), next))
-                && self.traversable(next, radius, &mut cache)
+                && node(next).is_some_and(|m| t.traversable(m, || self.traversable(next, radius)))
             {
                 let c = if diagonal {
                     move_s * std::f64::consts::SQRT_2
                 } else {
                     move_s
                 };
-                edges.push(((next.0, next.1, st.2), Action::Forward, ms(c)));
+                edges[2] = Some(((next.0, next.1, st.2), Action::Forward, ms(c)));
             }
-            for (to, a, c) in edges {
+            for (to, a, c) in edges.into_iter().flatten() {
                 let nc = cost + c;
-                if best.get(&to).is_none_or(|&b| nc < b) {
-                    best.insert(to, nc);
-                    prev.insert(to, (st, a));
+                let kt = index(to).expect("moves stay in the domain");
+                if t.best(kt).is_none_or(|b| nc < b) {
+                    t.set_best(kt, nc, Some((st, a)));
                     heap.push(Reverse((nc, to)));
                 }
             }
@@ -361,7 +459,7 @@ impl FloorGrid {
         let mut actions = Vec::new();
         let mut cur = goal;
         while cur != start {
-            let &(p, a) = prev.get(&cur)?;
+            let (p, a) = t.prev(index(cur)?)?;
             actions.push(a);
             cur = p;
         }
@@ -371,6 +469,67 @@ impl FloorGrid {
             goal,
             cost: cost as f64 / 1000.0,
         })
+    }
+}
+
+/// A search's tables, kept between searches. An entry counts only when its
+/// stamp is the current search's, so a new search starts without clearing
+/// them (most searches end near the robot, in a much larger grid).
+#[derive(Debug, Clone, Default)]
+struct Scratch {
+    search: u32,
+    /// Per state: the stamp, the best cost, the step that reached it.
+    stamp: Vec<u32>,
+    best: Vec<u64>,
+    prev: Vec<Option<(State, Action)>>,
+    /// Per lattice node: the stamp, traversable.
+    node_stamp: Vec<u32>,
+    node_ok: Vec<bool>,
+}
+
+impl Scratch {
+    /// Start a search over `nodes` nodes of `headings` states each.
+    fn begin(&mut self, nodes: usize, headings: usize) -> &mut Scratch {
+        if self.search == u32::MAX {
+            *self = Scratch::default();
+        }
+        self.search += 1;
+        let states = nodes * headings;
+        if self.stamp.len() < states {
+            self.stamp.resize(states, 0);
+            self.best.resize(states, 0);
+            self.prev.resize(states, None);
+        }
+        if self.node_stamp.len() < nodes {
+            self.node_stamp.resize(nodes, 0);
+            self.node_ok.resize(nodes, false);
+        }
+        self
+    }
+
+    fn best(&self, k: usize) -> Option<u64> {
+        (self.stamp[k] == self.search).then_some(self.best[k])
+    }
+
+    fn set_best(&mut self, k: usize, cost: u64, prev: Option<(State, Action)>) {
+        self.stamp[k] = self.search;
+        self.best[k] = cost;
+        self.prev[k] = prev;
+    }
+
+    fn prev(&self, k: usize) -> Option<(State, Action)> {
+        (self.stamp[k] == self.search)
+            .then_some(self.prev[k])
+            .flatten()
+    }
+
+    /// Node `k`'s traversability, computed once per search.
+    fn traversable(&mut self, k: usize, compute: impl FnOnce() -> bool) -> bool {
+        if self.node_stamp[k] != self.search {
+            self.node_stamp[k] = self.search;
+            self.node_ok[k] = compute();
+        }
+        self.node_ok[k]
     }
 }
 
@@ -389,6 +548,31 @@ mod tests {
             g.integrate(pose(0, 0, h), &[2.0; 80], 70.0, 0.7);
         }
         g
+    }
+
+    #[test]
+    fn a_dense_grid_keeps_what_it_holds_when_it_grows() {
+        let mut d: Dense<u32> = Dense::default();
+        let points = [(0, 0), (-40, 3), (100, -70), (5, 200), (-300, -300)];
+        for (k, &c) in points.iter().enumerate() {
+            *d.get_mut(c) = k as u32 + 1;
+            for (m, &q) in points[..=k].iter().enumerate() {
+                assert_eq!(d.get(q), m as u32 + 1, "{q:?} after writing {c:?}");
+            }
+        }
+        assert_eq!(d.get((1, 1)), 0);
+        assert_eq!(d.get((i32::MAX, i32::MIN)), 0);
+    }
+
+    #[test]
+    fn a_search_after_the_grid_grew_plans_as_before() {
+        let mut g = scanned();
+        let before = g.plan(pose(0, 0, 0), 0.5, 0.5).unwrap();
+        // Floor seen far away grows the grid; the plan near the robot is
+        // the same, and the scratch tables of the first search do not leak
+        // into the second.
+        g.integrate(pose(60, -60, 3), &[2.0; 80], 70.0, 0.7);
+        assert_eq!(g.plan(pose(0, 0, 0), 0.5, 0.5), Some(before));
     }
 
     #[test]
