@@ -228,12 +228,16 @@ pub fn run_text(
                 let mut k = ctx.knowledge()?;
                 k.load_turtle(&path.with_extension("yaml#knowledge.turtle"), ttl)
                     .map_err(|e| case_err(e.to_string()))?;
-                queries.rows_for(&k, &case.facts.target)?
+                queries
+                    .rows_for(&k, &case.facts.target)
+                    .map_err(|e| case_err(e.to_string()))?
             }
             None => match rows_cache.get(&case.facts.target) {
                 Some(r) => r.clone(),
                 None => {
-                    let r = queries.rows_for(&base, &case.facts.target)?;
+                    let r = queries
+                        .rows_for(&base, &case.facts.target)
+                        .map_err(|e| case_err(e.to_string()))?;
                     rows_cache.insert(case.facts.target.clone(), r.clone());
                     r
                 }

@@ -166,3 +166,12 @@ fn shipped_queries_load_from_disk_like_the_embedded_ones() {
     };
     assert_eq!(names(&q), names(&e), "every rules/queries/*.rq is embedded");
 }
+
+#[test]
+fn a_target_that_cannot_be_an_iri_names_the_fixture_file_line_and_case() {
+    let text = "cases:\n  - name: odd target\n    facts:\n      target: 'Ora\\ge'\n    expect:\n      action: forward\n";
+    let e = run_text(Path::new("odd.yaml"), text, &FixtureContext::default()).unwrap_err();
+    let msg = e.to_string();
+    assert!(msg.starts_with("odd.yaml:2: case `odd target`:"), "{msg}");
+    assert!(msg.contains("?target"), "{msg}");
+}
