@@ -22,7 +22,7 @@ pub struct DetectArgs {
     #[arg(long, value_name = "FILE")]
     model: Option<PathBuf>,
     /// Class names of the model, one per line [default: the model metadata, else a
-    /// classes.txt / <stem>.classes.txt / *classes.txt beside the model]
+    /// classes.txt / MODEL-STEM.classes.txt / *classes.txt beside the model]
     #[arg(long, value_name = "FILE")]
     classes: Option<PathBuf>,
     /// Model labels to ontology classes (YAML) [default: models/classes/coco.yaml]

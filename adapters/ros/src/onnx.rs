@@ -1,6 +1,6 @@
 //! The ONNX detector of the node (`detector: onnx`, Cargo feature `onnx`):
 //! the node's parameters turned into a [`geosem_onnx::OnnxDetector`], or a
-//! [`DetectorChain`] of two when `onnx_fallback_model` is set (the fallback
+//! [`DetectorChain`](geosem_engine::DetectorChain) of two when `onnx_fallback_model` is set (the fallback
 //! runs only on frames where the first model finds nothing).
 //!
 //! ONNX Runtime is loaded at run time from `$ORT_DYLIB_PATH` or a `.ort/`
