@@ -88,6 +88,9 @@ pub trait Policy: Send {
 #[non_exhaustive]
 pub enum PolicyKind {
     Geosem,
+    /// `geosem` learning online across the episodes of one world, in suite
+    /// order: what a robot that works in one building for a while does.
+    GeosemLearning,
     GeosemNoKnowledge,
     Frontier,
     Random,
@@ -95,8 +98,9 @@ pub enum PolicyKind {
 }
 
 impl PolicyKind {
-    pub const ALL: [PolicyKind; 5] = [
+    pub const ALL: [PolicyKind; 6] = [
         PolicyKind::Geosem,
+        PolicyKind::GeosemLearning,
         PolicyKind::GeosemNoKnowledge,
         PolicyKind::Frontier,
         PolicyKind::Random,
@@ -106,6 +110,7 @@ impl PolicyKind {
     pub fn name(&self) -> &'static str {
         match self {
             PolicyKind::Geosem => "geosem",
+            PolicyKind::GeosemLearning => "geosem-learning",
             PolicyKind::GeosemNoKnowledge => "geosem-no-knowledge",
             PolicyKind::Frontier => "frontier",
             PolicyKind::Random => "random",
@@ -117,11 +122,18 @@ impl PolicyKind {
     pub fn build(&self) -> Box<dyn Policy> {
         match self {
             PolicyKind::Geosem => Box::new(GeosemPolicy::new()),
+            PolicyKind::GeosemLearning => Box::new(GeosemPolicy::learning()),
             PolicyKind::GeosemNoKnowledge => Box::new(GeosemPolicy::no_knowledge(FLAT_PROBABILITY)),
             PolicyKind::Frontier => Box::new(FrontierPolicy::default()),
             PolicyKind::Random => Box::new(RandomPolicy::default()),
             PolicyKind::Oracle => Box::new(Oracle::default()),
         }
+    }
+
+    /// One policy runs the episodes of a world one after the other, keeping
+    /// what it learned (the runner must not spread them over threads).
+    pub fn learns_across_episodes(&self) -> bool {
+        matches!(self, PolicyKind::GeosemLearning)
     }
 
     /// A comma-separated list (`geosem,frontier`); `all` for every policy.
@@ -192,6 +204,9 @@ pub fn flatten_probabilities(rows: &KnowledgeRows, p: f64) -> KnowledgeRows {
 /// colour-key detector and the floor free-space estimator.
 pub struct GeosemPolicy {
     flatten: Option<f64>,
+    /// The store every episode starts from, when learning lasts across
+    /// episodes; each episode starts from the embedded prior otherwise.
+    lasting: Option<Option<Knowledge>>,
     state: Option<(Engine, Perception)>,
 }
 
@@ -199,6 +214,7 @@ impl GeosemPolicy {
     pub fn new() -> GeosemPolicy {
         GeosemPolicy {
             flatten: None,
+            lasting: None,
             state: None,
         }
     }
@@ -206,6 +222,16 @@ impl GeosemPolicy {
     pub fn no_knowledge(p: f64) -> GeosemPolicy {
         GeosemPolicy {
             flatten: Some(p),
+            lasting: None,
+            state: None,
+        }
+    }
+    /// Learns online, and each episode starts from what the earlier ones
+    /// of this policy learned.
+    pub fn learning() -> GeosemPolicy {
+        GeosemPolicy {
+            flatten: None,
+            lasting: Some(None),
             state: None,
         }
     }
@@ -219,9 +245,10 @@ impl Default for GeosemPolicy {
 
 impl Policy for GeosemPolicy {
     fn name(&self) -> &str {
-        match self.flatten {
-            None => "geosem",
-            Some(_) => "geosem-no-knowledge",
+        match (self.flatten, &self.lasting) {
+            (Some(_), _) => "geosem-no-knowledge",
+            (None, Some(_)) => "geosem-learning",
+            (None, None) => "geosem",
         }
     }
 
@@ -230,12 +257,15 @@ impl Policy for GeosemPolicy {
         if self.flatten.is_some() {
             config.learn_online = false;
         }
-        let mut engine = Engine::new(
-            config,
-            Knowledge::embedded()?,
-            QuerySet::embedded()?,
-            ep.target,
-        )?;
+        // The last episode's engine flushes its learning as it goes, before
+        // this one reads the relations.
+        self.state = None;
+        let knowledge = match &mut self.lasting {
+            None => Knowledge::embedded()?,
+            Some(Some(k)) => k.clone(),
+            Some(slot) => slot.insert(Knowledge::embedded()?).clone(),
+        };
+        let mut engine = Engine::new(config, knowledge, QuerySet::embedded()?, ep.target)?;
         if let Some(p) = self.flatten {
             let rows = flatten_probabilities(engine.knowledge_rows(), p);
             engine.set_knowledge_rows(rows);

@@ -12,7 +12,7 @@
 //! (decision time is under 1% of it); `sim_seconds` in the results adds the
 //! measured decision time, as DESIGN.md defines simulated time.
 
-use crate::policy::{EgoView, EpisodeStart, PolicyError, PolicyKind};
+use crate::policy::{EgoView, EpisodeStart, Policy, PolicyError, PolicyKind};
 use crate::suite::Episode;
 use geosem_engine::{Action, Outcome, StopReason};
 use geosem_sim::{PieceKind, Sim, StartPose, MIN_VISIBLE_PIXELS};
@@ -98,8 +98,12 @@ impl EpisodeRow {
     }
 }
 
-/// Runs one episode with one policy.
+/// Runs one episode with a fresh policy of `kind`.
 pub fn run_episode(kind: PolicyKind, episode: &Episode) -> EpisodeRow {
+    run_with(kind, kind.build().as_mut(), episode)
+}
+
+fn run_with(kind: PolicyKind, policy: &mut dyn Policy, episode: &Episode) -> EpisodeRow {
     let world = &*episode.world;
     let mut row = EpisodeRow {
         policy: kind.name().to_string(),
@@ -121,7 +125,7 @@ pub fn run_episode(kind: PolicyKind, episode: &Episode) -> EpisodeRow {
         latencies_us: Vec::new(),
         error: None,
     };
-    if let Err(e) = drive(kind, episode, &mut row) {
+    if let Err(e) = drive(policy, episode, &mut row) {
         row.error = Some(e.to_string());
         row.end = EndReason::Error;
         row.success = false;
@@ -129,11 +133,14 @@ pub fn run_episode(kind: PolicyKind, episode: &Episode) -> EpisodeRow {
     row
 }
 
-fn drive(kind: PolicyKind, episode: &Episode, row: &mut EpisodeRow) -> Result<(), PolicyError> {
+fn drive(
+    policy: &mut dyn Policy,
+    episode: &Episode,
+    row: &mut EpisodeRow,
+) -> Result<(), PolicyError> {
     let world = &*episode.world;
     let target = episode.target.as_str();
     let mut sim = Sim::new(world, episode.seed)?;
-    let mut policy = kind.build();
     policy.start(&EpisodeStart {
         world,
         target,
@@ -202,39 +209,61 @@ fn drive(kind: PolicyKind, episode: &Episode, row: &mut EpisodeRow) -> Result<()
 
 /// Runs every policy on every episode over `jobs` threads; `on_done` is
 /// called as each finishes (for a progress bar). Rows come back in policy
-/// order, then episode order, whatever the threads did.
+/// order, then episode order, whatever the threads did. A policy that
+/// learns across episodes runs each world's episodes in suite order on one
+/// thread, so its rows too are the same on every run.
 pub fn run_suite(
     episodes: &[Episode],
     policies: &[PolicyKind],
     jobs: usize,
     on_done: &(dyn Fn(&EpisodeRow) + Sync),
 ) -> Vec<EpisodeRow> {
-    // Interleave policies so slow ones spread over the run.
-    let work: Vec<(usize, usize)> = (0..episodes.len())
-        .flat_map(|e| (0..policies.len()).map(move |p| (p, e)))
-        .collect();
+    // A unit of work: one policy, episodes run in order by one policy
+    // instance. Interleave policies so slow ones spread over the run.
+    let mut work: Vec<(usize, Vec<usize>)> = Vec::new();
+    let mut sequences: Vec<(usize, Vec<usize>)> = Vec::new();
+    for (e, episode) in episodes.iter().enumerate() {
+        for (p, kind) in policies.iter().enumerate() {
+            if !kind.learns_across_episodes() {
+                work.push((p, vec![e]));
+                continue;
+            }
+            let world = &episode.world.name;
+            match sequences
+                .iter_mut()
+                .find(|(q, es)| *q == p && episodes[es[0]].world.name == *world)
+            {
+                Some((_, es)) => es.push(e),
+                None => sequences.push((p, vec![e])),
+            }
+        }
+    }
+    // Long sequences first, so that they do not end the run alone.
+    sequences.sort_by_key(|(_, es)| std::cmp::Reverse(es.len()));
+    work.splice(0..0, sequences);
     let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<EpisodeRow>>> = Mutex::new(vec![None; work.len()]);
+    let results: Mutex<Vec<EpisodeRow>> = Mutex::new(Vec::new());
     let jobs = jobs.clamp(1, work.len().max(1));
     std::thread::scope(|s| {
         for _ in 0..jobs {
             s.spawn(|| loop {
                 let k = next.fetch_add(1, Ordering::Relaxed);
-                let Some(&(p, e)) = work.get(k) else { break };
-                let row = run_episode(policies[p], &episodes[e]);
-                on_done(&row);
+                let Some((p, es)) = work.get(k) else { break };
+                let kind = policies[*p];
+                let mut policy = kind.build();
+                let mut rows = Vec::with_capacity(es.len());
+                for &e in es {
+                    let row = run_with(kind, policy.as_mut(), &episodes[e]);
+                    on_done(&row);
+                    rows.push(row);
+                }
                 if let Ok(mut r) = results.lock() {
-                    r[k] = Some(row);
+                    r.extend(rows);
                 }
             });
         }
     });
-    let mut rows: Vec<EpisodeRow> = results
-        .into_inner()
-        .unwrap_or_else(|e| e.into_inner())
-        .into_iter()
-        .flatten()
-        .collect();
+    let mut rows: Vec<EpisodeRow> = results.into_inner().unwrap_or_else(|e| e.into_inner());
     let order = |r: &EpisodeRow| {
         (
             policies

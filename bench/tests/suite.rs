@@ -147,3 +147,41 @@ fn no_knowledge_flattens_every_relation_probability() {
         }
     }
 }
+
+#[test]
+fn geosem_learning_carries_what_it_learned_to_the_next_episode_of_a_world() {
+    // The default suite's first two entries (the same start poses), cut
+    // short: paper-cup's episodes end within 70 steps.
+    let src = "name: learn\nseed: 1\nmax_steps: 80\nmin_shortest: 1.5\nentries:\n  - { world: paper-office, world_start: true, starts: 0 }\n  - { world: paper-cup, world_start: true, starts: 7 }\n";
+    let suite = Suite::from_yaml_str(src, "learn.yaml", None).unwrap();
+    let episodes = suite.plan(suite.seed).unwrap();
+    let policies = [PolicyKind::Geosem, PolicyKind::GeosemLearning];
+    let rows = run_suite(&episodes, &policies, 2, &|_| {});
+    let of = |p: &str| -> Vec<_> { rows.iter().filter(|r| r.policy == p).collect() };
+    let (plain, learning) = (of("geosem"), of("geosem-learning"));
+    assert_eq!(learning.len(), episodes.len());
+    let same = |a: &&geosem_bench::EpisodeRow, b: &&geosem_bench::EpisodeRow| {
+        (a.steps, a.success, a.path_length) == (b.steps, b.success, b.path_length)
+    };
+    // The first episode of a world starts from the prior alone.
+    for world in ["paper-office", "paper-cup"] {
+        let first =
+            |rs: &[&geosem_bench::EpisodeRow]| rs.iter().position(|r| r.world == world).unwrap();
+        let (a, b) = (first(&plain), first(&learning));
+        assert!(same(&plain[a], &learning[b]), "first episode in {world}");
+    }
+    // A later one starts from what the earlier ones learned.
+    assert!(
+        plain.iter().zip(&learning).any(|(a, b)| !same(a, b)),
+        "learning changed no later episode"
+    );
+    // In suite order on one thread per world, whatever the job count.
+    let again = run_suite(&episodes, &[PolicyKind::GeosemLearning], 1, &|_| {});
+    assert_eq!(
+        without_latency(&csv(&again)),
+        without_latency(&csv(&learning
+            .iter()
+            .map(|r| (*r).clone())
+            .collect::<Vec<_>>()))
+    );
+}

@@ -14,7 +14,7 @@ pub struct BenchArgs {
     /// Suite file (default: the embedded bench/suites/default.yaml)
     #[arg(long)]
     pub suite: Option<PathBuf>,
-    /// Comma-separated policies: geosem, geosem-no-knowledge, frontier, random, oracle (or `all`)
+    /// Comma-separated policies: geosem, geosem-learning (learns across the episodes of a world), geosem-no-knowledge, frontier, random, oracle (or `all`)
     #[arg(long, default_value = "all")]
     pub policies: String,
     /// Worker threads (default: every core)
