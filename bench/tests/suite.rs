@@ -117,7 +117,7 @@ fn an_impossible_entry_names_file_line_and_field() {
 #[test]
 fn the_default_suite_parses_and_unknown_policies_are_errors() {
     Suite::default_suite().unwrap();
-    assert_eq!(PolicyKind::parse_list("all").unwrap().len(), 5);
+    assert_eq!(PolicyKind::parse_list("all").unwrap().len(), 6);
     let e = PolicyKind::parse_list("geosem,astar")
         .unwrap_err()
         .to_string();
