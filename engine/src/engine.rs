@@ -178,6 +178,14 @@ pub struct Engine {
     target_at: Option<((f64, f64), u64)>,
     /// Views of the target's place reached without seeing it.
     view_misses: std::collections::HashSet<State>,
+    /// The state of the last decision when the target's box touched the top
+    /// of the view there, and its estimated distance.
+    top_glimpse: Option<(State, f64)>,
+    /// States the robot backed up to because the target left the top of the
+    /// view one step forward from them (once each).
+    backed_to: std::collections::HashSet<State>,
+    /// Every sighting of the target, fused into fixes of its place.
+    sightings: crate::sightings::Sightings,
     approach: Option<ExplorePlan>,
     window: DetectionWindow,
     plan: Option<Plan>,
@@ -245,6 +253,9 @@ impl Engine {
             explore: None,
             target_at: None,
             view_misses: Default::default(),
+            top_glimpse: None,
+            backed_to: Default::default(),
+            sightings: Default::default(),
             approach: None,
             window,
             plan: None,
@@ -360,6 +371,15 @@ impl Engine {
     ) -> Result<Decision, EngineError> {
         // 1. The outcome of the last action moves the pose (dead reckoning).
         let before = self.map.pose();
+        // A step forward from where the target touched the top of the view.
+        let lost_above = match (self.top_glimpse.take(), self.last_action, outcome) {
+            (Some((at, d)), Some(Action::Forward), Outcome::Moved)
+                if at == (before.x, before.y, before.heading) && !self.backed_to.contains(&at) =>
+            {
+                Some((at, d))
+            }
+            _ => None,
+        };
         if let Some(last) = self.last_action {
             self.map.apply(last, outcome);
             if outcome == Outcome::Blocked {
@@ -392,7 +412,7 @@ impl Engine {
         let layout = &self.config.layout;
         let focal = (obs.image_size.0.max(1) as f64 * 0.5)
             / (self.config.hfov_deg.to_radians() * 0.5).tan();
-        let detections: Vec<AreaDetection> = obs
+        let (mut detections, boxes): (Vec<AreaDetection>, Vec<crate::types::BBox>) = obs
             .detections
             .iter()
             .filter(|d| d.confidence.is_finite())
@@ -405,16 +425,20 @@ impl Engine {
                     .object_size_m
                     .get(&d.class)
                     .and_then(|size| box_distance(&d.bbox, obs.image_size, *size, focal));
-                Some(AreaDetection {
-                    class: d.class.clone(),
-                    confidence: d.confidence.clamp(0.0, 1.0) as f64,
-                    area: layout.areas[a].name.clone(),
-                    x: Some(x),
-                    novelty: Some(self.map.novelty(bearing, self.config.novelty_range_m)),
-                    distance,
-                })
+                Some((
+                    AreaDetection {
+                        class: d.class.clone(),
+                        confidence: d.confidence.clamp(0.0, 1.0) as f64,
+                        area: layout.areas[a].name.clone(),
+                        x: Some(x),
+                        novelty: Some(self.map.novelty(bearing, self.config.novelty_range_m)),
+                        distance,
+                    },
+                    d.bbox,
+                ))
             })
-            .collect();
+            .unzip();
+        let at_top: Vec<bool> = boxes.iter().map(|b| b.y0 <= 0.5).collect();
         let free: std::collections::BTreeMap<String, f64> = layout
             .areas
             .iter()
@@ -439,7 +463,9 @@ impl Engine {
         self.map.record_view(&objects, 0.0, free_ahead);
 
         // 3. The snapshot.
-        let snap = self.snapshot(detections, free, outcome);
+        self.fuse_sightings(&mut detections, &boxes, obs.image_size);
+        let mut snap = self.snapshot(detections, free, outcome);
+        snap.lost_above = lost_above.map(|(_, d)| d);
         let eval = evaluate(&snap, &self.rows, &self.config.params)?;
         let winner = eval.winner().cloned().ok_or(EngineError::NoCandidate)?;
 
@@ -513,6 +539,21 @@ impl Engine {
         // 6. The action, expanding plans.
         let (action, plan_kind) = self.resolve(&winner, &eval)?;
         self.last_rule = Some(winner.rule.clone());
+        if let (Some((at, _)), Action::Backward) = (lost_above, action) {
+            self.backed_to.insert(at);
+        }
+        // The target touches the top of the view and the robot drives on:
+        // if that loses it, it went out over the top (`lost_above`).
+        if action == Action::Forward {
+            self.top_glimpse = eval
+                .program
+                .target_glimpse
+                .iter()
+                .filter(|(id, _, _)| at_top.get(*id as usize).copied().unwrap_or(false))
+                .filter_map(|(id, _, _)| snap.detections.get(*id as usize)?.distance)
+                .min_by(f64::total_cmp)
+                .map(|d| ((pose.x, pose.y, pose.heading), d));
+        }
         // Following the way to unseen floor: its next step is taken.
         let follows = self
             .explore
@@ -639,6 +680,7 @@ impl Engine {
                 .and_then(|p| p.steps.front().map(|a| (a.name().to_string(), p.cost))),
             last_rule: self.last_rule.clone(),
             spins: self.spins,
+            lost_above: None,
             explore: self
                 .explore
                 .as_ref()
@@ -716,6 +758,57 @@ impl Engine {
         });
         if self.approach.is_none() {
             self.target_at = None;
+        }
+    }
+
+    /// Replace the box-size distance of each target detection by the
+    /// distance to the fix of all its sightings ([`crate::sightings`]).
+    /// Boxes cut at a side of the image (the centre is not the object's) and
+    /// boxes whose shape is not the class's (partly hidden) are left alone.
+    fn fuse_sightings(
+        &mut self,
+        detections: &mut [AreaDetection],
+        boxes: &[crate::types::BBox],
+        image: (u32, u32),
+    ) {
+        let targets: Vec<&str> = self
+            .rows
+            .get("target_class")
+            .map(|rows| {
+                rows.iter()
+                    .filter_map(|r| r.first().and_then(|v| v.as_str()))
+                    .collect()
+            })
+            .unwrap_or_default();
+        let pose = self.map.pose();
+        let from = self.map.metric((pose.x, pose.y));
+        let yaw = pose.heading as f64 * std::f64::consts::TAU / self.config.headings() as f64;
+        let hfov = self.config.hfov_deg.to_radians();
+        let f = 0.5 / (hfov * 0.5).tan();
+        let (iw, ih) = (image.0.max(1) as f32, image.1.max(1) as f32);
+        for (d, b) in detections.iter_mut().zip(boxes) {
+            let (Some(dist), Some(x)) = (d.distance, d.x) else {
+                continue;
+            };
+            if !targets.contains(&d.class.as_str()) {
+                continue;
+            }
+            if b.x0 <= 0.5 || b.x1 >= iw - 0.5 {
+                continue;
+            }
+            let cut_v = b.y0 <= 0.5 || b.y1 >= ih - 0.5;
+            if let Some(size) = self.config.object_size_m.get(&d.class) {
+                let (w, h) = (b.width() as f64, b.height() as f64);
+                if !cut_v && h > 0.0 && size[1] > 0.0 {
+                    let shape = (w / h) / (size[0] / size[1]);
+                    if !(0.5..=2.0).contains(&shape) {
+                        continue;
+                    }
+                }
+            }
+            let bearing = yaw + ((0.5 - x) / f).atan();
+            let width = hfov * b.width() as f64 / iw as f64;
+            d.distance = Some(self.sightings.add(from, bearing, width, dist, cut_v));
         }
     }
 

@@ -64,6 +64,9 @@ pub struct Snapshot {
     pub last_rule: Option<String>,
     /// Rotations in a row since the robot last moved.
     pub spins: i64,
+    /// The last step forward lost the target over the top edge of the view,
+    /// where it was estimated this many metres away.
+    pub lost_above: Option<f64>,
 }
 
 impl Default for Snapshot {
@@ -94,6 +97,7 @@ impl Default for Snapshot {
             approach: None,
             last_rule: None,
             spins: 0,
+            lost_above: None,
         }
     }
 }
@@ -207,6 +211,9 @@ pub fn evaluate(
         p.last_rule.push((s(r),));
     }
     p.spins.push((snap.spins,));
+    if let Some(d) = snap.lost_above {
+        p.lost_above.push((F(d),));
+    }
     if let Some((a, cost)) = &snap.explore {
         p.explore_step.push((s(a), F(*cost)));
     }

@@ -19,6 +19,7 @@ pub mod perception;
 pub mod policy;
 pub mod queries;
 pub mod scene;
+pub mod sightings;
 pub mod stream;
 pub mod types;
 

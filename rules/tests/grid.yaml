@@ -101,3 +101,46 @@ cases:
     expect:
       action: forward
       rule: explore_frontier
+
+  - name: the last step forward lost the target over the top of the view, 1.3 m away -> back up to see it
+    facts:
+      target: Cup
+      detections: [{class: CounterTop, confidence: 0.9, area: middle}]
+      last: [forward, moved]
+      lost_above: 1.3
+      approach: [forward, 1.0]
+    expect:
+      action: backward
+      rule: back_to_view
+
+  - name: lost over the top of the view but estimated far -> no backing up, the way to a view
+    facts:
+      target: Cup
+      detections: [{class: CounterTop, confidence: 0.9, area: middle}]
+      last: [forward, moved]
+      lost_above: 1.8
+      approach: [forward, 1.0]
+    expect:
+      action: forward
+      rule: approach_target_path
+
+  - name: backed up to where the target left the top of the view, 1.3 m away -> stop found
+    facts:
+      target: Cup
+      detections: [{class: Cup, confidence: 0.45, area: middle, x: 0.5, distance: 1.3}]
+      last: [backward, moved]
+      last_rule: back_to_view
+    expect:
+      action: stop_found
+      rule: target_found
+
+  - name: estimated 1.3 m away but not after backing up to it -> approach, no stop
+    facts:
+      target: Cup
+      detections: [{class: Cup, confidence: 0.45, area: middle, x: 0.5, distance: 1.3}]
+      last: [forward, moved]
+    expect:
+      action: forward
+      rule: approach_target
+      relations:
+        target_close: []
