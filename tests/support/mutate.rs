@@ -3,6 +3,9 @@
 //! panic. Included by path (`#[path = ...] mod mutate;`) from the crates'
 //! tests, so that no crate depends on a fuzzing library.
 
+// Each test crate that includes this uses a part of it.
+#![allow(dead_code)]
+
 /// Text that breaks YAML, Turtle and numbers in the ways people do.
 const TOKENS: &[&str] = &[
     "-1e40",
@@ -63,7 +66,7 @@ impl Mutator {
         Mutator { state: seed }
     }
 
-    fn next(&mut self) -> u64 {
+    pub fn next(&mut self) -> u64 {
         self.state = self.state.wrapping_add(0x9e37_79b9_7f4a_7c15);
         let mut z = self.state;
         z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
@@ -71,12 +74,17 @@ impl Mutator {
         z ^ (z >> 31)
     }
 
-    fn below(&mut self, n: usize) -> usize {
+    pub fn below(&mut self, n: usize) -> usize {
         if n == 0 {
             0
         } else {
             (self.next() % n as u64) as usize
         }
+    }
+
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
     }
 
     /// `src` with one to three edits: a truncation, a deleted range, a
