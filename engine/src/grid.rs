@@ -72,8 +72,10 @@ struct Dense<T> {
 
 impl<T: Copy + Default> Dense<T> {
     fn index(&self, c: (i32, i32)) -> Option<usize> {
-        let (i, j) = (c.0 - self.x0, c.1 - self.y0);
-        (i >= 0 && j >= 0 && i < self.w && j < self.h).then(|| (j * self.w + i) as usize)
+        // Wide: any i32 coordinate is asked about, far ones included.
+        let (i, j) = (c.0 as i64 - self.x0 as i64, c.1 as i64 - self.y0 as i64);
+        let (w, h) = (self.w as i64, self.h as i64);
+        (i >= 0 && j >= 0 && i < w && j < h).then(|| (j * w + i) as usize)
     }
 
     fn get(&self, c: (i32, i32)) -> T {
