@@ -82,6 +82,11 @@ impl Default for EngineConfig {
             ("turn_threshold", 0.32),
             // A passage toward ground mostly visited already is not taken again.
             ("novelty_min", 0.5),
+            // Seconds of driving that unseen floor next to something worth
+            // going to (worth 1: the way out of a zone of low relation, an
+            // object related to the target) is worth: a frontier there is
+            // taken over one this much nearer. 0: the nearest frontier.
+            ("frontier_worth_s", 40.0),
         ]
         .into_iter()
         .map(|(k, v)| (k.to_string(), v))

@@ -159,6 +159,15 @@ impl Drop for Engine {
     }
 }
 
+/// Things worth going to are marked on a grid of this cell (metres), up
+/// to this many marks, when seen within this range (metres).
+const WORTH_CELL_M: f64 = 0.5;
+const MAX_WORTH_MARKS: usize = 2000;
+const WORTH_RANGE_M: f64 = 6.0;
+/// Unseen floor within this distance (metres) of a mark shares its worth,
+/// the more the nearer.
+const WORTH_REACH_M: f64 = 3.0;
+
 /// The reasoning core of one episode.
 pub struct Engine {
     config: EngineConfig,
@@ -186,6 +195,12 @@ pub struct Engine {
     backed_to: std::collections::HashSet<State>,
     /// Every sighting of the target, fused into fixes of its place.
     sightings: crate::sightings::Sightings,
+    /// Where things worth going to were seen (metres, start frame, on a
+    /// 0.5 m grid) and their worth in 0..1: unseen floor near them is
+    /// explored first (`frontier_worth_s`). Algorithm 1's order: in a zone
+    /// of low relation to the target the passages out; elsewhere the
+    /// objects related to the target, P(relation) x confidence.
+    worth_at: HashMap<(i32, i32), f64>,
     approach: Option<ExplorePlan>,
     window: DetectionWindow,
     plan: Option<Plan>,
@@ -256,6 +271,7 @@ impl Engine {
             top_glimpse: None,
             backed_to: Default::default(),
             sightings: Default::default(),
+            worth_at: HashMap::new(),
             approach: None,
             window,
             plan: None,
@@ -468,6 +484,7 @@ impl Engine {
         snap.lost_above = lost_above.map(|(_, d)| d);
         let eval = evaluate(&snap, &self.rows, &self.config.params)?;
         let winner = eval.winner().cloned().ok_or(EngineError::NoCandidate)?;
+        self.remember_worth(&snap.detections, floor, &eval);
 
         // 4. Remember what this view says about its heading.
         let best_area = eval
@@ -698,6 +715,40 @@ impl Engine {
         }
         let pose = self.map.pose();
         let here: State = (pose.x, pose.y, pose.heading);
+        let marks = &self.worth_at;
+        let worth_s = self
+            .config
+            .params
+            .get("frontier_worth_s")
+            .copied()
+            .unwrap_or(0.0);
+        // Worth at most the best mark's: the search stops the sooner.
+        let horizon = worth_s * marks.values().copied().fold(0.0, f64::max);
+        let share = |(i, j): (i32, i32), v: f64, at: (f64, f64)| {
+            let (x, y) = (i as f64 * WORTH_CELL_M, j as f64 * WORTH_CELL_M);
+            v * (1.0 - (x - at.0).hypot(y - at.1) / WORTH_REACH_M).max(0.0)
+        };
+        // The marks within reach: all of them when they are few, else the
+        // cells around `at` (a search weighs hundreds of frontiers).
+        let k = (WORTH_REACH_M / WORTH_CELL_M).ceil() as i32;
+        let worth = |at: (f64, f64)| -> f64 {
+            let best = if marks.len() <= ((2 * k + 1) * (2 * k + 1)) as usize {
+                marks
+                    .iter()
+                    .map(|(&c, &v)| share(c, v, at))
+                    .fold(0.0, f64::max)
+            } else {
+                let (ci, cj) = (
+                    (at.0 / WORTH_CELL_M).round() as i32,
+                    (at.1 / WORTH_CELL_M).round() as i32,
+                );
+                (-k..=k)
+                    .flat_map(|di| (-k..=k).map(move |dj| (ci + di, cj + dj)))
+                    .filter_map(|c| marks.get(&c).map(|&v| share(c, v, at)))
+                    .fold(0.0, f64::max)
+            };
+            best * worth_s
+        };
         let valid = match &self.explore {
             Some((p, at)) if *at == here => {
                 if p.goal == here {
@@ -718,14 +769,14 @@ impl Engine {
         if !valid {
             self.explore = self
                 .grid
-                .plan(pose, self.config.turn_s, self.config.move_s)
+                .plan_weighed(pose, self.config.turn_s, self.config.move_s, worth, horizon)
                 .map(|p| (p, here));
         }
         if self.explore.is_none() && self.grid.reopen() {
             // Every frontier tried: the ones reached and left unknown again.
             self.explore = self
                 .grid
-                .plan(pose, self.config.turn_s, self.config.move_s)
+                .plan_weighed(pose, self.config.turn_s, self.config.move_s, worth, horizon)
                 .map(|p| (p, here));
         }
         // A target seen before: the way to a view of it from near.
@@ -758,6 +809,71 @@ impl Engine {
         });
         if self.approach.is_none() {
             self.target_at = None;
+        }
+    }
+
+    /// Mark where the things in view worth going to are (see `worth_at`):
+    /// along the box centre's bearing, at its estimated distance, else at
+    /// the floor boundary of its column (furniture and doors stand on the
+    /// floor).
+    fn remember_worth(
+        &mut self,
+        detections: &[AreaDetection],
+        floor: &[f32],
+        eval: &crate::facts::Evaluation,
+    ) {
+        if self.worth_at.len() >= MAX_WORTH_MARKS || floor.is_empty() {
+            return;
+        }
+        let low_zone = !eval.program.zone_low.is_empty();
+        let class_of = |rel: &str| -> Vec<String> {
+            self.rows
+                .get(rel)
+                .into_iter()
+                .flatten()
+                .filter_map(|r| r.first().and_then(|v| v.as_str()).map(str::to_string))
+                .collect()
+        };
+        let passages = class_of("passage_class");
+        let targets = class_of("target_class");
+        let rp: HashMap<&str, f64> = eval.program.rp.iter().map(|(c, r)| (*c, r.0)).collect();
+        let worth_of = |class: &str| -> f64 {
+            if targets.iter().any(|t| t == class) {
+                1.0
+            } else if low_zone {
+                if passages.iter().any(|p| p == class) {
+                    1.0
+                } else {
+                    0.0
+                }
+            } else {
+                rp.get(class).copied().unwrap_or(0.0)
+            }
+        };
+        let pose = self.map.pose();
+        let (px, py) = self.map.metric((pose.x, pose.y));
+        let yaw = pose.heading as f64 * std::f64::consts::TAU / self.config.headings() as f64;
+        let f = 0.5 / (self.config.hfov_deg.to_radians() * 0.5).tan();
+        for d in detections {
+            let w = worth_of(&d.class) * d.confidence;
+            let Some(x) = d.x.filter(|_| w > 0.0) else {
+                continue;
+            };
+            let col = ((x * floor.len() as f64) as usize).min(floor.len() - 1);
+            let r = d
+                .distance
+                .or_else(|| Some(floor[col] as f64).filter(|r| r.is_finite() && *r > 0.0));
+            let Some(r) = r.filter(|r| r.is_finite() && *r <= WORTH_RANGE_M) else {
+                continue;
+            };
+            let b = yaw + ((0.5 - x) / f).atan();
+            let (ox, oy) = (px + r * b.cos(), py + r * b.sin());
+            let cell = (
+                (ox / WORTH_CELL_M).round() as i32,
+                (oy / WORTH_CELL_M).round() as i32,
+            );
+            let e = self.worth_at.entry(cell).or_insert(0.0);
+            *e = e.max(w);
         }
     }
 

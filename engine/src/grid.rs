@@ -322,9 +322,31 @@ impl FloorGrid {
     /// straight step, sqrt 2 of it per diagonal) from `pose` to a frontier
     /// state; `None` when no frontier is reachable on known floor.
     pub fn plan(&self, pose: Pose, turn_s: f64, move_s: f64) -> Option<ExplorePlan> {
+        self.plan_weighed(pose, turn_s, move_s, |_| 0.0, 0.0)
+    }
+
+    /// [`FloorGrid::plan`] to the frontier whose cost less its `worth`
+    /// (seconds, at most `horizon_s`, of the unknown point it faces, metres
+    /// in the start frame) is least. Worth nothing, it is the nearest.
+    pub fn plan_weighed(
+        &self,
+        pose: Pose,
+        turn_s: f64,
+        move_s: f64,
+        worth: impl Fn((f64, f64)) -> f64 + Copy,
+        horizon_s: f64,
+    ) -> Option<ExplorePlan> {
         let goal = |st: State| !self.done.contains(&st) && self.still_frontier(st);
-        self.search(pose, self.radius, turn_s, move_s, goal)
-            .or_else(|| self.search(pose, self.radius * TIGHT, turn_s, move_s, goal))
+        let score = |st: State| {
+            let (dx, dy) = self.delta(st.2);
+            worth(self.node_xy((st.0 + dx, st.1 + dy)))
+        };
+        let choice = Choice {
+            horizon_s,
+            worth: score,
+        };
+        self.search(pose, self.radius, turn_s, move_s, goal, choice)
+            .or_else(|| self.search(pose, self.radius * TIGHT, turn_s, move_s, goal, choice))
     }
 
     /// The cheapest way from `pose` to a state within `reach_m` of the point
@@ -347,8 +369,9 @@ impl FloorGrid {
         let faces = |st: State| {
             !tried.contains(&st) && self.faces((st.0, st.1, st.2).into_pose(), at, reach_m)
         };
-        self.search(pose, self.radius, turn_s, move_s, faces)
-            .or_else(|| self.search(pose, self.radius * TIGHT, turn_s, move_s, faces))
+        let nearest = Choice::nearest();
+        self.search(pose, self.radius, turn_s, move_s, faces, nearest)
+            .or_else(|| self.search(pose, self.radius * TIGHT, turn_s, move_s, faces, nearest))
     }
 
     /// Forget which frontier states were reached: true when there were any.
@@ -394,6 +417,7 @@ impl FloorGrid {
         turn_s: f64,
         move_s: f64,
         is_goal: impl Fn(State) -> bool + Copy,
+        choice: Choice<impl Fn(State) -> f64 + Copy>,
     ) -> Option<ExplorePlan> {
         let n = self.headings;
         let start: State = (pose.x, pose.y, pose.heading);
@@ -411,9 +435,15 @@ impl FloorGrid {
         let mut heap = BinaryHeap::new();
         heap.push(Reverse((0u64, start)));
         let ms = |s: f64| (s * 1000.0).round() as u64;
-        let mut found = None;
+        let horizon = choice.horizon_s.max(0.0);
+        // The best goal so far: (cost less worth in seconds, state, cost).
+        let mut chosen: Option<(f64, State, u64)> = None;
         let mut expanded = 0usize;
         while let Some(Reverse((cost, st))) = heap.pop() {
+            // No goal this far can be worth enough to beat the best.
+            if chosen.is_some_and(|(score, _, _)| cost as f64 / 1000.0 > score + horizon) {
+                break;
+            }
             let k = index(st).expect("queued states are in the domain");
             if t.best(k).is_some_and(|b| b < cost) {
                 continue;
@@ -423,8 +453,15 @@ impl FloorGrid {
                 break;
             }
             if st != start && is_goal(st) {
-                found = Some((st, cost));
-                break;
+                let score = cost as f64 / 1000.0 - (choice.worth)(st).min(horizon);
+                // The first found (the nearest) on a tie.
+                if chosen.is_none_or(|(best, _, _)| score < best) {
+                    chosen = Some((score, st, cost));
+                }
+                if horizon == 0.0 {
+                    break;
+                }
+                continue;
             }
             let (dx, dy) = self.delta(st.2);
             let next = (st.0 + dx, st.1 + dy);
@@ -457,7 +494,7 @@ impl FloorGrid {
                 }
             }
         }
-        let (goal, cost) = found?;
+        let (_, goal, cost) = chosen?;
         let mut actions = Vec::new();
         let mut cur = goal;
         while cur != start {
@@ -471,6 +508,23 @@ impl FloorGrid {
             goal,
             cost: cost as f64 / 1000.0,
         })
+    }
+}
+
+/// Which goal a search takes: the least cost less `worth` (seconds, at
+/// most `horizon_s`).
+#[derive(Clone, Copy)]
+struct Choice<W> {
+    horizon_s: f64,
+    worth: W,
+}
+
+impl Choice<fn(State) -> f64> {
+    fn nearest() -> Self {
+        Choice {
+            horizon_s: 0.0,
+            worth: |_| 0.0,
+        }
     }
 }
 
@@ -585,6 +639,34 @@ mod tests {
         // 2 m of known floor: about 7 steps of 0.25 m before the unknown.
         assert!(forwards >= 6, "{:?}", p.steps);
         assert!(g.still_frontier(p.goal));
+    }
+
+    #[test]
+    fn a_frontier_worth_more_is_taken_over_a_nearer_one() {
+        let g = scanned();
+        let nearest = g.plan(pose(0, 0, 0), 0.5, 0.5).unwrap();
+        let (gx, gy) = (nearest.goal.0 as f64, nearest.goal.1 as f64);
+        // Worth nothing: the nearest, whatever the horizon.
+        assert_eq!(
+            g.plan_weighed(pose(0, 0, 0), 0.5, 0.5, |_| 0.0, 30.0),
+            Some(nearest.clone())
+        );
+        // Unseen floor on the other side is worth 10 s: taken over the
+        // nearer one.
+        let other =
+            move |w: f64| move |at: (f64, f64)| if at.0 * gx + at.1 * gy < 0.0 { w } else { 0.0 };
+        let p = g
+            .plan_weighed(pose(0, 0, 0), 0.5, 0.5, other(10.0), 10.0)
+            .unwrap();
+        assert!(
+            (p.goal.0 as f64 * gx + p.goal.1 as f64 * gy) < 0.0 && p.cost > nearest.cost,
+            "{p:?} against {nearest:?}"
+        );
+        // Worth less than the detour: the nearest still.
+        let p = g
+            .plan_weighed(pose(0, 0, 0), 0.5, 0.5, other(0.2), 0.2)
+            .unwrap();
+        assert_eq!(p, nearest);
     }
 
     #[test]
