@@ -91,3 +91,38 @@ fn broken_world_gives_file_line_and_field() {
     assert_eq!(code, 1, "{text}");
     assert!(text.contains("w.yaml") && text.contains("colour"), "{text}");
 }
+
+#[test]
+fn a_closed_stdout_is_no_panic_and_the_run_goes_on() {
+    use std::io::{BufRead, BufReader, Read};
+    use std::process::Stdio;
+    // `geosem run --world paper-cup | head -1`: the reader goes away after
+    // one line; the episode still ends, and the exit is a clean one.
+    let out = tempfile::tempdir().unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_geosem"))
+        .args(["run", "--world", "paper-cup", "--out"])
+        .arg(out.path())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("runs");
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    assert!(first.contains("paper-cup"), "{first}");
+    let mut err = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut err)
+        .unwrap();
+    let status = child.wait().unwrap();
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(status.success(), "{status:?}: {err}");
+    assert!(
+        out.path().join("paper-cup-map.png").exists(),
+        "the run went on to its pictures"
+    );
+}

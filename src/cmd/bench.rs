@@ -88,8 +88,8 @@ pub fn run(args: BenchArgs) -> Result<()> {
         "summary.svg",
         &report::svg(&title, &report::summarize(&rows)),
     )?;
-    println!("{}", report::summary_table(&report::summarize(&rows)));
-    println!(
+    say!("{}", report::summary_table(&report::summarize(&rows)));
+    say!(
         "wall time {wall:.1} s; wrote {0}/summary.md, {0}/episodes.csv, {0}/summary.svg",
         args.out.display()
     );

@@ -87,7 +87,7 @@ pub fn run(args: DetectArgs) -> Result<()> {
     let mut detector =
         OnnxDetector::load_with_classes(&model, args.classes.as_deref(), &map, config)?;
     let info = detector.info();
-    println!(
+    say!(
         "model {} ({}, {}x{} input, {} classes from {}), class map {}, loaded in {:.0} ms",
         model.display(),
         info.layout.name(),
@@ -114,7 +114,7 @@ pub fn run(args: DetectArgs) -> Result<()> {
             .iter()
             .map(|(l, n)| format!("{l}: {n}"))
             .collect();
-        println!(
+        say!(
             "dropped {} detection(s) whose label has no ontology class in {} ({})",
             detector.unmapped_dropped(),
             map.source(),
@@ -132,7 +132,7 @@ fn detect_one(detector: &mut OnnxDetector, path: &Path, out: &Path) -> Result<()
     let started = Instant::now();
     let found = detector.detect_labeled(&image)?;
     let ms = started.elapsed().as_secs_f64() * 1e3;
-    println!(
+    say!(
         "{} ({}x{}): {} detection{} in {ms:.1} ms",
         path.display(),
         image.width(),
@@ -145,9 +145,15 @@ fn detect_one(detector: &mut OnnxDetector, path: &Path, out: &Path) -> Result<()
             .class
             .as_deref()
             .unwrap_or("(dropped: not in the class map)");
-        println!(
+        say!(
             "  {:<14} -> {:<14} {:.3}  [{:.0}, {:.0}, {:.0}, {:.0}]",
-            d.label, class, d.confidence, d.bbox.x0, d.bbox.y0, d.bbox.x1, d.bbox.y1
+            d.label,
+            class,
+            d.confidence,
+            d.bbox.x0,
+            d.bbox.y0,
+            d.bbox.x1,
+            d.bbox.y1
         );
     }
     annotate::annotate(&mut image, &found);
@@ -159,6 +165,6 @@ fn detect_one(detector: &mut OnnxDetector, path: &Path, out: &Path) -> Result<()
     image
         .save_with_format(&target, geosem_onnx::image::ImageFormat::Png)
         .with_context(|| format!("cannot write {}", target.display()))?;
-    println!("  wrote {}", target.display());
+    say!("  wrote {}", target.display());
     Ok(())
 }

@@ -101,7 +101,7 @@ pub fn run(cmd: KnowledgeCmd) -> Result<()> {
         KnowledgeCmd::ImportProcthor { from, output } => import_procthor(from, output),
         KnowledgeCmd::Query { sparql, knowledge } => {
             let table = knowledge.open()?.select(&sparql)?;
-            print!("{}", table.to_text());
+            put!("{}", table.to_text());
             Ok(())
         }
         KnowledgeCmd::Explain {
@@ -110,7 +110,7 @@ pub fn run(cmd: KnowledgeCmd) -> Result<()> {
             knowledge,
         } => {
             let e = knowledge.open()?.explain(&object, &target)?;
-            print!("{}", e.to_text(&object, &target));
+            put!("{}", e.to_text(&object, &target));
             Ok(())
         }
         KnowledgeCmd::Observe {

@@ -88,7 +88,7 @@ pub fn run(args: Args) -> Result<()> {
                 .context("cannot start the sim bridge")?;
             let status = bridge.run(geosem_ros::process::shutdown_signal()?)?;
             // The final state, for scripts and tests: one JSON line on stdout.
-            println!("{status}");
+            say!("{status}");
             Ok(())
         }
         Some(RosCmd::Find {
@@ -112,7 +112,7 @@ pub fn run(args: Args) -> Result<()> {
                     } else {
                         format!(" best {}", f.best_candidate)
                     };
-                    println!("step {:>3}: {:<14} [{}]{best}", f.steps, f.action, f.rule);
+                    say!("step {:>3}: {:<14} [{}]{best}", f.steps, f.action, f.rule);
                     if cancel_after.is_some_and(|k| n >= k) {
                         ControlFlow::Break(())
                     } else {
@@ -121,9 +121,13 @@ pub fn run(args: Args) -> Result<()> {
                 },
             )?;
             let r = &out.result;
-            println!(
+            say!(
                 "result: {} found={} steps={} time={:.1}s reason: {}",
-                out.status, r.found, r.steps, r.time_s, r.reason
+                out.status,
+                r.found,
+                r.steps,
+                r.time_s,
+                r.reason
             );
             if !r.found {
                 bail!("{target} not found ({}): {}", out.status, r.reason);

@@ -40,7 +40,7 @@ pub fn run(cmd: RulesCmd) -> Result<()> {
             for f in files {
                 all.extend(run_file(&f, &ctx)?);
             }
-            print!("{}", render_report(&all));
+            put!("{}", render_report(&all));
             let failed = all.iter().filter(|r| !r.passed()).count();
             if failed > 0 {
                 bail!("{failed} rule test case(s) failed");

@@ -97,9 +97,10 @@ pub fn run(args: RunArgs) -> Result<()> {
     let mut config = engine_config_for(&world);
     config.learn_online = learned.is_some() || (args.knowledge.is_some() && !args.no_learn);
     let engine = Engine::new(config, knowledge, queries, &target)?;
-    println!(
+    say!(
         "geosem: world `{}`, find `{target}` (seed {})",
-        world.name, args.seed
+        world.name,
+        args.seed
     );
     let options = EpisodeOptions {
         target: Some(target.clone()),
@@ -115,12 +116,12 @@ pub fn run(args: RunArgs) -> Result<()> {
                 Some(geosem_engine::Outcome::Blocked) => " (blocked)",
                 _ => "",
             };
-            println!("{:>4}  {}{outcome}", r.step, r.decision);
+            say!("{:>4}  {}{outcome}", r.step, r.decision);
         }
     })?;
     if let Some(l) = &learned {
         l.save()?;
-        println!("learned:       saved {}", l.path.display());
+        say!("learned:       saved {}", l.path.display());
     }
     let verdict = if result.success {
         "FOUND"
@@ -131,22 +132,22 @@ pub fn run(args: RunArgs) -> Result<()> {
     } else {
         "step limit reached"
     };
-    println!();
-    println!("result:        {verdict}");
-    println!("steps:         {}", result.steps);
-    println!(
+    say!();
+    say!("result:        {verdict}");
+    say!("steps:         {}", result.steps);
+    say!(
         "path length:   {:.2} m (shortest {})",
         result.path_length,
         result.shortest.map_or("-".into(), |s| format!("{s:.2} m"))
     );
-    println!("SPL:           {:.3}", result.spl());
-    println!(
+    say!("SPL:           {:.3}", result.spl());
+    say!(
         "simulated:     {:.1} s (paper: robot 117 s, humans 632 s on average)",
         result.sim_time
     );
-    println!("wall time:     {:.2} s", result.wall_time.as_secs_f64());
+    say!("wall time:     {:.2} s", result.wall_time.as_secs_f64());
     if let Some(d) = result.distance_to_goal {
-        println!("to the target: {d:.2} m");
+        say!("to the target: {d:.2} m");
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
@@ -159,11 +160,11 @@ pub fn run(args: RunArgs) -> Result<()> {
         .last_frame
         .save(&frame_path)
         .with_context(|| format!("cannot write {}", frame_path.display()))?;
-    println!(
+    say!(
         "pictures:      {} (top-down: trajectory, landmark scores blue->red)",
         map_path.display()
     );
-    println!("               {} (last ego view)", frame_path.display());
+    say!("               {} (last ego view)", frame_path.display());
     Ok(())
 }
 

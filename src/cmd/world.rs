@@ -64,7 +64,7 @@ fn generate(args: GenerateArgs) -> Result<()> {
     );
     std::fs::write(&args.out, header + &yaml)
         .with_context(|| format!("cannot write {}", args.out.display()))?;
-    println!(
+    say!(
         "wrote {}: {} rooms, {} doors, {} objects, find {} from ({:.2}, {:.2})",
         args.out.display(),
         world.rooms.len(),
