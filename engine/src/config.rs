@@ -87,6 +87,11 @@ impl Default for EngineConfig {
             // object related to the target) is worth: a frontier there is
             // taken over one this much nearer. 0: the nearest frontier.
             ("frontier_worth_s", 40.0),
+            // Decisions at one place and heading after which the rules that
+            // react to the view (approach a glimpse, turn back to it, head
+            // for related objects) give way: they were going round in a
+            // circle.
+            ("loop_visits", 4.0),
         ]
         .into_iter()
         .map(|(k, v)| (k.to_string(), v))

@@ -195,6 +195,8 @@ pub struct Engine {
     backed_to: std::collections::HashSet<State>,
     /// Every sighting of the target, fused into fixes of its place.
     sightings: crate::sightings::Sightings,
+    /// Decisions taken so far at each place and heading.
+    state_visits: HashMap<State, i64>,
     /// Where things worth going to were seen (metres, start frame, on a
     /// 0.5 m grid) and their worth in 0..1: unseen floor near them is
     /// explored first (`frontier_worth_s`). Algorithm 1's order: in a zone
@@ -271,6 +273,7 @@ impl Engine {
             top_glimpse: None,
             backed_to: Default::default(),
             sightings: Default::default(),
+            state_visits: HashMap::new(),
             worth_at: HashMap::new(),
             approach: None,
             window,
@@ -482,6 +485,10 @@ impl Engine {
         self.fuse_sightings(&mut detections, &boxes, obs.image_size);
         let mut snap = self.snapshot(detections, free, outcome);
         snap.lost_above = lost_above.map(|(_, d)| d);
+        *self
+            .state_visits
+            .entry((pose.x, pose.y, pose.heading))
+            .or_insert(0) += 1;
         let eval = evaluate(&snap, &self.rows, &self.config.params)?;
         let winner = eval.winner().cloned().ok_or(EngineError::NoCandidate)?;
         self.remember_worth(&snap.detections, floor, &eval);
@@ -697,6 +704,13 @@ impl Engine {
                 .and_then(|p| p.steps.front().map(|a| (a.name().to_string(), p.cost))),
             last_rule: self.last_rule.clone(),
             spins: self.spins,
+            state_visits: {
+                let p = self.map.pose();
+                self.state_visits
+                    .get(&(p.x, p.y, p.heading))
+                    .copied()
+                    .unwrap_or(0)
+            },
             lost_above: None,
             explore: self
                 .explore

@@ -64,6 +64,8 @@ pub struct Snapshot {
     pub last_rule: Option<String>,
     /// Rotations in a row since the robot last moved.
     pub spins: i64,
+    /// Earlier decisions at this very place and heading.
+    pub state_visits: i64,
     /// The last step forward lost the target over the top edge of the view,
     /// where it was estimated this many metres away.
     pub lost_above: Option<f64>,
@@ -97,6 +99,7 @@ impl Default for Snapshot {
             approach: None,
             last_rule: None,
             spins: 0,
+            state_visits: 0,
             lost_above: None,
         }
     }
@@ -211,6 +214,7 @@ pub fn evaluate(
         p.last_rule.push((s(r),));
     }
     p.spins.push((snap.spins,));
+    p.state_visits.push((snap.state_visits,));
     if let Some(d) = snap.lost_above {
         p.lost_above.push((F(d),));
     }

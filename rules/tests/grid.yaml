@@ -144,3 +144,36 @@ cases:
       rule: approach_target
       relations:
         target_close: []
+
+  - name: a glimpse of the target off to the left -> turn to it
+    facts:
+      target: Cup
+      detections: [{class: Cup, confidence: 0.44, area: left, x: 0.1}]
+      explore: [forward, 3.0]
+      state_visits: 1
+    expect:
+      action: rotate_left
+      rule: approach_target
+
+  - name: the same glimpse, back here for the 4th time -> going round in a circle, the grid way instead
+    facts:
+      target: Cup
+      detections: [{class: Cup, confidence: 0.44, area: left, x: 0.1}]
+      explore: [forward, 3.0]
+      state_visits: 4
+    expect:
+      action: forward
+      rule: explore_frontier
+      relations:
+        looping: [[4]]
+
+  - name: related objects ahead, back here for the 4th time -> the grid way instead
+    facts:
+      target: Cup
+      detections: [{class: DiningTable, confidence: 0.9, area: middle, x: 0.5}]
+      free: {middle: 2.0}
+      explore: [rotate_left, 2.0]
+      state_visits: 5
+    expect:
+      action: rotate_left
+      rule: explore_frontier
