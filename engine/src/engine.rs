@@ -527,9 +527,7 @@ impl Engine {
             .max_by(|a, b| a.0.total_cmp(&b.0));
         if let Some((_, x, d)) = best {
             let (px, py) = self.map.metric(here);
-            let yaw = pose.heading as f64 * std::f64::consts::TAU / self.config.headings() as f64;
-            let f = 0.5 / (self.config.hfov_deg.to_radians() * 0.5).tan();
-            let a = yaw + ((0.5 - x) / f).atan();
+            let a = self.view_bearing(x);
             self.target_at = Some(((px + d * a.cos(), py + d * a.sin()), self.steps));
             self.view_misses.clear();
         }
@@ -840,22 +838,14 @@ impl Engine {
             return;
         }
         let low_zone = !eval.program.zone_low.is_empty();
-        let class_of = |rel: &str| -> Vec<String> {
-            self.rows
-                .get(rel)
-                .into_iter()
-                .flatten()
-                .filter_map(|r| r.first().and_then(|v| v.as_str()).map(str::to_string))
-                .collect()
-        };
-        let passages = class_of("passage_class");
-        let targets = class_of("target_class");
+        let passages = self.classes_in("passage_class");
+        let targets = self.classes_in("target_class");
         let rp: HashMap<&str, f64> = eval.program.rp.iter().map(|(c, r)| (*c, r.0)).collect();
         let worth_of = |class: &str| -> f64 {
-            if targets.iter().any(|t| t == class) {
+            if targets.contains(&class) {
                 1.0
             } else if low_zone {
-                if passages.iter().any(|p| p == class) {
+                if passages.contains(&class) {
                     1.0
                 } else {
                     0.0
@@ -866,8 +856,7 @@ impl Engine {
         };
         let pose = self.map.pose();
         let (px, py) = self.map.metric((pose.x, pose.y));
-        let yaw = pose.heading as f64 * std::f64::consts::TAU / self.config.headings() as f64;
-        let f = 0.5 / (self.config.hfov_deg.to_radians() * 0.5).tan();
+        let mut marks = Vec::new();
         for d in detections {
             let w = worth_of(&d.class) * d.confidence;
             let Some(x) = d.x.filter(|_| w > 0.0) else {
@@ -880,15 +869,37 @@ impl Engine {
             let Some(r) = r.filter(|r| r.is_finite() && *r <= WORTH_RANGE_M) else {
                 continue;
             };
-            let b = yaw + ((0.5 - x) / f).atan();
+            let b = self.view_bearing(x);
             let (ox, oy) = (px + r * b.cos(), py + r * b.sin());
             let cell = (
                 (ox / WORTH_CELL_M).round() as i32,
                 (oy / WORTH_CELL_M).round() as i32,
             );
+            marks.push((cell, w));
+        }
+        for (cell, w) in marks {
             let e = self.worth_at.entry(cell).or_insert(0.0);
             *e = e.max(w);
         }
+    }
+
+    /// The first column of every row of knowledge relation `rel` (a class).
+    fn classes_in(&self, rel: &str) -> Vec<&str> {
+        self.rows
+            .get(rel)
+            .into_iter()
+            .flatten()
+            .filter_map(|r| r.first().and_then(|v| v.as_str()))
+            .collect()
+    }
+
+    /// The bearing (radians, start frame) of a point at `x` (0..1, left to
+    /// right) across the image, from the robot's heading.
+    fn view_bearing(&self, x: f64) -> f64 {
+        let f = 0.5 / (self.config.hfov_deg.to_radians() * 0.5).tan();
+        let yaw =
+            self.map.pose().heading as f64 * std::f64::consts::TAU / self.config.headings() as f64;
+        yaw + ((0.5 - x) / f).atan()
     }
 
     /// Replace the box-size distance of each target detection by the
@@ -901,26 +912,20 @@ impl Engine {
         boxes: &[crate::types::BBox],
         image: (u32, u32),
     ) {
-        let targets: Vec<&str> = self
-            .rows
-            .get("target_class")
-            .map(|rows| {
-                rows.iter()
-                    .filter_map(|r| r.first().and_then(|v| v.as_str()))
-                    .collect()
-            })
-            .unwrap_or_default();
+        let targets: Vec<String> = self
+            .classes_in("target_class")
+            .into_iter()
+            .map(str::to_string)
+            .collect();
         let pose = self.map.pose();
         let from = self.map.metric((pose.x, pose.y));
-        let yaw = pose.heading as f64 * std::f64::consts::TAU / self.config.headings() as f64;
         let hfov = self.config.hfov_deg.to_radians();
-        let f = 0.5 / (hfov * 0.5).tan();
         let (iw, ih) = (image.0.max(1) as f32, image.1.max(1) as f32);
         for (d, b) in detections.iter_mut().zip(boxes) {
             let (Some(dist), Some(x)) = (d.distance, d.x) else {
                 continue;
             };
-            if !targets.contains(&d.class.as_str()) {
+            if !targets.contains(&d.class) {
                 continue;
             }
             if b.x0 <= 0.5 || b.x1 >= iw - 0.5 {
@@ -936,7 +941,7 @@ impl Engine {
                     }
                 }
             }
-            let bearing = yaw + ((0.5 - x) / f).atan();
+            let bearing = self.view_bearing(x);
             let width = hfov * b.width() as f64 / iw as f64;
             d.distance = Some(self.sightings.add(from, bearing, width, dist, cut_v));
         }
