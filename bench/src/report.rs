@@ -217,14 +217,14 @@ fn csv_field(s: &str) -> String {
 /// only ones that change between identical runs.
 pub fn csv(rows: &[EpisodeRow]) -> String {
     let mut s = String::from(
-        "policy,episode,world,group,target,seed,start_x,start_y,start_yaw,success,spl,soft_spl,distance_to_goal,steps,motion_seconds,sim_seconds,path_length,shortest,target_seen,decision_p50_us,decision_p99_us,failure_reason,error\n",
+        "policy,episode,world,group,target,seed,start_x,start_y,start_yaw,success,spl,soft_spl,distance_to_goal,steps,motion_seconds,sim_seconds,path_length,shortest,target_seen,decision_p50_us,decision_p99_us,failure_reason,error,actions\n",
     );
     for r in rows {
         let (p50, p99) = latency_p50_p99(&r.latencies_us);
         let failure = if r.success { "" } else { r.end.name() };
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{:.2},{:.2},{:.0},{},{:.4},{:.4},{:.3},{},{:.2},{:.2},{:.3},{:.3},{},{},{},{},{}",
+            "{},{},{},{},{},{},{:.2},{:.2},{:.0},{},{:.4},{:.4},{:.3},{},{:.2},{:.2},{:.3},{:.3},{},{},{},{},{},{}",
             csv_field(&r.policy),
             r.episode,
             csv_field(&r.world),
@@ -247,7 +247,8 @@ pub fn csv(rows: &[EpisodeRow]) -> String {
             p50,
             p99,
             failure,
-            csv_field(r.error.as_deref().unwrap_or(""))
+            csv_field(r.error.as_deref().unwrap_or("")),
+            r.actions
         );
     }
     s

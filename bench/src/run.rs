@@ -77,7 +77,23 @@ pub struct EpisodeRow {
     pub sim_seconds: f64,
     /// Per decision, microseconds.
     pub latencies_us: Vec<u32>,
+    /// Every action taken, one letter each (see [`action_letter`]): what
+    /// makes two runs comparable action for action.
+    pub actions: String,
     pub error: Option<String>,
+}
+
+/// One letter per action for [`EpisodeRow::actions`]: `F`orward, `B`ackward,
+/// rotate `L`eft, rotate `R`ight, `S`top found, `N`ot found.
+pub fn action_letter(action: Action) -> char {
+    match action {
+        Action::Forward => 'F',
+        Action::Backward => 'B',
+        Action::RotateLeft => 'L',
+        Action::RotateRight => 'R',
+        Action::Stop(StopReason::Found) => 'S',
+        Action::Stop(StopReason::NotFound) => 'N',
+    }
 }
 
 impl EpisodeRow {
@@ -123,6 +139,7 @@ fn run_with(kind: PolicyKind, policy: &mut dyn Policy, episode: &Episode) -> Epi
         motion_seconds: 0.0,
         sim_seconds: 0.0,
         latencies_us: Vec::new(),
+        actions: String::new(),
         error: None,
     };
     if let Err(e) = drive(policy, episode, &mut row) {
@@ -179,6 +196,7 @@ fn drive(
         row.latencies_us
             .push(dt.as_micros().min(u32::MAX as u128) as u32);
         row.steps += 1;
+        row.actions.push(action_letter(action));
         if let Action::Stop(reason) = action {
             stop = Some(reason);
             break;
