@@ -6,7 +6,10 @@ use anyhow::{Context, Result};
 use clap::Args;
 use geosem_engine::knowledge::Knowledge;
 use geosem_engine::{Engine, QuerySet};
-use geosem_sim::{engine_config_for, run_episode, top_down_of, EpisodeOptions, World};
+use geosem_sim::{
+    annotate, engine_config_for, run_episode, top_down_of, Annotation, EpisodeOptions, Replay,
+    World,
+};
 use std::path::{Path, PathBuf};
 
 #[derive(Args, Clone)]
@@ -50,6 +53,9 @@ pub struct RunArgs {
     /// No floor grid: the paper's Algorithm 1 alone, on per-area free space
     #[arg(long)]
     pub no_floor_grid: bool,
+    /// Write every step's ego view, with detection boxes and the action, to DIR/step-NNNN.png
+    #[arg(long, value_name = "DIR")]
+    pub frames: Option<PathBuf>,
 }
 
 impl Default for RunArgs {
@@ -68,6 +74,7 @@ impl Default for RunArgs {
             queries: None,
             quiet: false,
             no_floor_grid: false,
+            frames: None,
         }
     }
 }
@@ -156,16 +163,66 @@ pub fn run(args: RunArgs) -> Result<()> {
     top_down_of(&world, &result, args.seed)?
         .save(&map_path)
         .with_context(|| format!("cannot write {}", map_path.display()))?;
-    result
-        .last_frame
-        .save(&frame_path)
+    let last = annotated_frames(&world, &result, &options, args.frames.as_deref())?;
+    last.save(&frame_path)
         .with_context(|| format!("cannot write {}", frame_path.display()))?;
     say!(
-        "pictures:      {} (top-down: trajectory, landmark scores blue->red)",
+        "pictures:      {} (top-down: trajectory, landmark scores, legend)",
         map_path.display()
     );
-    say!("               {} (last ego view)", frame_path.display());
+    say!(
+        "               {} (last ego view, detections boxed)",
+        frame_path.display()
+    );
+    if let Some(dir) = &args.frames {
+        say!(
+            "               {}/step-0001.png .. step-{:04}.png (every step)",
+            dir.display(),
+            result.steps
+        );
+    }
     Ok(())
+}
+
+/// Replays the episode's frames (geosem-sim's [`Replay`]: the same frames
+/// and detections the robot had) and writes each step's annotated ego view
+/// into `frames` when given; returns the last one.
+fn annotated_frames(
+    world: &World,
+    result: &geosem_sim::EpisodeResult,
+    options: &EpisodeOptions,
+    frames: Option<&Path>,
+) -> Result<geosem_engine::RgbImage> {
+    if let Some(dir) = frames {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    let mut replay = Replay::new(world, options.seed, options.detector.clone())?;
+    let mut last = None;
+    for r in &result.records {
+        let (image, detections) = replay
+            .view()
+            .with_context(|| format!("replaying step {}", r.step))?;
+        let caption = format!(
+            "step {}  {}  [{}]",
+            r.step,
+            r.decision.action.name(),
+            r.decision.rule
+        );
+        let a = Annotation {
+            detections: &detections,
+            target: Some(&result.target),
+            caption: Some(caption),
+        };
+        let img = annotate(&image, &a, 2);
+        if let Some(dir) = frames {
+            let path = dir.join(format!("step-{:04}.png", r.step));
+            img.save(&path)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+        }
+        last = Some(img);
+        replay.execute(r.decision.action);
+    }
+    Ok(last.unwrap_or_else(|| annotate(&result.last_frame, &Annotation::default(), 2)))
 }
 
 /// Where learning is saved after the episode: a handle on the engine's store

@@ -233,12 +233,25 @@ pub fn run_episode(
 /// The top-down picture of a finished episode.
 pub fn top_down_of(world: &World, result: &EpisodeResult, seed: u64) -> Result<RgbImage, SimError> {
     // Replay the trajectory on a fresh simulator so the picture shows the
-    // path that was driven.
-    let mut sim = Sim::new(world, seed)?;
+    // path that was driven. The target's subclasses are ringed too.
+    let mut world = world.clone();
+    world.kinds.insert(
+        result.target.clone(),
+        geosem_engine::classes_counting_as(&result.target),
+    );
+    let mut sim = Sim::new(&world, seed)?;
     for r in &result.records {
         if !r.decision.action.is_stop() {
             sim.execute(r.decision.action);
         }
     }
-    Ok(sim.top_down(&result.landmarks, 40.0))
+    let mut overlay = sim.overlay(&result.landmarks);
+    overlay.target = Some(result.target.clone());
+    Ok(crate::topdown::top_down(
+        sim.world(),
+        sim.scene(),
+        sim.palette(),
+        &overlay,
+        40.0,
+    ))
 }

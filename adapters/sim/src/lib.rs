@@ -22,6 +22,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod annotate;
 pub mod detector;
 pub mod episode;
 pub mod freespace;
@@ -30,11 +31,14 @@ pub mod geometry;
 pub mod palette;
 pub mod physics;
 pub mod render;
+pub mod replay;
 pub mod scene;
 pub mod sim;
+pub mod text;
 pub mod topdown;
 pub mod world;
 
+pub use annotate::{annotate, Annotation};
 pub use detector::{ColourKeyDetector, ColourKeyOptions};
 pub use episode::{
     engine_config_for, run_episode, top_down_of, EpisodeError, EpisodeOptions, EpisodeResult,
@@ -44,9 +48,10 @@ pub use freespace::FloorFreeSpace;
 pub use generate::{GenerateError, GenerateOptions, Generator};
 pub use palette::{Palette, PaletteError, Rgb};
 pub use render::{Frame, Renderer};
+pub use replay::Replay;
 pub use scene::{Piece, PieceKind, Scene};
 pub use sim::{Grid, Sim, SimError, MIN_VISIBLE_PIXELS};
-pub use topdown::Overlay;
+pub use topdown::{top_down, top_down_map, MapTransform, Overlay};
 pub use world::{
     CameraSpec, Gap, Object, Problem, RobotSpec, Room, StartPose, Wall, World, WorldError, Zone,
 };

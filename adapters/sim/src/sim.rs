@@ -372,13 +372,25 @@ impl Sim {
     /// A top-down picture with this episode's trajectory, start and current
     /// pose, and the given landmarks `(x, y, score in 0..1)`.
     pub fn top_down(&self, landmarks: &[(f32, f32, f32)], px_per_m: f32) -> RgbImage {
-        let overlay = Overlay {
+        top_down(
+            &self.world,
+            &self.scene,
+            &self.palette,
+            &self.overlay(landmarks),
+            px_per_m,
+        )
+    }
+
+    /// What [`Sim::top_down`] draws over the world (no target marked): a
+    /// start for pictures that add their own marks.
+    pub fn overlay(&self, landmarks: &[(f32, f32, f32)]) -> Overlay {
+        Overlay {
             trajectory: self.trajectory.clone(),
             start: Some(self.start),
             end: Some(self.pose()),
             landmarks: landmarks.to_vec(),
-        };
-        top_down(&self.world, &self.scene, &self.palette, &overlay, px_per_m)
+            target: None,
+        }
     }
 
     /// Converts a lattice pose of the engine (cells from the start) to world
