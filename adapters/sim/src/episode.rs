@@ -83,11 +83,7 @@ pub struct EpisodeResult {
 impl EpisodeResult {
     /// Success weighted by path length.
     pub fn spl(&self) -> f64 {
-        match (self.success, self.shortest) {
-            (true, Some(l)) => l / self.path_length.max(l).max(1e-9),
-            (true, None) => 1.0,
-            _ => 0.0,
-        }
+        spl(self.success, self.shortest, self.path_length)
     }
     /// SoftSPL: progress toward the goal weighted by path efficiency.
     pub fn soft_spl(&self) -> f64 {
@@ -102,6 +98,17 @@ impl EpisodeResult {
     }
     pub fn decision_latencies(&self) -> Vec<Duration> {
         self.records.iter().map(|r| r.decision_time).collect()
+    }
+}
+
+/// Success weighted by path length: `shortest / max(path, shortest)` on
+/// success, 0 otherwise; 1 on success when no shortest path is known.
+/// One definition for the robot's episodes and people's games.
+pub fn spl(success: bool, shortest: Option<f64>, path_length: f64) -> f64 {
+    match (success, shortest) {
+        (true, Some(l)) => l / path_length.max(l).max(1e-9),
+        (true, None) => 1.0,
+        _ => 0.0,
     }
 }
 

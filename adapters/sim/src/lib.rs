@@ -41,7 +41,7 @@ pub mod world;
 pub use annotate::{annotate, Annotation};
 pub use detector::{ColourKeyDetector, ColourKeyOptions};
 pub use episode::{
-    engine_config_for, run_episode, top_down_of, EpisodeError, EpisodeOptions, EpisodeResult,
+    engine_config_for, run_episode, spl, top_down_of, EpisodeError, EpisodeOptions, EpisodeResult,
     StepRecord,
 };
 pub use freespace::FloorFreeSpace;

@@ -1,0 +1,36 @@
+//! geosem-web: geosem in the browser, served from the binary on loopback.
+//!
+//! Two modes of one page ([`assets`]): **play**, where a person drives the
+//! simulated robot from its ego view with the robot's five actions and the
+//! simulator's own motion, collisions and success check ([`play`]), each
+//! game appended to a JSON-lines results file ([`results`]) that
+//! [`report`] turns into the paper's Table 1 beside the robot; and
+//! **watch**, a viewer of robot episodes live and as a replay: any episode
+//! source (the simulator through [`sim_feed`], the ROS node) feeds a
+//! [`view::Hub`] with step records, and the page streams them over
+//! Server-Sent Events ([`server`]).
+//!
+//! The server binds 127.0.0.1 unless told otherwise and answers only
+//! requests addressed to the host it serves, so a web page elsewhere cannot
+//! reach it through a rebound DNS name.
+
+pub mod assets;
+pub mod play;
+pub mod report;
+pub mod results;
+pub mod server;
+pub mod sim_feed;
+pub mod view;
+
+pub use play::{Game, PlaySetup, RobotRun};
+pub use results::{GameRecord, ResultsError};
+pub use server::{serve, Mode, Running, WebError};
+pub use sim_feed::SimFeed;
+pub use view::{EpisodeEnd, EpisodeHeader, Hub, ViewStep};
+
+/// PNG bytes of an image (encoding into memory does not fail for RGB8).
+pub fn png_bytes(img: &geosem_engine::RgbImage) -> Vec<u8> {
+    let mut out = std::io::Cursor::new(Vec::new());
+    let _ = img.write_to(&mut out, image::ImageFormat::Png);
+    out.into_inner()
+}
