@@ -43,6 +43,10 @@ enum Command {
     /// Run geosem as a ROS 2 node (`geosem ros`), the simulator as a ROS robot (`sim-bridge`), or send a find_object goal (`find`)
     #[cfg(feature = "ros")]
     Ros(cmd::ros::Args),
+    /// Play the robot in the browser (its ego view, its five actions), games saved; `--report RESULTS`: people beside the robot (the paper's Table 1)
+    Play(cmd::play::PlayArgs),
+    /// Watch a simulated episode in the browser: live, then a replay with a step slider (ego view with boxes, GeoSem map, the rule behind each action)
+    Watch(cmd::watch::WatchArgs),
     /// Benchmark policies on a suite of episodes: success rate, SPL, time; writes a table, a CSV and a plot
     Bench(cmd::bench::BenchArgs),
     /// Generate worlds: seeded houses and office floors (`world generate --seed N --kind house|office -o FILE`)
@@ -76,6 +80,8 @@ fn run(cli: Cli) -> Result<()> {
         #[cfg(feature = "ros")]
         Some(Command::Ros(args)) => cmd::ros::run(args),
         Some(Command::Bench(args)) => cmd::bench::run(args),
+        Some(Command::Play(args)) => cmd::play::run(args),
+        Some(Command::Watch(args)) => cmd::watch::run(args),
         Some(Command::World { cmd }) => cmd::world::run(cmd),
     }
 }

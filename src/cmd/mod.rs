@@ -22,8 +22,10 @@ pub mod bench;
 pub mod detect;
 pub mod knowledge;
 pub mod learn;
+pub mod play;
 #[cfg(feature = "ros")]
 pub mod ros;
 pub mod rules;
 pub mod run;
+pub mod watch;
 pub mod world;

@@ -93,7 +93,20 @@ pub fn load_world(spec: &str) -> Result<World> {
     })
 }
 
+/// Something that follows an episode of `geosem run` as it happens (the
+/// browser viewer of `geosem watch`).
+pub trait Watcher {
+    fn begin(&mut self, world: &World, target: &str, options: &EpisodeOptions) -> Result<()>;
+    fn step(&mut self, record: &geosem_sim::StepRecord);
+    fn end(&mut self, result: &geosem_sim::EpisodeResult);
+}
+
 pub fn run(args: RunArgs) -> Result<()> {
+    run_watched(args, None)
+}
+
+/// [`run`], with a watcher told of every step.
+pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Result<()> {
     let world = load_world(&args.world)?;
     let target = args.target.clone().unwrap_or_else(|| world.target.clone());
     let (knowledge, learned) = open_knowledge(&args)?;
@@ -117,6 +130,9 @@ pub fn run(args: RunArgs) -> Result<()> {
         ..EpisodeOptions::default()
     };
     let quiet = args.quiet;
+    if let Some(w) = watcher.as_deref_mut() {
+        w.begin(&world, &target, &options)?;
+    }
     let result = run_episode(&world, engine, &options, |r| {
         if !quiet {
             let outcome = match r.outcome {
@@ -125,7 +141,13 @@ pub fn run(args: RunArgs) -> Result<()> {
             };
             say!("{:>4}  {}{outcome}", r.step, r.decision);
         }
+        if let Some(w) = watcher.as_deref_mut() {
+            w.step(r);
+        }
     })?;
+    if let Some(w) = watcher.as_deref_mut() {
+        w.end(&result);
+    }
     if let Some(l) = &learned {
         l.save()?;
         say!("learned:       saved {}", l.path.display());

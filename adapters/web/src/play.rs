@@ -18,6 +18,9 @@ pub struct PlaySetup {
     /// The world, with the target's subclasses counting as the target (as
     /// the robot's episodes score it).
     pub world: World,
+    /// The world as the user named it (embedded name or file), saved with
+    /// each game.
+    pub world_source: String,
     pub target: String,
     pub seed: u64,
     pub max_steps: u32,
@@ -28,6 +31,7 @@ pub struct PlaySetup {
 impl PlaySetup {
     pub fn new(
         world: &World,
+        world_source: &str,
         target: &str,
         seed: u64,
         max_steps: Option<u32>,
@@ -42,6 +46,7 @@ impl PlaySetup {
         Ok(PlaySetup {
             max_steps: max_steps.unwrap_or(world.max_steps),
             world,
+            world_source: world_source.to_string(),
             target: target.to_string(),
             seed,
             shortest,
@@ -168,6 +173,7 @@ impl Game {
         let w = &self.setup.world;
         self.over = Some(GameRecord {
             world: w.name.clone(),
+            world_source: self.setup.world_source.clone(),
             target: self.setup.target.clone(),
             start: w.robot.start,
             seed: self.setup.seed,
@@ -244,7 +250,7 @@ mod tests {
 
     fn setup() -> Arc<PlaySetup> {
         let world = World::embedded("paper-cup").unwrap();
-        Arc::new(PlaySetup::new(&world, "Cup", 0, Some(6)).unwrap())
+        Arc::new(PlaySetup::new(&world, "paper-cup", "Cup", 0, Some(6)).unwrap())
     }
 
     #[test]

@@ -55,6 +55,9 @@ pub enum Ending {
 #[serde(deny_unknown_fields)]
 pub struct GameRecord {
     pub world: String,
+    /// The world as given to `geosem play --world` (an embedded name or a
+    /// file path): where the report finds it again.
+    pub world_source: String,
     pub target: String,
     /// The start pose (metres, yaw in degrees) as in world files.
     pub start: StartPose,
@@ -170,6 +173,7 @@ mod tests {
     pub(crate) fn record(player: &str, time: f64, found: bool) -> GameRecord {
         GameRecord {
             world: "paper-cup".into(),
+            world_source: "paper-cup".into(),
             target: "Cup".into(),
             start: StartPose {
                 x: 1.0,

@@ -41,7 +41,12 @@ impl SimFeed {
             target: Some(target.to_string()),
             ..Overlay::default()
         };
-        let (map, transform) = top_down_map(sim.world(), sim.scene(), sim.palette(), &overlay, 40.0);
+        // About 640 pixels across, as the ego view beside it.
+        let (lo, hi) = sim.world().bounds();
+        let span = (hi.x - lo.x + 1.0).max(1.0);
+        let px_per_m = (640.0 / span).clamp(10.0, 90.0);
+        let (map, transform) =
+            top_down_map(sim.world(), sim.scene(), sim.palette(), &overlay, px_per_m);
         let (x, y, yaw) = sim.pose();
         hub.begin(
             EpisodeHeader {
