@@ -116,14 +116,20 @@ fn a_person_plays_paper_cup_with_the_keyboard_to_found_and_the_game_is_saved() {
         results.to_str().unwrap(),
     ]);
     let url = geosem.url("open:");
-    assert!(url.starts_with("http://127.0.0.1:"), "loopback by default: {url}");
+    assert!(
+        url.starts_with("http://127.0.0.1:"),
+        "loopback by default: {url}"
+    );
     browser.goto(&format!("{url}?player=webdriver"));
     browser.wait_for(
         "return document.body.dataset.state === 'playing'",
         Duration::from_secs(20),
     );
     assert_eq!(
-        browser.exec("return document.getElementById('target').textContent", vec![]),
+        browser.exec(
+            "return document.getElementById('target').textContent",
+            vec![]
+        ),
         json!("Cup")
     );
     // The ego view is at the robot's resolution.
@@ -151,7 +157,10 @@ fn a_person_plays_paper_cup_with_the_keyboard_to_found_and_the_game_is_saved() {
         Duration::from_secs(30),
     );
     assert_eq!(
-        browser.exec("return document.getElementById('verdict').textContent", vec![]),
+        browser.exec(
+            "return document.getElementById('verdict').textContent",
+            vec![]
+        ),
         json!("FOUND")
     );
     assert_eq!(
@@ -211,7 +220,10 @@ fn the_viewer_slider_shows_the_rule_of_the_chosen_step_of_a_finished_run() {
         Duration::from_secs(20),
     );
     assert_eq!(
-        browser.exec("return document.getElementById('w-steps').textContent", vec![]),
+        browser.exec(
+            "return document.getElementById('w-steps').textContent",
+            vec![]
+        ),
         json!(steps.len().to_string())
     );
     // Steps whose rules differ, so the slider must really move the panel.

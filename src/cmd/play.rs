@@ -200,6 +200,10 @@ fn report(args: &PlayArgs, results: &Path) -> Result<()> {
     std::fs::write(&md_path, &md).with_context(|| format!("cannot write {}", md_path.display()))?;
     std::fs::write(&svg_path, report::svg(&tables))
         .with_context(|| format!("cannot write {}", svg_path.display()))?;
-    say!("written:       {} and {}", md_path.display(), svg_path.display());
+    say!(
+        "written:       {} and {}",
+        md_path.display(),
+        svg_path.display()
+    );
     Ok(())
 }

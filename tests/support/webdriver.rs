@@ -86,7 +86,9 @@ fn http(port: u16, method: &str, path: &str, body: Option<&Value>) -> Result<(u1
 fn dechunk(mut s: &str) -> String {
     let mut out = String::new();
     while let Some((size, rest)) = s.split_once("\r\n") {
-        let Ok(n) = usize::from_str_radix(size.trim(), 16) else { break };
+        let Ok(n) = usize::from_str_radix(size.trim(), 16) else {
+            break;
+        };
         if n == 0 || rest.len() < n {
             break;
         }
@@ -144,8 +146,8 @@ impl Browser {
     /// printed) when it cannot be installed on this machine.
     pub fn start() -> Option<Browser> {
         let chromium = std::env::var("GEOSEM_BROWSER").unwrap_or_else(|_| CHROMIUM.into());
-        let present = std::path::Path::new(&chromium).exists()
-            && std::path::Path::new(CHROMEDRIVER).exists();
+        let present =
+            std::path::Path::new(&chromium).exists() && std::path::Path::new(CHROMEDRIVER).exists();
         if !present {
             if let Ok(why) = std::env::var("GEOSEM_BROWSER_SKIP") {
                 eprintln!("SKIPPED: browser test: Chromium cannot be installed here: {why}");
@@ -170,7 +172,10 @@ impl Browser {
         let profile = tempfile::tempdir().expect("a profile directory");
         let t0 = Instant::now();
         while http(port, "GET", "/status", None).is_err() {
-            assert!(t0.elapsed() < Duration::from_secs(20), "chromedriver did not answer");
+            assert!(
+                t0.elapsed() < Duration::from_secs(20),
+                "chromedriver did not answer"
+            );
             std::thread::sleep(Duration::from_millis(100));
         }
         // The flags this machine needs (no sandbox as root, no GPU, and no

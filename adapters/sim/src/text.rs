@@ -72,8 +72,25 @@ pub fn draw(img: &mut RgbImage, x: i64, y: i64, text: &str, colour: Rgb, scale: 
 
 /// Draws `text` with a one-pixel halo of `halo` around every stroke, so it
 /// reads on any background.
-pub fn draw_halo(img: &mut RgbImage, x: i64, y: i64, text: &str, colour: Rgb, halo: Rgb, scale: u32) {
-    for (dx, dy) in [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (1, 1), (-1, 1), (1, -1)] {
+pub fn draw_halo(
+    img: &mut RgbImage,
+    x: i64,
+    y: i64,
+    text: &str,
+    colour: Rgb,
+    halo: Rgb,
+    scale: u32,
+) {
+    for (dx, dy) in [
+        (-1, 0),
+        (1, 0),
+        (0, -1),
+        (0, 1),
+        (-1, -1),
+        (1, 1),
+        (-1, 1),
+        (1, -1),
+    ] {
         draw(img, x + dx, y + dy, text, halo, scale);
     }
     draw(img, x, y, text, colour, scale);
@@ -138,8 +155,14 @@ mod tests {
             .rev()
             .find(|&x| (0..20).any(|y| img.get_pixel(x, y).0 != [255, 255, 255]))
             .unwrap();
-        assert!(right < 2 + width("Cup 0.93", 1), "ink at x {right} past the measured width");
-        assert!(width("W", 1) > width("i", 1), "proportional: W wider than i");
+        assert!(
+            right < 2 + width("Cup 0.93", 1),
+            "ink at x {right} past the measured width"
+        );
+        assert!(
+            width("W", 1) > width("i", 1),
+            "proportional: W wider than i"
+        );
     }
 
     #[test]

@@ -195,7 +195,15 @@ pub fn top_down_map(
             .fold(Vec2::splat(f32::NEG_INFINITY), |a, p| a.max(*p));
         let (x, y) = c.pixel(Vec2::new(lo.x, hi.y));
         let (x, y) = (x as i64 + 6, y as i64 + 6);
-        text::draw_halo(&mut c.img, x, y, room.zone.name(), [20, 20, 20], [250, 250, 250], 1);
+        text::draw_halo(
+            &mut c.img,
+            x,
+            y,
+            room.zone.name(),
+            [20, 20, 20],
+            [250, 250, 250],
+            1,
+        );
         let id = format!("({})", room.id);
         text::draw_halo(&mut c.img, x, y + 10, &id, [90, 90, 90], [250, 250, 250], 1);
     }
@@ -219,7 +227,15 @@ pub fn top_down_map(
             c.ring(p, r, 0.06, TARGET_RING);
             let (x, y) = c.pixel(p + Vec2::new(r, r * 0.7));
             let label = format!("target: {}", o.class);
-            text::draw_halo(&mut c.img, x as i64 + 2, y as i64 - 8, &label, TARGET_RING, [255, 255, 255], 1);
+            text::draw_halo(
+                &mut c.img,
+                x as i64 + 2,
+                y as i64 - 8,
+                &label,
+                TARGET_RING,
+                [255, 255, 255],
+                1,
+            );
         }
     }
     for (pose, col) in [(overlay.start, START), (overlay.end, END)] {
@@ -349,7 +365,14 @@ fn legend(world: &World, palette: &Palette, overlay: &Overlay) -> RgbImage {
     y += 14;
     text::draw(&mut img, 12, y, "0 low", [20, 20, 20], 1);
     let hi = "1 high";
-    text::draw(&mut img, 12 + bar - text::width(hi, 1) as i64, y, hi, [20, 20, 20], 1);
+    text::draw(
+        &mut img,
+        12 + bar - text::width(hi, 1) as i64,
+        y,
+        hi,
+        [20, 20, 20],
+        1,
+    );
     img
 }
 

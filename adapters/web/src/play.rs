@@ -293,9 +293,6 @@ mod tests {
         // paper-cup: the robot starts 1 m from the wall behind it; its body
         // touches the wall before four 0.25 m steps back.
         let outcomes: Vec<_> = (0..5).map(|_| g.act(Action::Backward)).collect();
-        assert!(
-            outcomes.contains(&Some(Outcome::Blocked)),
-            "{outcomes:?}"
-        );
+        assert!(outcomes.contains(&Some(Outcome::Blocked)), "{outcomes:?}");
     }
 }

@@ -118,7 +118,9 @@ pub fn tables<E>(
             }
         };
         out[i].people.add(g.sim_time, g.found, g.spl);
-        out[i].games.push((g.player.clone(), g.sim_time, g.found, g.spl));
+        out[i]
+            .games
+            .push((g.player.clone(), g.sim_time, g.found, g.spl));
         let key = StartKey {
             world: g.world.clone(),
             world_source: g.world_source.clone(),
@@ -286,7 +288,11 @@ mod tests {
             world: "paper-cup".into(),
             world_source: "paper-cup".into(),
             target: "Cup".into(),
-            start: StartPose { x, y: 2.5, yaw: 0.0 },
+            start: StartPose {
+                x,
+                y: 2.5,
+                yaw: 0.0,
+            },
             seed: 0,
             player: player.into(),
             actions: vec![],
@@ -331,10 +337,21 @@ mod tests {
         assert!((p.spl() - 0.375).abs() < 1e-12);
         assert_eq!(t[0].robot.runs, 2);
         let md = markdown(&t);
-        assert!(md.contains("| people | 4 | 3 | 10.0 | 30.0 | 20.0 | 20.0 | 0.75 | 0.375 |"), "{md}");
-        assert!(md.contains("| geosem robot, same starts | 2 | 2 | 12.0 | 12.0 | 12.0 | 12.0 | 1.00 | 1.000 |"), "{md}");
+        assert!(
+            md.contains("| people | 4 | 3 | 10.0 | 30.0 | 20.0 | 20.0 | 0.75 | 0.375 |"),
+            "{md}"
+        );
+        assert!(
+            md.contains(
+                "| geosem robot, same starts | 2 | 2 | 12.0 | 12.0 | 12.0 | 12.0 | 1.00 | 1.000 |"
+            ),
+            "{md}"
+        );
         let svg = svg(&t);
-        assert!(svg.contains(">ann<") && svg.contains("robot 12.0 s"), "{svg}");
+        assert!(
+            svg.contains(">ann<") && svg.contains("robot 12.0 s"),
+            "{svg}"
+        );
         assert_eq!(svg.matches("<rect x=").count(), 4, "a bar per game");
     }
 
@@ -352,6 +369,7 @@ mod tests {
         .unwrap();
         assert!(markdown(&t).contains("<b>\\|x&"));
         assert!(svg(&t).contains("&lt;b&gt;|x&amp;"));
-        assert!(markdown(&t).contains("| geosem robot, same starts | 1 | 0 | - | - | - | - | 0.00 | 0.000 |"));
+        assert!(markdown(&t)
+            .contains("| geosem robot, same starts | 1 | 0 | - | - | - | - | 0.00 | 0.000 |"));
     }
 }

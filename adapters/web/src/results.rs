@@ -203,7 +203,10 @@ mod tests {
         append(&path, &record("ann", 10.0, true)).unwrap();
         append(&path, &record("bob", 20.0, false)).unwrap();
         let back = load(&path).unwrap();
-        assert_eq!(back, vec![record("ann", 10.0, true), record("bob", 20.0, false)]);
+        assert_eq!(
+            back,
+            vec![record("ann", 10.0, true), record("bob", 20.0, false)]
+        );
     }
 
     #[test]
@@ -211,7 +214,10 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("results.jsonl");
         append(&path, &record("ann", 10.0, true)).unwrap();
-        let mut f = std::fs::OpenOptions::new().append(true).open(&path).unwrap();
+        let mut f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .unwrap();
         f.write_all(b"{\"world\": \"paper-c").unwrap();
         drop(f);
         append(&path, &record("bob", 20.0, false)).unwrap();
@@ -238,7 +244,9 @@ mod tests {
         let neg = good.replace("\"sim_time\":1.0", "\"sim_time\":-1.0");
         let e = parse(&neg, Path::new("r.jsonl")).unwrap_err().to_string();
         assert!(e.contains("r.jsonl:1: field `sim_time`"), "{e}");
-        let e = parse("[1,2]", Path::new("r.jsonl")).unwrap_err().to_string();
+        let e = parse("[1,2]", Path::new("r.jsonl"))
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("r.jsonl:1: "), "{e}");
     }
 }

@@ -102,13 +102,10 @@ pub fn serve(addr: SocketAddr, mode: Mode) -> Result<Running, WebError> {
         addr,
         message: e.to_string(),
     })?;
-    let bound = server
-        .server_addr()
-        .to_ip()
-        .ok_or_else(|| WebError::Bind {
-            addr,
-            message: "not an IP socket".into(),
-        })?;
+    let bound = server.server_addr().to_ip().ok_or_else(|| WebError::Bind {
+        addr,
+        message: "not an IP socket".into(),
+    })?;
     let server = Arc::new(server);
     let stop = Arc::new(AtomicBool::new(false));
     let app = Arc::new(App::new(mode, bound));
@@ -178,7 +175,8 @@ fn bytes(status: u16, content_type: &str, body: Vec<u8>) -> Reply {
 }
 
 fn json<T: Serialize>(status: u16, value: &T) -> Reply {
-    let body = serde_json::to_vec(value).unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}").into_bytes());
+    let body =
+        serde_json::to_vec(value).unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}").into_bytes());
     bytes(status, "application/json", body)
 }
 
@@ -246,7 +244,10 @@ impl App {
                 .find(|h| h.field.equiv("Host"))
                 .map(|h| h.value.as_str().to_string());
             if !host.is_some_and(|h| hosts.iter().any(|a| a.eq_ignore_ascii_case(&h))) {
-                let _ = req.respond(error(421, "this server answers only to its loopback address"));
+                let _ = req.respond(error(
+                    421,
+                    "this server answers only to its loopback address",
+                ));
                 return;
             }
         }
@@ -276,9 +277,7 @@ impl App {
             "/" | "/index.html" if get => {
                 return bytes(200, "text/html; charset=utf-8", INDEX_HTML.into())
             }
-            "/app.js" if get => {
-                return bytes(200, "text/javascript; charset=utf-8", APP_JS.into())
-            }
+            "/app.js" if get => return bytes(200, "text/javascript; charset=utf-8", APP_JS.into()),
             "/style.css" if get => return bytes(200, "text/css; charset=utf-8", STYLE_CSS.into()),
             "/api/mode" if get => {
                 let mode = if self.play.is_some() { "play" } else { "watch" };
@@ -327,10 +326,12 @@ fn watch_route(hub: &Hub, get: bool, path: &str) -> Option<Reply> {
     let Ok(step) = n.parse::<usize>() else {
         return Some(error(400, "a frame is /api/frame/STEP.png"));
     };
-    Some(hub.read(|s| match step.checked_sub(1).and_then(|i| s.frames.get(i)) {
-        Some(png) => bytes(200, "image/png", png.to_vec()),
-        None => error(404, "no such step"),
-    }))
+    Some(hub.read(
+        |s| match step.checked_sub(1).and_then(|i| s.frames.get(i)) {
+            Some(png) => bytes(200, "image/png", png.to_vec()),
+            None => error(404, "no such step"),
+        },
+    ))
 }
 
 /// The live stream: the header, every step, the end; then waits for more.
@@ -347,7 +348,10 @@ fn stream(req: Request, hub: Hub, stop: Arc<AtomicBool>) {
         });
     let mut w = req.into_writer();
     let head = "HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nCache-Control: no-store\r\nConnection: keep-alive\r\n\r\n";
-    if w.write_all(head.as_bytes()).and_then(|_| w.flush()).is_err() {
+    if w.write_all(head.as_bytes())
+        .and_then(|_| w.flush())
+        .is_err()
+    {
         return;
     }
     let mut generation = 0;
@@ -365,14 +369,24 @@ fn stream(req: Request, hub: Hub, stop: Arc<AtomicBool>) {
                 };
                 ended = false;
                 if resume.is_none_or(|(g, _)| g != generation) {
-                    event(&mut out, None, "header", &serde_json::json!({
-                        "generation": s.generation,
-                        "header": s.header,
-                    }));
+                    event(
+                        &mut out,
+                        None,
+                        "header",
+                        &serde_json::json!({
+                            "generation": s.generation,
+                            "header": s.header,
+                        }),
+                    );
                 }
             }
             for st in &s.steps[sent.min(s.steps.len())..] {
-                event(&mut out, Some(format!("{generation}:{}", st.step)), "step", st);
+                event(
+                    &mut out,
+                    Some(format!("{generation}:{}", st.step)),
+                    "step",
+                    st,
+                );
             }
             sent = s.steps.len();
             if let (Some(end), false) = (&s.end, ended) {
