@@ -253,15 +253,15 @@ fn the_viewer_slider_shows_the_rule_of_the_chosen_step_of_a_finished_run() {
         vec![],
     );
     assert!(facts.as_str().unwrap().contains("Cup"), "{facts}");
-    browser.wait_for(
-        "const c = document.getElementById('w-ego'); return c.width >= 640",
-        Duration::from_secs(10),
-    );
     browser.exec(
         "const s = document.getElementById('slider'); s.value = arguments[0]; s.dispatchEvent(new Event('input'));",
         vec![json!(k)],
     );
-    std::thread::sleep(Duration::from_millis(300));
+    // The ego view drawn is that step's frame, at twice the robot's size.
+    browser.wait_for(
+        &format!("const c = document.getElementById('w-ego'); return c.dataset.step === '{k}' && c.width === 640"),
+        Duration::from_secs(10),
+    );
     save_screenshot(&browser, "watch.png");
     drop(geosem);
 }

@@ -150,7 +150,7 @@ pub fn run(args: PlayArgs) -> Result<()> {
         Err(e) => eprintln!("error: game of {} not saved: {e}", g.player),
     });
     let server = args.serve.serve(Mode::Play {
-        setup,
+        setup: Box::new(setup),
         results: args.results.clone(),
         robot,
         on_game: Some(on_game),

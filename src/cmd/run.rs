@@ -145,7 +145,7 @@ pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Resu
             w.step(r);
         }
     })?;
-    if let Some(w) = watcher.as_deref_mut() {
+    if let Some(w) = watcher {
         w.end(&result);
     }
     if let Some(l) = &learned {

@@ -196,11 +196,15 @@ function updateSlider() {
   $("w-steps").textContent = n;
 }
 
+// Each step's ego view, fetched once (a failed fetch is tried again the
+// next time the step is shown).
 function frame(k) {
   if (!watch.frames.has(k)) {
-    const img = new Image();
-    img.src = `/api/frame/${k}.png`;
-    watch.frames.set(k, img);
+    const p = fetch(`/api/frame/${k}.png`)
+      .then((r) => { if (!r.ok) throw new Error(r.status); return r.blob(); })
+      .then((b) => createImageBitmap(b));
+    p.catch(() => watch.frames.delete(k));
+    watch.frames.set(k, p);
   }
   return watch.frames.get(k);
 }
@@ -224,9 +228,7 @@ function show(k) {
   fillTable("w-runners", st.runners_up.map((c) =>
     [c.rule, c.action, c.priority, c.score.toFixed(3), c.because]));
   $("w-caption").textContent = `step ${k}: ${st.action} [${st.rule}], t = ${st.time.toFixed(1)} s`;
-  const img = frame(k);
-  if (img.complete && img.naturalWidth) drawEgo(img, st);
-  else img.onload = () => { if (watch.shown === k) drawEgo(img, st); };
+  frame(k).then((bmp) => { if (watch.shown === k) drawEgo(bmp, st, k); }).catch(() => {});
   drawMap();
 }
 
@@ -252,11 +254,12 @@ function fillTable(id, rows) {
   }
 }
 
-function drawEgo(img, st) {
+function drawEgo(img, st, k) {
   const c = $("w-ego");
-  const s = Math.max(1, Math.floor(640 / img.naturalWidth));
-  c.width = img.naturalWidth * s;
-  c.height = img.naturalHeight * s;
+  const s = Math.max(1, Math.floor(640 / img.width));
+  c.width = img.width * s;
+  c.height = img.height * s;
+  c.dataset.step = k;
   const g = c.getContext("2d");
   g.imageSmoothingEnabled = false;
   g.drawImage(img, 0, 0, c.width, c.height);

@@ -39,7 +39,7 @@ pub type OnGame = Arc<dyn Fn(&GameRecord, Result<(), &results::ResultsError>) + 
 pub enum Mode {
     /// `geosem play`: games on one setup, saved to `results`.
     Play {
-        setup: PlaySetup,
+        setup: Box<PlaySetup>,
         results: PathBuf,
         robot: RobotRunner,
         on_game: Option<OnGame>,
@@ -144,6 +144,9 @@ struct PlayState {
     on_game: Option<OnGame>,
 }
 
+/// Live streams served at once; more are refused (each is a thread).
+const MAX_STREAMS: usize = 32;
+
 /// Games kept in memory; the oldest go first (finished ones are saved).
 const MAX_GAMES: usize = 64;
 /// Largest request body read.
@@ -152,6 +155,7 @@ const MAX_BODY: u64 = 64 * 1024;
 struct App {
     play: Option<PlayState>,
     hub: Option<Hub>,
+    streams: Arc<std::sync::atomic::AtomicUsize>,
     /// Host headers accepted: on loopback only the loopback names of the
     /// bound port (a page elsewhere cannot rebind a name to us).
     hosts: Option<Vec<String>>,
@@ -202,7 +206,7 @@ impl App {
                 robot,
                 on_game,
             } => {
-                let setup = Arc::new(setup);
+                let setup = Arc::new(*setup);
                 let slot = Arc::new(Mutex::new(Robot::Running));
                 {
                     let setup = setup.clone();
@@ -225,12 +229,14 @@ impl App {
                         on_game,
                     }),
                     hub: None,
+                    streams: Default::default(),
                     hosts,
                 }
             }
             Mode::Watch(hub) => App {
                 play: None,
                 hub: Some(hub),
+                streams: Default::default(),
                 hosts,
             },
         }
@@ -256,9 +262,18 @@ impl App {
         let method = req.method().clone();
         if method == Method::Get && path == "/api/events" {
             if let Some(hub) = &self.hub {
+                if self.streams.fetch_add(1, Ordering::SeqCst) >= MAX_STREAMS {
+                    self.streams.fetch_sub(1, Ordering::SeqCst);
+                    let _ = req.respond(error(503, "too many viewers"));
+                    return;
+                }
                 let hub = hub.clone();
                 let stop = stop.clone();
-                std::thread::spawn(move || stream(req, hub, stop));
+                let streams = self.streams.clone();
+                std::thread::spawn(move || {
+                    stream(req, hub, stop);
+                    streams.fetch_sub(1, Ordering::SeqCst);
+                });
                 return;
             }
         }

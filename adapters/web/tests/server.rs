@@ -207,7 +207,7 @@ fn the_play_api_answers_bad_requests_and_saves_a_finished_game() {
     let server = serve(
         loopback(),
         Mode::Play {
-            setup,
+            setup: Box::new(setup),
             results: results.clone(),
             robot: Box::new(|_| Err("no robot in this test".into())),
             on_game: None,
