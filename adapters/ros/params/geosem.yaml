@@ -29,6 +29,8 @@ geosem:
     sim_world: ""                   # colour-key: the simulator world whose camera to assume
     map_frame: odom
     loopback_only: true             # false: DDS on all interfaces (RViz on another host)
+    serve_port: 0                   # > 0: the browser viewer of the node's episodes on this port (geosem watch's page)
+    serve_bind: 127.0.0.1           # the viewer's address; another one makes it reachable from the network
 
 geosem_sim_bridge:
   ros__parameters:

@@ -77,6 +77,11 @@ pub trait Brain: Send {
     fn map(&self) -> Option<MapView> {
         None
     }
+    /// The engine's last decision with its explanation and the frame's
+    /// detections, if the brain is the engine (for the browser viewer).
+    fn explained(&self) -> Option<(&geosem_engine::Decision, &[geosem_engine::Detection])> {
+        None
+    }
 }
 
 /// Makes the brain for a goal's target class.
@@ -167,6 +172,7 @@ pub struct EngineBrain {
     engine: geosem_engine::Engine,
     perception: geosem_engine::Perception,
     target: String,
+    last: Option<(geosem_engine::Decision, Vec<geosem_engine::Detection>)>,
 }
 
 impl EngineBrain {
@@ -204,6 +210,7 @@ impl EngineBrain {
             engine,
             perception: geosem_engine::Perception::new(detector, free_space, layout),
             target: target.to_string(),
+            last: None,
         })
     }
 
@@ -242,7 +249,7 @@ impl Brain for EngineBrain {
                 }
             })
             .unwrap_or_default();
-        Ok(BrainDecision {
+        let out = BrainDecision {
             action: d.action,
             rule: d.rule.clone(),
             explanation: d.to_string(),
@@ -251,7 +258,13 @@ impl Brain for EngineBrain {
                 .iter()
                 .map(|(class, conf, area, _)| format!("{class} {conf:.2}@{area}"))
                 .collect(),
-        })
+        };
+        self.last = Some((d, obs.detections));
+        Ok(out)
+    }
+
+    fn explained(&self) -> Option<(&geosem_engine::Decision, &[geosem_engine::Detection])> {
+        self.last.as_ref().map(|(d, v)| (d, v.as_slice()))
     }
 
     fn map(&self) -> Option<MapView> {

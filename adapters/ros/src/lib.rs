@@ -30,6 +30,7 @@ pub mod node;
 pub mod onnx;
 pub mod params;
 pub mod stats;
+pub mod viewer;
 
 pub use brain::{Brain, BrainDecision, BrainError, BrainFactory, MapView, ScriptedBrain};
 pub use dds::{Network, RosError};

@@ -214,6 +214,7 @@ impl GeosemNode {
             shared.start(0, params.target.clone());
         }
         let (tx, rx) = smol::channel::unbounded::<GoalEvent>();
+        let viewer = crate::viewer::Viewer::start(&params)?;
         let control = {
             let shared = Arc::clone(&shared);
             let stats = Arc::clone(&stats);
@@ -230,6 +231,7 @@ impl GeosemNode {
                         pubs,
                         events: tx,
                         goal: None,
+                        viewer,
                     };
                     c.run();
                     c.pubs
@@ -503,6 +505,8 @@ struct Control {
     pubs: Pubs,
     events: smol::channel::Sender<GoalEvent>,
     goal: Option<Goal>,
+    /// The browser viewer (`serve_port`).
+    viewer: Option<crate::viewer::Viewer>,
 }
 
 struct Goal {
@@ -614,6 +618,9 @@ impl Control {
     fn begin(&mut self, seq: u64, target: String) {
         match (self.brains)(&target) {
             Ok(brain) => {
+                if let Some(v) = &self.viewer {
+                    v.begin(&target, self.params.max_steps);
+                }
                 self.goal = Some(Goal {
                     seq,
                     target,
@@ -662,6 +669,9 @@ impl Control {
         NodeStats::inc(&self.stats.decisions);
         debug!("decision: {}", decision.explanation);
         let map = goal.brain.map();
+        if let Some(v) = &self.viewer {
+            v.step(goal.steps + 1, &decision, goal.brain.as_ref(), image, time);
+        }
         goal.last = Some(decision.clone());
         let feedback = FindObjectFeedback {
             action: decision.action.name().to_string(),
@@ -783,6 +793,9 @@ impl Control {
             GoalEndStatus::Canceled => "canceled",
         };
         self.publish_status_of(state, Some(&goal), Some(&result));
+        if let Some(v) = &self.viewer {
+            v.finish(found, result.steps, result.time_s, &result.reason);
+        }
         let _ = self.events.send_blocking(GoalEvent::Done {
             seq: goal.seq,
             status,

@@ -122,6 +122,11 @@ pub struct NodeParams {
     /// Use only the loopback interface for DDS (discovery and data). Set
     /// false to reach other hosts (RViz on a laptop).
     pub loopback_only: bool,
+    /// Serve the browser viewer of the node's episodes (the page of
+    /// `geosem watch`) on this port; 0: off.
+    pub serve_port: u16,
+    /// The viewer's address: loopback unless another is named.
+    pub serve_bind: String,
 }
 
 impl Default for NodeParams {
@@ -153,6 +158,8 @@ impl Default for NodeParams {
             sim_world: String::new(),
             map_frame: "odom".into(),
             loopback_only: true,
+            serve_port: 0,
+            serve_bind: "127.0.0.1".into(),
         }
     }
 }
