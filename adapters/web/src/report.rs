@@ -228,7 +228,8 @@ pub fn svg(tables: &[Table]) -> String {
             escape_xml(&t.world),
             escape_xml(&t.target)
         );
-        y += 24.0;
+        // Room for the robot's label above the bars.
+        y += 36.0;
         let top = y;
         let mut order: Vec<&(String, f64, bool, f64)> = t.games.iter().collect();
         order.sort_by(|a, b| a.1.total_cmp(&b.1));
@@ -253,10 +254,10 @@ pub fn svg(tables: &[Table]) -> String {
                 body,
                 r##"<line x1="{0:.1}" y1="{1:.0}" x2="{0:.1}" y2="{2:.0}" stroke="#d00" stroke-width="2" stroke-dasharray="5,3"/><text x="{3:.1}" y="{4:.0}" font-size="11" fill="#d00">robot {5:.1} s</text>"##,
                 x(r),
-                top - 4.0,
+                top - 18.0,
                 y,
                 x(r) + 4.0,
-                top + 2.0,
+                top - 8.0,
                 r
             );
         }
