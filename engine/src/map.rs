@@ -52,6 +52,16 @@ pub struct Plan {
     pub steps: VecDeque<Action>,
 }
 
+impl Plan {
+    /// The Manhattan block around an obstacle ([`GeoSemMap::bypass_plan`]).
+    pub const BYPASS: &'static str = "bypass";
+    /// The way back to a promising visited place ([`GeoSemMap::backtrack_plan`]).
+    pub const BACKTRACK: &'static str = "backtrack";
+    /// Every kind: what `plan_step` facts carry, and the pseudo-action a
+    /// rule proposes to start one.
+    pub const KINDS: [&'static str; 2] = [Plan::BYPASS, Plan::BACKTRACK];
+}
+
 #[derive(Debug, Clone)]
 pub struct GeoSemMap {
     headings: u8,
@@ -456,7 +466,7 @@ impl GeoSemMap {
         steps.extend(self.turns(h, heading));
         steps.push_back(Action::Forward);
         Some(Plan {
-            kind: "backtrack".into(),
+            kind: Plan::BACKTRACK.into(),
             steps,
         })
     }
@@ -476,7 +486,7 @@ impl GeoSemMap {
         steps.extend(std::iter::repeat_n(back, quarter));
         steps.extend([Action::Forward, Action::Forward]);
         Plan {
-            kind: "bypass".into(),
+            kind: Plan::BYPASS.into(),
             steps,
         }
     }
