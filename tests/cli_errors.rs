@@ -28,10 +28,71 @@ fn broken_fixture_gives_file_and_line() {
     .unwrap();
     let (code, text) = geosem(&["rules", "test", f.to_str().unwrap()]);
     assert_eq!(code, 1, "{text}");
-    assert!(
-        text.contains("bad.yaml") && text.contains("line 3"),
-        "{text}"
-    );
+    let want = format!("error: {}:3:", f.display());
+    assert!(text.starts_with(&want), "{text}");
+    assert_eq!(text.lines().count(), 1, "one line: {text}");
+}
+
+#[test]
+fn rules_test_refuses_each_fixture_outside_the_vocabulary_with_one_located_line() {
+    // The reproductions of issue 12: each once ran, most passed (exit 0).
+    let head = "cases:\n  - name: repro\n    facts:\n      target: Cup\n";
+    let det = |field: &str| {
+        format!(
+            "{head}      detections: [{{class: Cup, confidence: 0.9, area: middle, {field}}}]\n    expect: {{}}\n"
+        )
+    };
+    let repros = [
+        (
+            format!("{head}    params: {{found_distanse: 1.2}}\n    expect: {{}}\n"),
+            "5:14:",
+            "did you mean found_distance?",
+        ),
+        (
+            format!(
+                "{head}      detections: [{{class: Cup, confidence: 0.9, area: upstairs}}]\n    expect: {{}}\n"
+            ),
+            "5:",
+            "\"upstairs\" is not an area",
+        ),
+        (
+            format!("{head}      last: [teleport, exploded]\n    expect: {{}}\n"),
+            "5:14:",
+            "\"teleport\" is not an action",
+        ),
+        (
+            format!(
+                "{head}      detections: [{{class: Cup, confidence: .nan, area: middle}}]\n    expect: {{}}\n"
+            ),
+            "5:",
+            "confidence must be a finite number in [0, 1], found NaN",
+        ),
+        (
+            format!(
+                "{head}      detections: [{{class: Cup, confidence: 7.0, area: middle}}]\n    expect: {{}}\n"
+            ),
+            "5:",
+            "found 7",
+        ),
+        (
+            format!("{head}      plan_step: [jump, nowhere]\n    expect: {{action: jump}}\n"),
+            "5:19:",
+            "\"jump\" is not an action",
+        ),
+        ("cases: []\n".to_string(), "1:8:", "no cases"),
+        (det("x: 2.5"), "5:", "x (across the image)"),
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    for (i, (text, at, says)) in repros.iter().enumerate() {
+        let f = dir.path().join(format!("repro{i}.yaml"));
+        std::fs::write(&f, text).unwrap();
+        let (code, out) = geosem(&["rules", "test", f.to_str().unwrap()]);
+        assert_ne!(code, 0, "refused: {out}");
+        let want = format!("error: {}:{at}", f.display());
+        assert!(out.starts_with(&want), "{want}...: {out}");
+        assert!(out.contains(says), "{says}: {out}");
+        assert_eq!(out.lines().count(), 1, "one line: {out}");
+    }
 }
 
 #[test]

@@ -22,16 +22,21 @@
 //!       absent: {removed: [[middle, "*"]]}               # none of these ("*": any)
 //! ```
 
+mod spans;
+mod vocab;
+
 use crate::facts::{evaluate, KnowledgeRows, Snapshot};
 use crate::queries::QuerySet;
 use crate::EngineConfig;
 use geosem_knowledge::{Knowledge, Value};
 use serde::Deserialize;
-use std::collections::BTreeMap;
+use spans::{render_path, Seg, Tree};
+use std::collections::{BTreeMap, HashMap};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// A fixture file could not be used.
+/// A fixture file could not be used. Every variant that points into the
+/// file reads `file:line:column: message`, on one line.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum FixtureError {
@@ -41,12 +46,40 @@ pub enum FixtureError {
         #[source]
         source: std::io::Error,
     },
-    #[error("{path}: {message}")]
-    Yaml { path: PathBuf, message: String },
-    #[error("{path}:{line}: case `{case}`: {message}")]
+    /// The text is no fixture: YAML syntax, a value of the wrong type, an
+    /// unknown key (with the nearest known key).
+    #[error("{path}:{line}:{column}: {message}")]
+    Yaml {
+        path: PathBuf,
+        line: u64,
+        column: u64,
+        message: String,
+    },
+    /// A name outside the vocabulary of the rules (parameter, area, action,
+    /// outcome, plan, class, relation) or a number outside its range.
+    #[error("{path}:{line}:{column}: case `{case}`: {field}: {message}")]
+    Invalid {
+        path: PathBuf,
+        line: u64,
+        column: u64,
+        case: String,
+        /// Where in the case, `facts.detections[0].area`.
+        field: String,
+        message: String,
+    },
+    /// `cases: []`: a file that tests nothing is a mistake, not a pass.
+    #[error("{path}:{line}:{column}: cases: the file has no cases (it would test nothing)")]
+    NoCases {
+        path: PathBuf,
+        line: u64,
+        column: u64,
+    },
+    /// The case could not be run (its knowledge, its rows).
+    #[error("{path}:{line}:{column}: case `{case}`: {message}")]
     Case {
         path: PathBuf,
-        line: usize,
+        line: u64,
+        column: u64,
         case: String,
         message: String,
     },
@@ -195,43 +228,86 @@ pub fn run_file(path: &Path, ctx: &FixtureContext) -> Result<Vec<CaseResult>, Fi
 }
 
 /// Run the cases of a fixture given as text (`path` names it in messages).
+/// Every case is checked against the vocabulary of the rules before any
+/// runs: a fixture that names something the rules do not know is an error,
+/// never a case that passes on defaults.
 pub fn run_text(
     path: &Path,
     text: &str,
     ctx: &FixtureContext,
 ) -> Result<Vec<CaseResult>, FixtureError> {
-    let file: FixtureFile = serde_saphyr::from_str(text).map_err(|e| FixtureError::Yaml {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    })?;
+    // The untyped reading first: a syntax error is reported the same way
+    // by both, and the typed reading's errors are then about types and keys.
+    let tree = Tree::parse(text).map_err(|e| yaml_error(path, &e))?;
+    let file: FixtureFile = serde_saphyr::from_str(text).map_err(|e| yaml_error(path, &e))?;
+    if file.cases.is_empty() {
+        let at = tree.find(&[Seg::key("cases")], false);
+        return Err(FixtureError::NoCases {
+            path: path.to_path_buf(),
+            line: at.line,
+            column: at.column,
+        });
+    }
     let base = ctx.knowledge()?;
+    let base_classes = base.object_classes()?;
     let queries = ctx.queries()?;
     let mut results = Vec::new();
     let mut rows_cache: BTreeMap<String, KnowledgeRows> = BTreeMap::new();
-    for case in file.cases {
-        let line = line_of(text, &case.name);
+    let mut names: HashMap<String, u64> = HashMap::new();
+    for (i, case) in file.cases.into_iter().enumerate() {
+        let at = vec![Seg::key("cases"), Seg::Index(i)];
+        let name_at = tree.find(&[Seg::key("cases"), Seg::Index(i), Seg::key("name")], true);
+        let line = name_at.line as usize;
         let case_err = |message: String| FixtureError::Case {
             path: path.to_path_buf(),
-            line,
+            line: name_at.line,
+            column: name_at.column,
             case: case.name.clone(),
             message,
         };
-        if case.facts.target.is_empty() {
-            return Err(case_err(
-                "facts.target: every case needs a target class".into(),
-            ));
-        }
+        let invalid = |p: vocab::Problem| {
+            let pos = tree.find(&p.path, p.key);
+            FixtureError::Invalid {
+                path: path.to_path_buf(),
+                line: pos.line,
+                column: pos.column,
+                case: case.name.clone(),
+                field: render_path(p.path.get(at.len()..).unwrap_or_default()),
+                message: p.message,
+            }
+        };
         let start = std::time::Instant::now();
-        let mut rows = match &case.knowledge.turtle {
+        // A store of its own for a case with more Turtle, so the override
+        // cannot leak into other cases.
+        let own = match &case.knowledge.turtle {
             Some(ttl) => {
-                // A store of its own, so the override cannot leak into other cases.
                 let mut k = ctx.knowledge()?;
                 k.load_turtle(&path.with_extension("yaml#knowledge.turtle"), ttl)
                     .map_err(|e| case_err(e.to_string()))?;
-                queries
-                    .rows_for(&k, &case.facts.target)
-                    .map_err(|e| case_err(e.to_string()))?
+                Some(k)
             }
+            None => None,
+        };
+        let own_classes = match &own {
+            Some(k) => Some(k.object_classes()?),
+            None => None,
+        };
+        let vocabulary = vocab::Vocabulary {
+            classes: own_classes.as_ref().unwrap_or(&base_classes),
+            params: &ctx.config.params,
+        };
+        vocab::check_case(&case, &at, &vocabulary).map_err(invalid)?;
+        if let Some(first) = names.insert(case.name.clone(), name_at.line) {
+            return Err(invalid(vocab::Problem {
+                path: [at.clone(), vec![Seg::key("name")]].concat(),
+                key: false,
+                message: format!("the case at line {first} has this name already"),
+            }));
+        }
+        let mut rows = match &own {
+            Some(k) => queries
+                .rows_for(k, &case.facts.target)
+                .map_err(|e| case_err(e.to_string()))?,
             None => match rows_cache.get(&case.facts.target) {
                 Some(r) => r.clone(),
                 None => {
@@ -244,11 +320,6 @@ pub fn run_text(
             },
         };
         for (rel, given) in &case.knowledge.rows {
-            if !crate::PolicyRelations::has(rel) {
-                return Err(case_err(format!(
-                    "knowledge.rows: no relation `{rel}` in rules/policy.dl"
-                )));
-            }
             rows.insert(
                 rel.clone(),
                 given
@@ -369,6 +440,52 @@ pub fn run_text(
     Ok(results)
 }
 
+/// A YAML error as `file:line:column: message`: the parser's message
+/// without its snippet or its own "at line N, column M", on one line; an
+/// unknown key with the nearest known key.
+fn yaml_error(path: &Path, e: &serde_saphyr::Error) -> FixtureError {
+    use serde_saphyr::MessageFormatter as _;
+    let mut inner = e;
+    // The location is that of the original error, under any wrapper.
+    while let serde_saphyr::Error::WithSnippet { error, .. }
+    | serde_saphyr::Error::AliasError { error, .. } = inner
+    {
+        inner = error;
+    }
+    let (line, column) = e
+        .location()
+        .or_else(|| inner.location())
+        .map_or((0, 0), |l| (l.line(), l.column()));
+    let message = match inner {
+        serde_saphyr::Error::SerdeUnknownField {
+            field, expected, ..
+        } => {
+            let known: Vec<String> = expected.iter().map(|k| k.to_string()).collect();
+            let mut m = format!("unknown key {field:?}");
+            match vocab::suggest(field, &known).as_slice() {
+                [] => m.push_str(&format!(" (known: {})", known.join(", "))),
+                [one] => m.push_str(&format!(" (did you mean {one}?)")),
+                many => m.push_str(&format!(" (did you mean one of {}?)", many.join(", "))),
+            }
+            m
+        }
+        other => serde_saphyr::DefaultMessageFormatter
+            .format_message(other)
+            .into_owned(),
+    };
+    // One line: the message may quote the input.
+    let message = message
+        .chars()
+        .map(|c| if c.is_control() { ' ' } else { c })
+        .collect();
+    FixtureError::Yaml {
+        path: path.to_path_buf(),
+        line,
+        column,
+        message,
+    }
+}
+
 fn row_matches(want: &[String], got: &[String]) -> bool {
     want.len() == got.len()
         && want.iter().zip(got).all(|(w, g)| {
@@ -383,19 +500,6 @@ fn row_matches(want: &[String], got: &[String]) -> bool {
 
 fn fmt_row(r: &[String]) -> String {
     format!("({})", r.join(", "))
-}
-
-/// The 1-based line of `name: <case name>` in the fixture text.
-fn line_of(text: &str, name: &str) -> usize {
-    text.lines()
-        .position(|l| {
-            let t = l.trim_start().trim_start_matches("- ").trim_start();
-            t.strip_prefix("name:")
-                .map(|v| v.trim().trim_matches(|c| c == '"' || c == '\'') == name)
-                .unwrap_or(false)
-        })
-        .map(|i| i + 1)
-        .unwrap_or(0)
 }
 
 /// The report `geosem rules test` prints: one line per case; for a failure,

@@ -89,8 +89,9 @@ fn fixture_expecting_an_undeclared_relation_is_an_error() {
     let msg = run_text(Path::new("rel.yaml"), text, &FixtureContext::default())
         .unwrap_err()
         .to_string();
+    // At the key, before the case runs.
     assert!(
-        msg.contains("rel.yaml:2") && msg.contains("no_such"),
+        msg.starts_with("rel.yaml:4:26:") && msg.contains("no_such"),
         "{msg}"
     );
 }
@@ -172,6 +173,10 @@ fn a_target_that_cannot_be_an_iri_names_the_fixture_file_line_and_case() {
     let text = "cases:\n  - name: odd target\n    facts:\n      target: 'Ora\\ge'\n    expect:\n      action: forward\n";
     let e = run_text(Path::new("odd.yaml"), text, &FixtureContext::default()).unwrap_err();
     let msg = e.to_string();
-    assert!(msg.starts_with("odd.yaml:2: case `odd target`:"), "{msg}");
-    assert!(msg.contains("?target"), "{msg}");
+    // No class of the knowledge: refused before any query is built from it.
+    assert!(
+        msg.starts_with("odd.yaml:4:15: case `odd target`: facts.target:"),
+        "{msg}"
+    );
+    assert!(msg.contains("is not an object class"), "{msg}");
 }
