@@ -41,6 +41,12 @@ fn main() {
         let _ = writeln!(gen, "        ({name:?}, {arity}),");
     }
     gen.push_str("    ];\n\n");
+    gen.push_str("    /// The rule names of the `candidate` heads (`*`: any text).\n");
+    gen.push_str("    pub const RULES: &'static [&'static str] = &[\n");
+    for name in parse_rule_names(&rules) {
+        let _ = writeln!(gen, "        {name:?},");
+    }
+    gen.push_str("    ];\n\n");
     gen.push_str("    /// The tuples of a relation, each column formatted as text.\n");
     gen.push_str(
         "    pub fn rows(&self, name: &str) -> Option<Vec<Vec<String>>> {\n        match name {\n",

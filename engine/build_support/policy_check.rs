@@ -105,3 +105,59 @@ fn lint(rules: &str) -> Result<(), LineError> {
     }
     Ok(())
 }
+
+/// The rule names of the `candidate(priority, action, rule, ..)` heads, for
+/// the fixtures' `last_rule` and `expect.rule`: a literal is itself; a name
+/// made with `format!("continue_{plan}")` is the pattern `continue_*`.
+/// Sorted, each once.
+fn parse_rule_names(rules: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for raw in rules.lines() {
+        let line = raw.split("//").next().unwrap_or("").trim();
+        let Some(args) = line.strip_prefix("candidate(") else {
+            continue;
+        };
+        // The third argument, split at commas outside brackets and quotes.
+        let (mut depth, mut quoted, mut commas, mut start) = (0i32, false, 0, None);
+        let mut third = None;
+        for (k, c) in args.char_indices() {
+            match c {
+                '"' => quoted = !quoted,
+                '(' | '[' | '{' if !quoted => depth += 1,
+                ')' | ']' | '}' if !quoted => depth -= 1,
+                ',' if !quoted && depth == 0 => {
+                    commas += 1;
+                    if commas == 2 {
+                        start = Some(k + 1);
+                    } else if commas == 3 {
+                        third = start.map(|s| args[s..k].trim());
+                        break;
+                    }
+                }
+                _ => {}
+            }
+        }
+        let Some(arg) = third else { continue };
+        let Some(open) = arg.find('"') else { continue };
+        let Some(len) = arg[open + 1..].find('"') else { continue };
+        let mut name = String::new();
+        let mut in_brace = false;
+        for c in arg[open + 1..open + 1 + len].chars() {
+            match c {
+                '{' => {
+                    in_brace = true;
+                    name.push('*');
+                }
+                '}' => in_brace = false,
+                _ if !in_brace => name.push(c),
+                _ => {}
+            }
+        }
+        if !name.is_empty() {
+            out.push(name);
+        }
+    }
+    out.sort();
+    out.dedup();
+    out
+}

@@ -304,3 +304,23 @@ fn two_cases_of_one_name_are_an_error() {
         "{msg}"
     );
 }
+
+#[test]
+fn an_unknown_last_rule_or_expected_rule_is_an_error() {
+    // `last_rule` steers rules such as `undoes_target_turn`; misspelt, it
+    // silently meant nothing.
+    let text = format!("{HEAD}      last_rule: aproach_target\n    expect: {{}}\n");
+    let (msg, _) = located_error(&text, 5);
+    assert!(
+        msg.contains("facts.last_rule: \"aproach_target\" is not a rule")
+            && msg.contains("did you mean approach_target?"),
+        "{msg}"
+    );
+    let text = format!("{HEAD}    expect: {{rule: targt_found}}\n");
+    let (msg, _) = located_error(&text, 5);
+    assert!(msg.contains("did you mean target_found?"), "{msg}");
+    // A rule named by `format!` in rules/policy.dl is known by its pattern.
+    let text = format!("{HEAD}      last_rule: continue_backtrack\n    expect: {{}}\n");
+    let (_, result) = run_fixture("rule.yaml", &text, &FixtureContext::default());
+    assert!(result.is_ok(), "{:?}", result.err().map(|e| e.to_string()));
+}

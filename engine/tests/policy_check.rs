@@ -42,3 +42,22 @@ fn a_declaration_without_columns_is_refused() {
     assert_eq!(line, 2);
     assert!(msg.contains("without a column list"), "{msg}");
 }
+
+#[test]
+fn the_rule_names_of_the_candidate_heads_are_read_literal_or_as_a_pattern() {
+    let rules = "candidate(100, \"stop_found\", \"target_found\", *c,\n    format!(\"x\")) <-- a(c);\n\
+                 candidate(70, *act, intern(&format!(\"continue_{plan}\")), F(0.0),\n\
+                 // candidate(1, \"forward\", \"commented_out\", F(0.0), \"\".into()) <-- b(1);\n\
+                 candidate(5, f(\"a, b\"), \"after_a_quoted_comma\", F(0.0), \"\".into()) <-- c(1);\n";
+    assert_eq!(
+        parse_rule_names(rules),
+        vec!["after_a_quoted_comma", "continue_*", "target_found"]
+    );
+    let shipped =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../rules/policy.dl"))
+            .unwrap();
+    let names = parse_rule_names(&shipped);
+    for rule in ["target_found", "free_space", "default_turn", "continue_*"] {
+        assert!(names.iter().any(|n| n == rule), "{rule} in {names:?}");
+    }
+}
