@@ -19,6 +19,7 @@ use crate::learning::{
 };
 use crate::local_name;
 use crate::query::Value;
+use crate::reach::{self, check_url, Reach};
 use crate::relation::Relation;
 use crate::store::Knowledge;
 use std::path::Path;
@@ -37,24 +38,26 @@ pub struct SparqlEndpoint {
 }
 
 impl SparqlEndpoint {
-    /// An endpoint at `url` (`http://host:port/`). Nothing is sent yet.
+    /// An endpoint at `url` (`http://host:port/`) on loopback. Nothing is sent yet.
     pub fn new(url: &str) -> Result<SparqlEndpoint, KnowledgeError> {
-        if !url.starts_with("http://") {
-            return Err(KnowledgeError::Endpoint {
-                url: url.into(),
-                message: "only http:// endpoints are supported".into(),
-            });
-        }
+        SparqlEndpoint::with_reach(url, Reach::Loopback)
+    }
+
+    /// An endpoint at `url` that may be on the hosts `reach` allows: the URL
+    /// is checked here, before any socket or name lookup ([`crate::reach`]).
+    pub fn with_reach(url: &str, reach: Reach) -> Result<SparqlEndpoint, KnowledgeError> {
+        check_url(url, reach)?;
         let (query_url, update_url) = if url.ends_with('/') {
             (format!("{url}query"), format!("{url}update"))
         } else {
             (url.to_string(), url.to_string())
         };
-        let agent: ureq::Agent = ureq::Agent::config_builder()
-            .timeout_global(Some(Duration::from_secs(60)))
-            .http_status_as_error(false)
-            .build()
-            .into();
+        let agent = reach::agent(
+            reach,
+            ureq::Agent::config_builder()
+                .timeout_global(Some(Duration::from_secs(60)))
+                .http_status_as_error(false),
+        );
         Ok(SparqlEndpoint {
             url: url.to_string(),
             query_url,
@@ -89,6 +92,17 @@ impl SparqlEndpoint {
             .limit(MAX_ANSWER)
             .read_to_string()
             .map_err(|e| self.error(format!("POST {url}: reading the answer: {e}")))?;
+        if status.is_redirection() {
+            // Never followed (crate::reach): a redirect could lead off loopback.
+            let to = response
+                .headers()
+                .get("location")
+                .and_then(|v| v.to_str().ok())
+                .unwrap_or("?");
+            return Err(self.error(format!(
+                "POST {url}: HTTP {status} to {to}: redirects are not followed; give the final URL"
+            )));
+        }
         if !status.is_success() {
             let excerpt: String = text.chars().take(500).collect();
             return Err(self.error(format!("POST {url}: HTTP {status}: {excerpt}")));

@@ -79,6 +79,9 @@ pub enum KnowledgeError {
     /// A SPARQL 1.1 Protocol endpoint that failed or answered something unexpected.
     #[error("SPARQL endpoint {url}: {message}")]
     Endpoint { url: String, message: String },
+    /// An endpoint URL refused before anything was sent (not loopback, not http://).
+    #[error(transparent)]
+    Reach(#[from] crate::reach::ReachError),
     /// A class or zone name that is not a valid geosem local name.
     #[error(
         "{name:?} is not a valid class name (letters, digits and `_`, starting with a letter)"

@@ -12,6 +12,7 @@ mod error;
 pub mod learning;
 pub mod procthor;
 mod query;
+pub mod reach;
 pub mod relation;
 mod store;
 pub mod visual_genome;
@@ -20,6 +21,7 @@ pub use endpoint::{Backend, SparqlEndpoint};
 pub use error::{KnowledgeError, Location};
 pub use learning::{Blend, Explanation, Table, LEARNED_GRAPH};
 pub use query::{QueryFile, Row, Value};
+pub use reach::{Reach, ReachError};
 pub use relation::{Relation, Statement};
 pub use store::{Knowledge, SourceFile, COMPACT_EVERY};
 
