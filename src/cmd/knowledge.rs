@@ -1,7 +1,8 @@
 //! `geosem knowledge ...`: import priors, query the store, explain a belief,
 //! drop what was learned. [`KnowledgeArgs`] is the common way to open the
-//! knowledge (embedded ontology or a directory, a SPARQL endpoint, the
-//! learned graph); other subcommands may flatten it.
+//! knowledge (embedded ontology or a directory, a SPARQL endpoint on
+//! loopback unless --allow-remote-knowledge, the learned graph); other
+//! subcommands may flatten it.
 
 use anyhow::{Context, Result};
 use geosem_knowledge::learning::default_learned_path;
@@ -14,9 +15,12 @@ pub struct KnowledgeArgs {
     /// Load every *.ttl of DIR instead of the ontology built into the binary
     #[arg(long, value_name = "DIR")]
     pub ontology: Option<PathBuf>,
-    /// Use a SPARQL 1.1 Protocol endpoint (http://host:port/, queries to BASE/query, updates to BASE/update) instead of the embedded store
+    /// Use a SPARQL 1.1 Protocol endpoint (http://127.0.0.1:PORT/, loopback unless --allow-remote-knowledge; queries to BASE/query, updates to BASE/update) instead of the embedded store
     #[arg(long, value_name = "URL", conflicts_with = "ontology")]
     pub knowledge: Option<String>,
+    /// Let --knowledge name an endpoint on another host (without it only 127.0.0.0/8, [::1] and localhost are used; anything else is refused before any connection or name lookup)
+    #[arg(long, requires = "knowledge")]
+    pub allow_remote_knowledge: bool,
     /// The learned graph file [default: $GEOSEM_LEARNED, else .geosem/learned.nt]
     #[arg(long, value_name = "FILE")]
     pub learned: Option<PathBuf>,
@@ -34,7 +38,8 @@ impl KnowledgeArgs {
     /// graph (unless --ignore-learned; a damaged learned file is an error).
     pub fn open(&self) -> Result<Backend> {
         if let Some(url) = &self.knowledge {
-            return Ok(Backend::Remote(SparqlEndpoint::new(url)?));
+            let reach = super::run::reach(self.allow_remote_knowledge);
+            return Ok(Backend::Remote(SparqlEndpoint::with_reach(url, reach)?));
         }
         let mut k = match &self.ontology {
             Some(dir) => Knowledge::load_dir(dir)?,

@@ -41,9 +41,12 @@ pub struct RunArgs {
     /// Use what was learned, but learn nothing in this episode (the file is left as it is)
     #[arg(long)]
     pub no_learn: bool,
-    /// Keep the knowledge in a SPARQL 1.1 endpoint (http://127.0.0.1:PORT/, loopback only): the policy's queries and the learning updates go there; no learned file
+    /// Keep the knowledge in a SPARQL 1.1 endpoint (http://127.0.0.1:PORT/; loopback unless --allow-remote-knowledge): the policy's queries and the learning updates go there; no learned file
     #[arg(long, value_name = "URL", conflicts_with_all = ["ontology", "learned", "ignore_learned"])]
     pub knowledge: Option<String>,
+    /// Let --knowledge name an endpoint on another host (without it only 127.0.0.0/8, [::1] and localhost are used; anything else is refused before any connection or name lookup)
+    #[arg(long, requires = "knowledge")]
+    pub allow_remote_knowledge: bool,
     /// SPARQL query directory (default: the embedded rules/queries)
     #[arg(long)]
     pub queries: Option<PathBuf>,
@@ -71,6 +74,7 @@ impl Default for RunArgs {
             ignore_learned: false,
             no_learn: false,
             knowledge: None,
+            allow_remote_knowledge: false,
             queries: None,
             quiet: false,
             no_floor_grid: false,
@@ -265,13 +269,23 @@ impl LearnedFile {
     }
 }
 
+/// Which hosts `--knowledge` may name.
+pub(crate) fn reach(allow_remote: bool) -> geosem_knowledge::Reach {
+    if allow_remote {
+        geosem_knowledge::Reach::Remote
+    } else {
+        geosem_knowledge::Reach::Loopback
+    }
+}
+
 /// The knowledge for `geosem run`: the endpoint, or the ontology plus the
 /// learned graph (a damaged file is an error naming file and line). Returns
 /// the file to save after the episode unless nothing is to be written
 /// (`--ignore-learned`, `--no-learn`, an endpoint), and saves it on Ctrl-C.
 fn open_knowledge(args: &RunArgs) -> Result<(Knowledge, Option<LearnedFile>)> {
     if let Some(url) = &args.knowledge {
-        let endpoint = geosem_knowledge::SparqlEndpoint::new(url)?;
+        let endpoint =
+            geosem_knowledge::SparqlEndpoint::with_reach(url, reach(args.allow_remote_knowledge))?;
         return Ok((Knowledge::remote(endpoint)?, None));
     }
     let mut knowledge = match &args.ontology {

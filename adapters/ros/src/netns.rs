@@ -49,6 +49,22 @@ pub fn isolate(test_name: &str) -> Isolation {
     if loopback_only() {
         return Isolation::Inside;
     }
+    rerun_in_fresh_namespace(test_name, "")
+}
+
+/// Like [`isolate`], but always in a fresh namespace of the test's own
+/// (never one the caller was already in), after `setup`: shell commands run
+/// as root inside it once `lo` is up, such as giving `lo` more addresses
+/// (`ip addr add 10.0.0.1/32 dev lo`) so that a test can listen where a
+/// refused address would connect, with nothing leaving the namespace.
+pub fn isolate_with(test_name: &str, setup: &str) -> Isolation {
+    if std::env::var_os(CHILD_ENV).is_some() && loopback_only() {
+        return Isolation::Inside;
+    }
+    rerun_in_fresh_namespace(test_name, setup)
+}
+
+fn rerun_in_fresh_namespace(test_name: &str, setup: &str) -> Isolation {
     if std::env::var_os(CHILD_ENV).is_some() {
         panic!(
             "refusing to run {test_name}: still not in a loopback-only network namespace after unshare \
@@ -58,12 +74,19 @@ pub fn isolate(test_name: &str) -> Isolation {
     }
     let exe =
         std::env::current_exe().unwrap_or_else(|e| panic!("cannot find the test binary: {e}"));
+    let setup = if setup.is_empty() {
+        String::new()
+    } else {
+        format!(" && {setup}")
+    };
     let status = Command::new("unshare")
         .arg("--net")
         .arg("--")
         .arg("sh")
         .arg("-c")
-        .arg("ip link set lo up && ip link set lo multicast on && exec \"$0\" \"$@\"")
+        .arg(format!(
+            "ip link set lo up && ip link set lo multicast on{setup} && exec \"$0\" \"$@\""
+        ))
         .arg(&exe)
         .args([test_name, "--exact", "--nocapture", "--test-threads=1"])
         .env(CHILD_ENV, "1")
