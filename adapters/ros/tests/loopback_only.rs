@@ -1,0 +1,241 @@
+//! `loopback_only` (the default) keeps DDS on 127.0.0.1 (issue 12, item 1).
+//!
+//! The test's own network namespace (A) is joined to a second one (B) by a
+//! veth pair, 10.99.0.1 <-> 10.99.0.2, as a robot's LAN would be. A goal is
+//! run through the node in A (node, fake robot and action client each a DDS
+//! participant); the far end of the pair, in B, counts every packet it
+//! receives. IPv6 is off on both ends (no router solicitations), and nothing
+//! else runs in A, so every packet B receives was caused by DDS. With
+//! `loopback_only: true` B must receive nothing and every UDP socket in A
+//! must be bound to 127.0.0.0/8 or the discovery group; with
+//! `loopback_only: false` B does receive packets, so the counter works.
+//! Nothing leaves the two namespaces.
+
+use geosem_engine::Action;
+use geosem_ros::client::find_object;
+use geosem_ros::msg::{self, Image};
+use geosem_ros::netns::{isolate_with, Isolation};
+use geosem_ros::{
+    dds, params, Brain, BrainFactory, GeosemNode, Network, NodeParams, ScriptedBrain,
+};
+use ros2_client::{NodeName, NodeOptions};
+use std::net::Ipv4Addr;
+use std::ops::ControlFlow;
+use std::process::{Child, Command};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+fn sh(script: &str) {
+    let out = Command::new("sh").arg("-c").arg(script).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{script}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// Namespace B, held by a `sleep` of our own, with the far end `vb` of a
+/// veth pair whose near end `va` is in this namespace.
+struct FarSide {
+    holder: Child,
+}
+
+impl FarSide {
+    fn new() -> FarSide {
+        let holder = Command::new("unshare")
+            .args(["--net", "--", "sleep", "600"])
+            .spawn()
+            .expect("unshare --net");
+        let pid = holder.id();
+        let ours = std::fs::read_link("/proc/self/ns/net").unwrap();
+        let start = Instant::now();
+        while std::fs::read_link(format!("/proc/{pid}/ns/net"))
+            .ok()
+            .as_ref()
+            == Some(&ours)
+        {
+            assert!(
+                start.elapsed() < Duration::from_secs(5),
+                "unshare made no namespace"
+            );
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        let off6 =
+            "sysctl -qw net.ipv6.conf.all.disable_ipv6=1 net.ipv6.conf.default.disable_ipv6=1";
+        sh(&format!(
+            "{off6} && ip link add va type veth peer name vb && sysctl -qw net.ipv6.conf.va.disable_ipv6=1 \
+             && ip link set vb netns {pid} && ip addr add 10.99.0.1/24 dev va && ip link set va up"
+        ));
+        sh(&format!(
+            "nsenter -t {pid} -n sh -c '{off6} && sysctl -qw net.ipv6.conf.vb.disable_ipv6=1 \
+             && ip addr add 10.99.0.2/24 dev vb && ip link set vb up'"
+        ));
+        FarSide { holder }
+    }
+
+    /// Packets received by `vb` (B's view of its interfaces).
+    fn rx_packets(&self) -> u64 {
+        let dev = std::fs::read_to_string(format!("/proc/{}/net/dev", self.holder.id())).unwrap();
+        let line = dev
+            .lines()
+            .find(|l| l.trim_start().starts_with("vb:"))
+            .unwrap_or_else(|| panic!("no vb in B:\n{dev}"));
+        let fields: Vec<&str> = line.split(':').nth(1).unwrap().split_whitespace().collect();
+        fields[1].parse().unwrap()
+    }
+}
+
+impl Drop for FarSide {
+    fn drop(&mut self) {
+        let _ = self.holder.kill();
+        let _ = self.holder.wait();
+    }
+}
+
+/// The local IPv4 addresses of every UDP socket in this namespace.
+fn udp_socket_addresses() -> Vec<Ipv4Addr> {
+    let text = std::fs::read_to_string("/proc/net/udp").unwrap();
+    text.lines()
+        .skip(1)
+        .filter_map(|l| l.split_whitespace().nth(1))
+        .filter_map(|local| u32::from_str_radix(local.split(':').next()?, 16).ok())
+        // The kernel prints the address as a number in host byte order.
+        .map(|n| Ipv4Addr::from(n.to_ne_bytes()))
+        .collect()
+}
+
+/// Publishes camera frames until stopped (the node needs images to decide).
+fn camera(network: Network, stop: Arc<AtomicBool>) -> std::thread::JoinHandle<()> {
+    std::thread::spawn(move || {
+        let context = network.context().unwrap();
+        let mut node = context
+            .new_node(
+                NodeName::new("/", "fake_camera").unwrap(),
+                NodeOptions::new().enable_rosout(false),
+            )
+            .unwrap();
+        let topic = node
+            .create_topic(
+                &dds::name("/camera/image_raw").unwrap(),
+                msg::types::image(),
+                &dds::reliable(1),
+            )
+            .unwrap();
+        let images = node.create_publisher::<Image>(&topic, None).unwrap();
+        while !stop.load(Ordering::Relaxed) {
+            let _ = images.publish(Image {
+                header: msg::Header::now("camera"),
+                height: 48,
+                width: 64,
+                encoding: "rgb8".into(),
+                is_bigendian: 0,
+                step: 192,
+                data: vec![128; 64 * 48 * 3],
+            });
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    })
+}
+
+/// What the far side saw while a goal ran through the node configured by
+/// the parameter file `yaml`.
+struct Observed {
+    far_rx: u64,
+    sockets: Vec<Ipv4Addr>,
+    loopback_only: bool,
+}
+
+fn run_goal(yaml: &str) -> Observed {
+    let far = FarSide::new();
+    // Let the link settle, then count from here.
+    std::thread::sleep(Duration::from_millis(300));
+    let baseline = far.rx_packets();
+
+    let p: NodeParams = params::parse(yaml, "geosem").unwrap();
+    let network = Network {
+        domain_id: 0,
+        loopback_only: p.loopback_only,
+    };
+    let brains: BrainFactory = Box::new(|_t: &str| {
+        Ok(Box::new(ScriptedBrain::new(vec![Action::Forward], true)) as Box<dyn Brain>)
+    });
+    let node = GeosemNode::with_network(p, network, brains).unwrap();
+    let (tx, rx) = smol::channel::bounded::<()>(1);
+    let node = std::thread::spawn(move || {
+        node.run(async move {
+            let _ = rx.recv().await;
+        })
+        .unwrap()
+    });
+    let stop = Arc::new(AtomicBool::new(false));
+    let cam = camera(network, stop.clone());
+    let out = find_object(
+        network,
+        "/find_object",
+        "Cup",
+        Duration::from_secs(60),
+        |_| ControlFlow::Continue(()),
+    )
+    .unwrap();
+    assert_eq!(out.status, "succeeded", "{out:?}");
+    // Periodic discovery (SPDP) goes on: give it time to show up.
+    std::thread::sleep(Duration::from_secs(2));
+    let sockets = udp_socket_addresses();
+    stop.store(true, Ordering::Relaxed);
+    cam.join().unwrap();
+    tx.send_blocking(()).unwrap();
+    node.join().unwrap();
+    let far_rx = far.rx_packets() - baseline;
+    eprintln!(
+        "loopback_only: {}: {far_rx} packets on the far side; UDP sockets on {sockets:?}",
+        network.loopback_only
+    );
+    Observed {
+        far_rx,
+        sockets,
+        loopback_only: network.loopback_only,
+    }
+}
+
+#[test]
+fn a_loopback_only_node_sends_nothing_over_a_veth_pair() {
+    let name = "a_loopback_only_node_sends_nothing_over_a_veth_pair";
+    if isolate_with(name, "") == Isolation::RanInChild {
+        return;
+    }
+    // No loopback_only in the file: the default is loopback only.
+    let seen = run_goal("geosem:\n  ros__parameters:\n    settle_s: 0.05\n");
+    assert!(seen.loopback_only, "loopback_only should default to true");
+    assert_eq!(
+        seen.far_rx, 0,
+        "the far side of the veth pair received DDS traffic"
+    );
+    let group = Ipv4Addr::new(239, 255, 0, 1);
+    assert!(!seen.sockets.is_empty());
+    let off: Vec<&Ipv4Addr> = seen
+        .sockets
+        .iter()
+        .filter(|a| !a.is_loopback() && **a != group)
+        .collect();
+    assert!(
+        off.is_empty(),
+        "UDP sockets bound off loopback (0.0.0.0 listens on every interface): {off:?} of {:?}",
+        seen.sockets
+    );
+}
+
+#[test]
+fn with_loopback_only_false_dds_packets_reach_the_far_side() {
+    let name = "with_loopback_only_false_dds_packets_reach_the_far_side";
+    if isolate_with(name, "") == Isolation::RanInChild {
+        return;
+    }
+    let seen =
+        run_goal("geosem:\n  ros__parameters:\n    settle_s: 0.05\n    loopback_only: false\n");
+    assert!(!seen.loopback_only);
+    assert!(
+        seen.far_rx > 0,
+        "no packet reached the far side: the counter sees nothing"
+    );
+}
