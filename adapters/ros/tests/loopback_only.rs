@@ -1,15 +1,17 @@
 //! `loopback_only` (the default) keeps DDS on 127.0.0.1 (issue 12, item 1).
 //!
 //! The test's own network namespace (A) is joined to a second one (B) by a
-//! veth pair, 10.99.0.1 <-> 10.99.0.2, as a robot's LAN would be. A goal is
-//! run through the node in A (node, fake robot and action client each a DDS
-//! participant); the far end of the pair, in B, counts every packet it
-//! receives. IPv6 is off on both ends (no router solicitations), and nothing
-//! else runs in A, so every packet B receives was caused by DDS. With
-//! `loopback_only: true` B must receive nothing and every UDP socket in A
-//! must be bound to 127.0.0.0/8 or the discovery group; with
-//! `loopback_only: false` B does receive packets, so the counter works.
-//! Nothing leaves the two namespaces.
+//! veth pair, 10.99.0.1 <-> 10.99.0.2, as a robot's LAN would be, and B runs
+//! a Cyclone DDS participant that announces itself by unicast to 10.99.0.1
+//! (the issue's setup: a node that accepted it sent 335 RTPS packets to
+//! 10.99.0.2:7410). A goal is run through the node in A (node, fake camera
+//! and action client: three participants); B counts what it receives. IPv6
+//! is off, the neighbours are static and A sends no ICMP errors (no router
+//! solicitations, no ARP, no port-unreachable answers to the peer), so every
+//! packet B receives on its end of the pair was sent by DDS. With `loopback_only: true` B
+//! receives none and every UDP socket in A is bound to 127.0.0.0/8 or the
+//! discovery group; with `loopback_only: false` packets do arrive, so the
+//! counters work. Nothing leaves the two namespaces.
 
 use geosem_engine::Action;
 use geosem_ros::client::find_object;
@@ -36,10 +38,22 @@ fn sh(script: &str) {
 }
 
 /// Namespace B, held by a `sleep` of our own, with the far end `vb` of a
-/// veth pair whose near end `va` is in this namespace.
+/// veth pair whose near end `va` is in this namespace, and a Cyclone DDS
+/// participant on 10.99.0.2 that announces itself by unicast to 10.99.0.1
+/// (`Peers`), as a robot's LAN peer configured to find this host would: a
+/// participant that accepts the announcement answers it over the pair.
 struct FarSide {
     holder: Child,
+    peer: Option<Child>,
 }
+
+/// The far peer: Cyclone DDS on `vb` only, no multicast, SPDP to 10.99.0.1.
+const CYCLONE_URI: &str = "<CycloneDDS><Domain id=\"any\"><General><Interfaces>\
+    <NetworkInterface name=\"vb\"/></Interfaces><AllowMulticast>false</AllowMulticast></General>\
+    <Discovery><Peers><Peer address=\"10.99.0.1\"/></Peers><ParticipantIndex>auto</ParticipantIndex>\
+    </Discovery></Domain></CycloneDDS>";
+const CYCLONE_PEER: &str =
+    "import time\nfrom cyclonedds.domain import DomainParticipant\np = DomainParticipant(0)\ntime.sleep(600)\n";
 
 impl FarSide {
     fn new() -> FarSide {
@@ -61,17 +75,42 @@ impl FarSide {
             );
             std::thread::sleep(Duration::from_millis(10));
         }
+        // IPv6 off (no router solicitations), static neighbours (no ARP),
+        // and no ICMP errors from A (port unreachable for the peer's
+        // announcements to a port nobody listens on there): what crosses the
+        // pair towards B is what A's DDS sends.
         let off6 =
             "sysctl -qw net.ipv6.conf.all.disable_ipv6=1 net.ipv6.conf.default.disable_ipv6=1";
+        let (mac_a, mac_b) = ("02:00:00:00:99:01", "02:00:00:00:99:02");
         sh(&format!(
-            "{off6} && ip link add va type veth peer name vb && sysctl -qw net.ipv6.conf.va.disable_ipv6=1 \
-             && ip link set vb netns {pid} && ip addr add 10.99.0.1/24 dev va && ip link set va up"
+            "{off6} && ip link add va address {mac_a} type veth peer name vb address {mac_b} \
+             && sysctl -qw net.ipv6.conf.va.disable_ipv6=1 net.ipv4.icmp_ratelimit=86400000 \
+             && ip link set vb netns {pid} \
+             && ip addr add 10.99.0.1/24 dev va && ip link set va up \
+             && ip neigh replace 10.99.0.2 lladdr {mac_b} dev va nud permanent"
         ));
         sh(&format!(
             "nsenter -t {pid} -n sh -c '{off6} && sysctl -qw net.ipv6.conf.vb.disable_ipv6=1 \
-             && ip addr add 10.99.0.2/24 dev vb && ip link set vb up'"
+             && ip addr add 10.99.0.2/24 dev vb && ip link set vb up && ip link set lo up \
+             && ip neigh replace 10.99.0.1 lladdr {mac_a} dev vb nud permanent'"
         ));
-        FarSide { holder }
+        FarSide { holder, peer: None }
+    }
+
+    /// Start the Cyclone DDS peer in B (scripts/setup-ros-tests installs it).
+    fn start_peer(&mut self) {
+        let peer = Command::new("nsenter")
+            .args(["-t", &self.holder.id().to_string(), "-n", "--"])
+            .args(["python3", "-c", CYCLONE_PEER])
+            .env("CYCLONEDDS_URI", CYCLONE_URI)
+            .spawn()
+            .expect("nsenter python3");
+        self.peer = Some(peer);
+        // Fail clearly if the peer cannot run (no cyclonedds module).
+        std::thread::sleep(Duration::from_millis(1500));
+        if let Some(status) = self.peer.as_mut().unwrap().try_wait().unwrap() {
+            panic!("the Cyclone DDS peer exited ({status}): run scripts/setup-ros-tests");
+        }
     }
 
     /// Packets received by `vb` (B's view of its interfaces).
@@ -88,6 +127,10 @@ impl FarSide {
 
 impl Drop for FarSide {
     fn drop(&mut self) {
+        if let Some(mut p) = self.peer.take() {
+            let _ = p.kill();
+            let _ = p.wait();
+        }
         let _ = self.holder.kill();
         let _ = self.holder.wait();
     }
@@ -147,9 +190,8 @@ struct Observed {
 }
 
 fn run_goal(yaml: &str) -> Observed {
-    let far = FarSide::new();
-    // Let the link settle, then count from here.
-    std::thread::sleep(Duration::from_millis(300));
+    let mut far = FarSide::new();
+    far.start_peer();
     let baseline = far.rx_packets();
 
     let p: NodeParams = params::parse(yaml, "geosem").unwrap();
@@ -188,7 +230,7 @@ fn run_goal(yaml: &str) -> Observed {
     node.join().unwrap();
     let far_rx = far.rx_packets() - baseline;
     eprintln!(
-        "loopback_only: {}: {far_rx} packets on the far side; UDP sockets on {sockets:?}",
+        "loopback_only: {}: {far_rx} packets on the far side; UDP sockets here on {sockets:?}",
         network.loopback_only
     );
     Observed {
@@ -209,7 +251,7 @@ fn a_loopback_only_node_sends_nothing_over_a_veth_pair() {
     assert!(seen.loopback_only, "loopback_only should default to true");
     assert_eq!(
         seen.far_rx, 0,
-        "the far side of the veth pair received DDS traffic"
+        "the far side of the veth pair received packets"
     );
     let group = Ipv4Addr::new(239, 255, 0, 1);
     assert!(!seen.sockets.is_empty());
