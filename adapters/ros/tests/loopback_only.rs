@@ -240,14 +240,8 @@ fn run_goal(yaml: &str) -> Observed {
     }
 }
 
-#[test]
-fn a_loopback_only_node_sends_nothing_over_a_veth_pair() {
-    let name = "a_loopback_only_node_sends_nothing_over_a_veth_pair";
-    if isolate_with(name, "") == Isolation::RanInChild {
-        return;
-    }
-    // No loopback_only in the file: the default is loopback only.
-    let seen = run_goal("geosem:\n  ros__parameters:\n    settle_s: 0.05\n");
+/// The checks of a run with loopback only.
+fn assert_nothing_left_loopback(seen: &Observed) {
     assert!(seen.loopback_only, "loopback_only should default to true");
     assert_eq!(
         seen.far_rx, 0,
@@ -265,6 +259,30 @@ fn a_loopback_only_node_sends_nothing_over_a_veth_pair() {
         "UDP sockets bound off loopback (0.0.0.0 listens on every interface): {off:?} of {:?}",
         seen.sockets
     );
+}
+
+/// No `loopback_only` in the file: the default is loopback only.
+const DEFAULTS: &str = "geosem:\n  ros__parameters:\n    settle_s: 0.05\n";
+
+#[test]
+fn a_loopback_only_node_sends_nothing_over_a_veth_pair() {
+    let name = "a_loopback_only_node_sends_nothing_over_a_veth_pair";
+    if isolate_with(name, "") == Isolation::RanInChild {
+        return;
+    }
+    assert_nothing_left_loopback(&run_goal(DEFAULTS));
+}
+
+/// Without multicast on `lo` the participants find each other by unicast
+/// to the well-known ports on 127.0.0.1, and RustDDS has no per-interface
+/// socket to answer a peer from: the path the unicast sender takes alone.
+#[test]
+fn a_loopback_only_node_sends_nothing_over_a_veth_pair_without_multicast_on_lo() {
+    let name = "a_loopback_only_node_sends_nothing_over_a_veth_pair_without_multicast_on_lo";
+    if isolate_with(name, "ip link set lo multicast off") == Isolation::RanInChild {
+        return;
+    }
+    assert_nothing_left_loopback(&run_goal(DEFAULTS));
 }
 
 #[test]
