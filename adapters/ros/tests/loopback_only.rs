@@ -8,10 +8,15 @@
 //! and action client: three participants); B counts what it receives. IPv6
 //! is off, the neighbours are static and A sends no ICMP errors (no router
 //! solicitations, no ARP, no port-unreachable answers to the peer), so every
-//! packet B receives on its end of the pair was sent by DDS. With `loopback_only: true` B
-//! receives none and every UDP socket in A is bound to 127.0.0.0/8 or the
-//! discovery group; with `loopback_only: false` packets do arrive, so the
-//! counters work. Nothing leaves the two namespaces.
+//! packet B receives on its end of the pair was sent by DDS.
+//!
+//! With `loopback_only: true` B receives none and every UDP socket in A is
+//! bound to 127.0.0.0/8 or the discovery group; with `loopback_only: false`
+//! packets do arrive, so the counter works. Measured 2026-12-21: 0 packets
+//! with loopback only, 150-176 with `loopback_only: false`, and 69-135 with
+//! loopback only on unpatched RustDDS (vendor/rustdds/GEOSEM.md), whose
+//! sockets on 0.0.0.0 took the peer's announcement. Nothing leaves the two
+//! namespaces.
 
 use geosem_engine::Action;
 use geosem_ros::client::find_object;
