@@ -13,7 +13,7 @@
 //! With `loopback_only: true` B receives none and every UDP socket in A is
 //! bound to 127.0.0.0/8 or the discovery group; with `loopback_only: false`
 //! packets do arrive, so the counter works. Measured 2026-12-21: 0 packets
-//! with loopback only, 150-176 with `loopback_only: false`, and 69-135 with
+//! with loopback only, 73-176 with `loopback_only: false`, and 69-135 with
 //! loopback only on unpatched RustDDS (vendor/rustdds/GEOSEM.md), whose
 //! sockets on 0.0.0.0 took the peer's announcement. Nothing leaves the two
 //! namespaces.
