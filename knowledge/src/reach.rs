@@ -22,7 +22,7 @@ use ureq::http::Uri;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[non_exhaustive]
 pub enum Reach {
-    /// 127.0.0.0/8, [::1] and `localhost` (as 127.0.0.1), nothing else.
+    /// 127.0.0.0/8, `[::1]` and `localhost` (as 127.0.0.1), nothing else.
     #[default]
     Loopback,
     /// Any host, looked up by the system resolver (`--allow-remote-knowledge`).

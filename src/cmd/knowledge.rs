@@ -18,7 +18,7 @@ pub struct KnowledgeArgs {
     /// Use a SPARQL 1.1 Protocol endpoint (http://127.0.0.1:PORT/, loopback unless --allow-remote-knowledge; queries to BASE/query, updates to BASE/update) instead of the embedded store
     #[arg(long, value_name = "URL", conflicts_with = "ontology")]
     pub knowledge: Option<String>,
-    /// Let --knowledge name an endpoint on another host (without it only 127.0.0.0/8, [::1] and localhost are used; anything else is refused before any connection or name lookup)
+    /// Let --knowledge name an endpoint on another host (without it only 127.0.0.0/8, ::1 and localhost are used; anything else is refused before any connection or name lookup)
     #[arg(long, requires = "knowledge")]
     pub allow_remote_knowledge: bool,
     /// The learned graph file [default: $GEOSEM_LEARNED, else .geosem/learned.nt]

@@ -44,7 +44,7 @@ pub struct RunArgs {
     /// Keep the knowledge in a SPARQL 1.1 endpoint (http://127.0.0.1:PORT/; loopback unless --allow-remote-knowledge): the policy's queries and the learning updates go there; no learned file
     #[arg(long, value_name = "URL", conflicts_with_all = ["ontology", "learned", "ignore_learned"])]
     pub knowledge: Option<String>,
-    /// Let --knowledge name an endpoint on another host (without it only 127.0.0.0/8, [::1] and localhost are used; anything else is refused before any connection or name lookup)
+    /// Let --knowledge name an endpoint on another host (without it only 127.0.0.0/8, ::1 and localhost are used; anything else is refused before any connection or name lookup)
     #[arg(long, requires = "knowledge")]
     pub allow_remote_knowledge: bool,
     /// SPARQL query directory (default: the embedded rules/queries)
