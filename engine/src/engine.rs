@@ -154,8 +154,12 @@ struct Scene {
 
 impl Drop for Engine {
     fn drop(&mut self) {
-        // The last location's scene counts too.
-        let _ = self.flush_learning();
+        // The last location's scene counts too. An episode's end flushes
+        // explicitly and reports the error (geosem-sim's `run_episode`); an
+        // error left for here is said, not dropped.
+        if let Err(e) = self.flush_learning() {
+            eprintln!("geosem: the learning of this episode was not all recorded: {e}");
+        }
     }
 }
 
@@ -223,6 +227,9 @@ pub struct Engine {
     learner: Option<Learner>,
     /// What was seen from the current location so far.
     scene: Option<Scene>,
+    /// A learning error found where it could not be returned, for the next
+    /// [`Engine::flush_learning`].
+    learning_error: Option<EngineError>,
     #[allow(clippy::type_complexity)]
     distance_cache: std::cell::RefCell<
         Option<(
@@ -288,6 +295,7 @@ impl Engine {
             known_classes,
             learner: None,
             scene: None,
+            learning_error: None,
             distance_cache: Default::default(),
         })
     }
@@ -324,6 +332,11 @@ impl Engine {
     /// in the store (call it when an episode ends).
     pub fn flush_learning(&mut self) -> Result<(), EngineError> {
         self.send_scene();
+        if let Some(e) = self.learning_error.take() {
+            // Found by an earlier flush that could not report it.
+            let _ = self.learner.as_ref().map(Learner::flush);
+            return Err(e);
+        }
         match &self.learner {
             Some(l) => Ok(l.flush()?),
             None => Ok(()),
@@ -341,7 +354,10 @@ impl Engine {
             .scene(objects, sc.zone);
     }
     pub fn knowledge_mut(&mut self) -> &mut Knowledge {
-        let _ = self.flush_learning();
+        if let Err(e) = self.flush_learning() {
+            // Kept for the next flush_learning, which reports it.
+            self.learning_error = Some(e);
+        }
         &mut self.knowledge
     }
     pub fn layout(&self) -> &SceneLayout {

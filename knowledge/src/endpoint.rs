@@ -35,6 +35,23 @@ pub struct SparqlEndpoint {
     query_url: String,
     update_url: String,
     agent: ureq::Agent,
+    timeout: Duration,
+    reach: Reach,
+}
+
+/// How long one request may take unless [`SparqlEndpoint::with_timeout`]
+/// says otherwise: a hanging endpoint stops the run's learning within
+/// seconds, not minutes.
+pub const DEFAULT_TIMEOUT: Duration = Duration::from_secs(5);
+
+/// An HTTP client for `reach` whose every request ends within `timeout`.
+fn agent(reach: Reach, timeout: Duration) -> ureq::Agent {
+    reach::agent(
+        reach,
+        ureq::Agent::config_builder()
+            .timeout_global(Some(timeout))
+            .http_status_as_error(false),
+    )
 }
 
 impl SparqlEndpoint {
@@ -52,18 +69,26 @@ impl SparqlEndpoint {
         } else {
             (url.to_string(), url.to_string())
         };
-        let agent = reach::agent(
-            reach,
-            ureq::Agent::config_builder()
-                .timeout_global(Some(Duration::from_secs(60)))
-                .http_status_as_error(false),
-        );
         Ok(SparqlEndpoint {
             url: url.to_string(),
             query_url,
             update_url,
-            agent,
+            agent: agent(reach, DEFAULT_TIMEOUT),
+            timeout: DEFAULT_TIMEOUT,
+            reach,
         })
+    }
+
+    /// The same endpoint, each request (connect, send, answer read) given up
+    /// after `timeout` ([`DEFAULT_TIMEOUT`] unless set).
+    pub fn with_timeout(mut self, timeout: Duration) -> SparqlEndpoint {
+        self.agent = agent(self.reach, timeout);
+        self.timeout = timeout;
+        self
+    }
+
+    pub fn timeout(&self) -> Duration {
+        self.timeout
     }
 
     pub fn url(&self) -> &str {
@@ -77,6 +102,16 @@ impl SparqlEndpoint {
         }
     }
 
+    fn request_error(&self, url: &str, e: ureq::Error) -> KnowledgeError {
+        match e {
+            ureq::Error::Timeout(_) => self.error(format!(
+                "POST {url}: no answer within {:.1} s (the request timeout)",
+                self.timeout.as_secs_f64()
+            )),
+            e => self.error(format!("POST {url}: {e}")),
+        }
+    }
+
     fn post(&self, url: &str, content_type: &str, body: &str) -> Result<String, KnowledgeError> {
         let mut response = self
             .agent
@@ -84,14 +119,14 @@ impl SparqlEndpoint {
             .header("Content-Type", content_type)
             .header("Accept", "application/sparql-results+json")
             .send(body)
-            .map_err(|e| self.error(format!("POST {url}: {e}")))?;
+            .map_err(|e| self.request_error(url, e))?;
         let status = response.status();
         let text = response
             .body_mut()
             .with_config()
             .limit(MAX_ANSWER)
             .read_to_string()
-            .map_err(|e| self.error(format!("POST {url}: reading the answer: {e}")))?;
+            .map_err(|e| self.request_error(url, e))?;
         if status.is_redirection() {
             // Never followed (crate::reach): a redirect could lead off loopback.
             let to = response

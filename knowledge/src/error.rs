@@ -51,6 +51,19 @@ pub enum KnowledgeError {
         #[source]
         source: std::io::Error,
     },
+    #[error("{location}: cannot write: {source}")]
+    Write {
+        location: Location,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The advisory lock that serialises writers of a learned file.
+    #[error("{location}: cannot lock: {source}")]
+    Lock {
+        location: Location,
+        #[source]
+        source: std::io::Error,
+    },
     #[error("{location}: Turtle syntax error: {message}")]
     Turtle { location: Location, message: String },
     #[error("{location}: SPARQL syntax error: {message}")]
@@ -82,6 +95,15 @@ pub enum KnowledgeError {
     /// An endpoint URL refused before anything was sent (not loopback, not http://).
     #[error(transparent)]
     Reach(#[from] crate::reach::ReachError),
+    /// Learning a SPARQL endpoint did not take, kept in the journal for the
+    /// next run (see [`crate::journal`]).
+    #[error("SPARQL endpoint {url}: {scenes} scene update(s) not sent ({cause}); kept in {}, replayed by the next run with this endpoint", journal.display())]
+    Journaled {
+        url: String,
+        journal: PathBuf,
+        scenes: usize,
+        cause: String,
+    },
     /// A class or zone name that is not a valid geosem local name.
     #[error(
         "{name:?} is not a valid class name (letters, digits and `_`, starting with a letter)"

@@ -53,19 +53,23 @@
 //! target and fsyncs the directory: a crash leaves the old or the new file.
 //! The file ends with a marker line giving the triple count;
 //! [`Knowledge::load_learned`] refuses (with file and line) a file without it
-//! or with a different count, and inserts nothing from a file it refuses.
+//! or with a different count, or with a count that is not a finite number
+//! >= 0 or disagrees with the others, and inserts nothing from a file it
+//! refuses. Two runs saving to one file at once are serialised by a lock and
+//! the second adds its evidence to what the first saved: see
+//! [`crate::learned_file`].
 
 use crate::error::{KnowledgeError, Location};
+use crate::learned_file::{self, LearnedGraph};
+pub use crate::learned_file::{write_atomic, Saved};
 use crate::query::Value;
 use crate::relation::{check_class_name, Relation};
 use crate::store::Knowledge;
 use crate::{gs, local_name};
-use oxigraph::io::{RdfFormat, RdfParser};
-use oxigraph::model::{GraphName, GraphNameRef, NamedNode, NamedNodeRef, Quad, Term};
+use oxigraph::model::{GraphNameRef, NamedNode, NamedNodeRef, Quad, Term};
 use oxigraph::sparql::{QueryResults, SparqlEvaluator};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 /// The named graph that holds learned evidence.
@@ -77,8 +81,6 @@ pub const PRIOR_WEIGHT: f64 = 10.0;
 /// The blend query: columns `?relation ?subject ?object ?probability ?prior
 /// ?count ?trials`; bind any of the first three.
 pub const BLEND_QUERY: &str = include_str!("../queries/blended_relations.rq");
-
-const END_MARKER: &str = "# end of geosem learned graph: ";
 
 /// A SELECT result: column names and rows of plain values.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -548,21 +550,26 @@ impl Knowledge {
         objects: &[(String, f32)],
         zone: Option<&str>,
     ) -> Result<(), KnowledgeError> {
-        match scene_update(objects, zone)? {
-            Some(update) => self.update(Path::new("<updateRelations>"), &update),
-            None => Ok(()),
-        }
+        self.update_relations_batch(&[(objects.to_vec(), zone.map(str::to_string))])
     }
 
     /// [`Knowledge::update_relations`] for several scenes in one update, as
     /// if recorded in turn (a learner that fell behind catches up at once).
+    /// With an endpoint and a journal ([`Knowledge::with_journal`]), an
+    /// update the endpoint does not take is journaled and the error is
+    /// [`KnowledgeError::Journaled`].
     pub fn update_relations_batch(
         &mut self,
         scenes: &[SceneEvidence],
     ) -> Result<(), KnowledgeError> {
-        match scenes_update(scenes)? {
-            Some(update) => self.update(Path::new("<updateRelations>"), &update),
-            None => Ok(()),
+        let Some(update) = scenes_update(scenes)? else {
+            return Ok(());
+        };
+        match (self.endpoint(), self.journal_state()) {
+            (Some(endpoint), Some(journal)) => {
+                journal.send_or_keep(endpoint.url(), scenes, || endpoint.update(&update))
+            }
+            _ => self.update(Path::new("<updateRelations>"), &update),
         }
     }
 
@@ -613,49 +620,74 @@ impl Knowledge {
 
     /// The learned graph as N-Triples, with the end marker.
     pub fn learned_ntriples(&self) -> Result<String, KnowledgeError> {
+        Ok(self.learned_snapshot()?.to_text())
+    }
+
+    /// The learned graph as it is now (one consistent version of the store).
+    fn learned_snapshot(&self) -> Result<LearnedGraph, KnowledgeError> {
         if let Some(endpoint) = self.endpoint() {
             return Err(endpoint.in_endpoint("the learned graph"));
         }
         let g = learned_graph();
-        let mut lines: Vec<String> = Vec::new();
-        for q in self.store().quads_for_pattern(
-            None,
-            None,
-            None,
-            Some(GraphNameRef::NamedNode(g.as_ref())),
-        ) {
-            let q = q.map_err(|e| KnowledgeError::Store(e.to_string()))?;
-            lines.push(format!("{} {} {} .", q.subject, q.predicate, q.object));
-        }
-        lines.sort();
-        let mut out = String::from(
-            "# geosem learned graph <https://geosem.dev/graph/learned> (N-Triples).\n# Written by geosem after each episode; `geosem knowledge reset` drops it.\n",
-        );
-        for l in &lines {
-            out.push_str(l);
-            out.push('\n');
-        }
-        let _ = writeln!(out, "{END_MARKER}{} triples", lines.len());
-        Ok(out)
+        let quads = self
+            .store()
+            .quads_for_pattern(None, None, None, Some(GraphNameRef::NamedNode(g.as_ref())))
+            .collect::<Result<Vec<Quad>, _>>()
+            .map_err(|e| KnowledgeError::Store(e.to_string()))?;
+        LearnedGraph::from_quads(&quads)
     }
 
-    /// Save the learned graph atomically: temp file in the same directory,
-    /// fsync, rename over `path`, fsync the directory.
-    pub fn save_learned(&self, path: &Path) -> Result<(), KnowledgeError> {
-        let text = self.learned_ntriples()?;
-        write_atomic(path, text.as_bytes())
+    /// Save the learned graph to `path` without losing what another run
+    /// saved there meanwhile (see [`crate::learned_file`]): under the file's
+    /// lock, what is on disk now plus this store's evidence since it loaded
+    /// `path`, written atomically. A store that did not load `path` replaces
+    /// it.
+    pub fn save_learned(&self, path: &Path) -> Result<Saved, KnowledgeError> {
+        let mut loaded = self.learned_baselines();
+        let mine = self.learned_snapshot()?;
+        let _lock = learned_file::lock(path)?;
+        learned_file::clean_stale_temps(path);
+        let (merged, merged_scenes) = match loaded.get(path) {
+            None => (mine.clone(), 0.0),
+            Some(base) => match read_learned(path)? {
+                None => (LearnedGraph::default().merged(base, &mine), 0.0),
+                Some(disk) => {
+                    let others = (disk.scenes() - base.scenes()).max(0.0);
+                    (disk.merged(base, &mine), others)
+                }
+            },
+        };
+        write_atomic(path, merged.to_text().as_bytes())?;
+        // The next save adds only what is learned after this one.
+        loaded.insert(path.to_path_buf(), mine);
+        Ok(Saved {
+            path: path.to_path_buf(),
+            merged_scenes,
+        })
+    }
+
+    /// Fail before an episode, not after it, if `path` cannot be saved
+    /// (see [`learned_file::check_writable`]).
+    pub fn check_learned_writable(&self, path: &Path) -> Result<(), KnowledgeError> {
+        learned_file::check_writable(path)
     }
 
     /// Replace the learned graph with the one saved in `path`. A missing file
     /// is no error (nothing learned yet: returns `Ok(false)`). A damaged file
-    /// gives a located error and leaves the store as it was.
+    /// gives a located error and leaves the store as it was. What was loaded
+    /// is remembered, so [`Knowledge::save_learned`] adds to `path` only what
+    /// is learned after this.
     pub fn load_learned(&mut self, path: &Path) -> Result<bool, KnowledgeError> {
         if let Some(endpoint) = self.endpoint() {
             return Err(endpoint.in_endpoint(&format!("{}: a learned file", path.display())));
         }
-        let text = match std::fs::read_to_string(path) {
-            Ok(t) => t,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(false),
+        let (quads, graph) = match std::fs::read_to_string(path) {
+            Ok(text) => LearnedGraph::parse(path, &text)?,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                self.learned_baselines()
+                    .insert(path.to_path_buf(), LearnedGraph::default());
+                return Ok(false);
+            }
             Err(source) => {
                 return Err(KnowledgeError::Io {
                     location: Location::file(path),
@@ -663,102 +695,28 @@ impl Knowledge {
                 })
             }
         };
-        let quads = parse_learned(path, &text)?;
         self.reset_learned()?;
         self.write(|s| s.extend(quads))?;
+        self.learned_baselines().insert(path.to_path_buf(), graph);
         Ok(true)
     }
 }
 
-/// Parse a learned-graph file fully, checking the end marker.
-pub fn parse_learned(path: &Path, text: &str) -> Result<Vec<Quad>, KnowledgeError> {
-    let lines: Vec<&str> = text.lines().collect();
-    let n_lines = lines.len() as u64;
-    let damaged = |line: u64, message: String| KnowledgeError::Learned {
-        location: Location::at(path, line.max(1), 1),
-        message,
-    };
-    if !text.ends_with('\n') {
-        return Err(damaged(
-            n_lines,
-            "the last line is incomplete (truncated file)".into(),
-        ));
+/// The learned file at `path` as it is on disk now, `None` if there is none.
+fn read_learned(path: &Path) -> Result<Option<LearnedGraph>, KnowledgeError> {
+    match std::fs::read_to_string(path) {
+        Ok(text) => Ok(Some(LearnedGraph::parse(path, &text)?.1)),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(source) => Err(KnowledgeError::Io {
+            location: Location::file(path),
+            source,
+        }),
     }
-    let Some(last) = lines.last() else {
-        return Err(damaged(1, "the file is empty".into()));
-    };
-    let Some(count) = last
-        .strip_prefix(END_MARKER)
-        .and_then(|r| r.strip_suffix(" triples"))
-        .and_then(|n| n.parse::<usize>().ok())
-    else {
-        return Err(damaged(
-            n_lines,
-            format!("no end marker `{END_MARKER}N triples` on the last line (truncated or not written by geosem)"),
-        ));
-    };
-    let graph = GraphName::NamedNode(learned_graph());
-    let mut quads = Vec::new();
-    for q in RdfParser::from_format(RdfFormat::NTriples)
-        .with_default_graph(graph.clone())
-        .for_slice(text.as_bytes())
-    {
-        match q {
-            Ok(q) => quads.push(q),
-            Err(e) => {
-                let location = match e.location() {
-                    Some(r) => Location::at(path, r.start.line + 1, r.start.column + 1),
-                    None => Location::file(path),
-                };
-                return Err(KnowledgeError::Learned {
-                    location,
-                    message: e.to_string(),
-                });
-            }
-        }
-    }
-    if quads.len() != count {
-        return Err(damaged(
-            n_lines,
-            format!(
-                "the end marker says {count} triples, the file holds {}",
-                quads.len()
-            ),
-        ));
-    }
-    Ok(quads)
 }
 
-/// Write `bytes` to `path` so that a crash leaves the old or the new file.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), KnowledgeError> {
-    let io = |location: &Path| {
-        let location = location.to_path_buf();
-        move |source| KnowledgeError::Io {
-            location: Location::file(location),
-            source,
-        }
-    };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    std::fs::create_dir_all(&dir).map_err(io(&dir))?;
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "learned".into());
-    let tmp = dir.join(format!(".{name}.tmp.{}", std::process::id()));
-    {
-        let mut f = std::fs::File::create(&tmp).map_err(io(&tmp))?;
-        f.write_all(bytes).map_err(io(&tmp))?;
-        f.sync_all().map_err(io(&tmp))?;
-    }
-    std::fs::rename(&tmp, path).map_err(io(path))?;
-    // Make the rename itself durable.
-    std::fs::File::open(&dir)
-        .and_then(|d| d.sync_all())
-        .map_err(io(&dir))?;
-    Ok(())
+/// Parse a learned-graph file fully, checking the end marker and the counts.
+pub fn parse_learned(path: &Path, text: &str) -> Result<Vec<Quad>, KnowledgeError> {
+    Ok(LearnedGraph::parse(path, text)?.0)
 }
 
 /// Where the learned graph lives unless told otherwise: `$GEOSEM_LEARNED`,

@@ -9,6 +9,8 @@
 
 pub mod endpoint;
 mod error;
+pub mod journal;
+pub mod learned_file;
 pub mod learning;
 pub mod procthor;
 mod query;
@@ -19,6 +21,7 @@ pub mod visual_genome;
 
 pub use endpoint::{Backend, SparqlEndpoint};
 pub use error::{KnowledgeError, Location};
+pub use journal::{Journal, Journaled};
 pub use learning::{Blend, Explanation, Table, LEARNED_GRAPH};
 pub use query::{QueryFile, Row, Value};
 pub use reach::{Reach, ReachError};

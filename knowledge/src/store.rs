@@ -18,14 +18,17 @@
 
 use crate::endpoint::SparqlEndpoint;
 use crate::error::{KnowledgeError, Location};
+use crate::journal::{Journal, JournalState, Journaled};
+use crate::learned_file::LearnedGraph;
 use crate::query::QueryFile;
 use oxigraph::io::{RdfFormat, RdfParser};
 use oxigraph::model::{GraphName, Quad};
 use oxigraph::sparql::SparqlEvaluator;
 use oxigraph::store::Store;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Arc, PoisonError, RwLock};
+use std::sync::{Arc, Mutex, MutexGuard, PoisonError, RwLock};
 
 /// Updates between two compactions of the embedded store.
 pub const COMPACT_EVERY: usize = 256;
@@ -43,6 +46,10 @@ pub struct SourceFile {
 struct Shared {
     store: RwLock<Store>,
     updates: AtomicUsize,
+    /// What was loaded from each learned file: a save adds only the
+    /// evidence learned since (held for the whole save, so saves of one
+    /// store never interleave).
+    learned_loaded: Mutex<BTreeMap<PathBuf, LearnedGraph>>,
 }
 
 /// The knowledge store. Clones share the store.
@@ -52,6 +59,8 @@ pub struct Knowledge {
     sources: Vec<SourceFile>,
     /// Queries and updates go here instead of `store` when set.
     remote: Option<SparqlEndpoint>,
+    /// Where learning the endpoint did not take is kept.
+    journal: Option<Arc<JournalState>>,
 }
 
 /// The ontology shipped with geosem, embedded so the binary runs anywhere.
@@ -78,9 +87,11 @@ impl Knowledge {
             shared: Arc::new(Shared {
                 store: RwLock::new(Store::new().map_err(|e| KnowledgeError::Store(e.to_string()))?),
                 updates: AtomicUsize::new(0),
+                learned_loaded: Mutex::default(),
             }),
             sources: Vec::new(),
             remote: None,
+            journal: None,
         })
     }
 
@@ -90,6 +101,25 @@ impl Knowledge {
         let mut k = Knowledge::empty()?;
         k.remote = Some(endpoint);
         Ok(k)
+    }
+
+    /// Keep the learning updates the endpoint does not take in `journal`
+    /// (a remote knowledge only; see [`crate::journal`]). Clones made after
+    /// this share the journal.
+    pub fn with_journal(mut self, journal: Journal) -> Self {
+        if self.remote.is_some() {
+            self.journal = Some(JournalState::new(journal));
+        }
+        self
+    }
+
+    /// The scenes this run kept in the journal because the endpoint failed.
+    pub fn journaled(&self) -> Option<Journaled> {
+        self.journal.as_ref().and_then(|j| j.journaled())
+    }
+
+    pub(crate) fn journal_state(&self) -> Option<&JournalState> {
+        self.journal.as_deref()
     }
 
     /// The endpoint, for a knowledge built with [`Knowledge::remote`].
@@ -154,6 +184,14 @@ impl Knowledge {
             .read()
             .unwrap_or_else(PoisonError::into_inner)
             .clone()
+    }
+
+    /// What each learned file held when this store loaded it.
+    pub(crate) fn learned_baselines(&self) -> MutexGuard<'_, BTreeMap<PathBuf, LearnedGraph>> {
+        self.shared
+            .learned_loaded
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
     }
 
     /// Change the store; counts as one update toward the next compaction.

@@ -27,6 +27,9 @@ pub struct KnowledgeArgs {
     /// Run on the prior only: do not load the learned graph
     #[arg(long)]
     pub ignore_learned: bool,
+    /// Give up a request to the --knowledge endpoint after SECS [default: 5]
+    #[arg(long, value_name = "SECS")]
+    pub knowledge_timeout: Option<f64>,
 }
 
 impl KnowledgeArgs {
@@ -39,7 +42,17 @@ impl KnowledgeArgs {
     pub fn open(&self) -> Result<Backend> {
         if let Some(url) = &self.knowledge {
             let reach = super::run::reach(self.allow_remote_knowledge);
-            return Ok(Backend::Remote(SparqlEndpoint::with_reach(url, reach)?));
+            let mut endpoint = SparqlEndpoint::with_reach(url, reach)?;
+            if let Some(secs) = self.knowledge_timeout {
+                let t = std::time::Duration::try_from_secs_f64(secs)
+                    .ok()
+                    .filter(|t| !t.is_zero())
+                    .with_context(|| {
+                        format!("--knowledge-timeout {secs}: expected a number of seconds > 0")
+                    })?;
+                endpoint = endpoint.with_timeout(t);
+            }
+            return Ok(Backend::Remote(endpoint));
         }
         let mut k = match &self.ontology {
             Some(dir) => Knowledge::load_dir(dir)?,

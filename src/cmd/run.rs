@@ -47,6 +47,12 @@ pub struct RunArgs {
     /// Let --knowledge name an endpoint on another host (without it only 127.0.0.0/8, ::1 and localhost are used; anything else is refused before any connection or name lookup)
     #[arg(long, requires = "knowledge")]
     pub allow_remote_knowledge: bool,
+    /// Give up a request to the --knowledge endpoint after SECS (a hanging endpoint stops the run's learning, it does not hang the run)
+    #[arg(long, value_name = "SECS", default_value_t = 5.0)]
+    pub knowledge_timeout: f64,
+    /// With --knowledge: keep learning updates the endpoint does not take in FILE, and send what FILE holds for this endpoint before the episode [default: endpoint-journal.jsonl beside the default learned file: $GEOSEM_LEARNED's directory, else .geosem/]
+    #[arg(long, value_name = "FILE", requires = "knowledge")]
+    pub journal: Option<PathBuf>,
     /// SPARQL query directory (default: the embedded rules/queries)
     #[arg(long)]
     pub queries: Option<PathBuf>,
@@ -75,6 +81,8 @@ impl Default for RunArgs {
             no_learn: false,
             knowledge: None,
             allow_remote_knowledge: false,
+            knowledge_timeout: 5.0,
+            journal: None,
             queries: None,
             quiet: false,
             no_floor_grid: false,
@@ -114,6 +122,8 @@ pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Resu
     let world = load_world(&args.world)?;
     let target = args.target.clone().unwrap_or_else(|| world.target.clone());
     let (knowledge, learned) = open_knowledge(&args)?;
+    // A handle on the store (and the endpoint's journal) the engine takes.
+    let store = knowledge.clone();
     let queries = match &args.queries {
         Some(d) => QuerySet::load_dir(d)?,
         None => QuerySet::embedded()?,
@@ -153,8 +163,16 @@ pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Resu
         w.end(&result);
     }
     if let Some(l) = &learned {
-        l.save()?;
-        say!("learned:       saved {}", l.path.display());
+        let saved = l.save()?;
+        let merged = if saved.merged_scenes > 0.0 {
+            format!(
+                " (merged with {} scenes another run saved meanwhile)",
+                saved.merged_scenes
+            )
+        } else {
+            String::new()
+        };
+        say!("learned:       saved {}{merged}", l.path.display());
     }
     let verdict = if result.success {
         "FOUND"
@@ -206,6 +224,23 @@ pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Resu
             dir.display(),
             result.steps
         );
+    }
+    learning_outcome(&store, &result)
+}
+
+/// The run fails when some of its learning is not where it belongs: kept in
+/// the endpoint's journal, or not recorded at all.
+fn learning_outcome(store: &Knowledge, result: &geosem_sim::EpisodeResult) -> Result<()> {
+    if let Some(j) = store.journaled() {
+        let url = store.endpoint().map_or("", |e| e.url());
+        anyhow::bail!(
+            "learning: {} scene update(s) could not be sent to {url}; kept in the journal {}: the next run with --knowledge {url} sends them",
+            j.scenes,
+            j.path.display()
+        );
+    }
+    if let Some(e) = &result.learning_error {
+        anyhow::bail!("learning: this episode's evidence was not all recorded: {e}");
     }
     Ok(())
 }
@@ -262,10 +297,9 @@ struct LearnedFile {
 }
 
 impl LearnedFile {
-    fn save(&self) -> Result<()> {
+    fn save(&self) -> Result<geosem_knowledge::learning::Saved> {
         let _guard = self.lock.lock().unwrap_or_else(|e| e.into_inner());
-        self.knowledge.save_learned(&self.path)?;
-        Ok(())
+        Ok(self.knowledge.save_learned(&self.path)?)
     }
 }
 
@@ -284,9 +318,33 @@ pub(crate) fn reach(allow_remote: bool) -> geosem_knowledge::Reach {
 /// (`--ignore-learned`, `--no-learn`, an endpoint), and saves it on Ctrl-C.
 fn open_knowledge(args: &RunArgs) -> Result<(Knowledge, Option<LearnedFile>)> {
     if let Some(url) = &args.knowledge {
+        let timeout = std::time::Duration::try_from_secs_f64(args.knowledge_timeout)
+            .ok()
+            .filter(|t| !t.is_zero())
+            .with_context(|| {
+                format!(
+                    "--knowledge-timeout {}: expected a number of seconds > 0",
+                    args.knowledge_timeout
+                )
+            })?;
         let endpoint =
-            geosem_knowledge::SparqlEndpoint::with_reach(url, reach(args.allow_remote_knowledge))?;
-        return Ok((Knowledge::remote(endpoint)?, None));
+            geosem_knowledge::SparqlEndpoint::with_reach(url, reach(args.allow_remote_knowledge))?
+                .with_timeout(timeout);
+        let journal = geosem_knowledge::Journal::new(
+            args.journal
+                .clone()
+                .unwrap_or_else(geosem_knowledge::Journal::default_path),
+        );
+        let sent = journal
+            .replay(&endpoint)
+            .with_context(|| format!("sending the journal {}", journal.path().display()))?;
+        if sent > 0 {
+            say!(
+                "journal:       sent {sent} scene update(s) kept in {} to {url}",
+                journal.path().display()
+            );
+        }
+        return Ok((Knowledge::remote(endpoint)?.with_journal(journal), None));
     }
     let mut knowledge = match &args.ontology {
         Some(d) => Knowledge::load_dir(d)?,
@@ -303,6 +361,8 @@ fn open_knowledge(args: &RunArgs) -> Result<(Knowledge, Option<LearnedFile>)> {
     if args.no_learn {
         return Ok((knowledge, None));
     }
+    // A save that cannot succeed fails now, not after the episode.
+    knowledge.check_learned_writable(&path)?;
     let learned = LearnedFile {
         knowledge: knowledge.clone(),
         path,

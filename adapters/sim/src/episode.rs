@@ -78,6 +78,10 @@ pub struct EpisodeResult {
     /// Landmarks of the GeoSem map in world coordinates (x, y, score).
     pub landmarks: Vec<(f32, f32, f32)>,
     pub frames_dropped: u64,
+    /// The engine's [`Engine::flush_learning`] at the episode's end failed:
+    /// some of its scenes' evidence is not in the store (or, with an
+    /// endpoint, was kept in the journal).
+    pub learning_error: Option<std::sync::Arc<EngineError>>,
 }
 
 impl EpisodeResult {
@@ -205,6 +209,9 @@ pub fn run_episode(
             None => break,
         }
     }
+    // The last scene's evidence, and any error of learning, now: not left
+    // to the engine's Drop, which could only print it.
+    let learning_error = engine.flush_learning().err().map(std::sync::Arc::new);
     let declared_found = stop == Some(StopReason::Found);
     let success = declared_found && sim.is_success_pose(&target);
     let map = engine.map();
@@ -234,6 +241,7 @@ pub fn run_episode(
         last_frame,
         landmarks,
         frames_dropped: 0,
+        learning_error,
     })
 }
 

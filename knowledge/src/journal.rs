@@ -1,0 +1,255 @@
+//! The endpoint journal: learning a SPARQL endpoint did not take, kept on
+//! disk until it can be sent.
+//!
+//! With `--knowledge URL` the learning updates go to the endpoint. When one
+//! fails (the server is down, answers 502, or does not answer within the
+//! request timeout), that update's scenes and every later one of the run are
+//! appended to the journal instead of being sent ([`Knowledge::with_journal`]),
+//! and the next run with the same endpoint sends them first
+//! ([`Journal::replay`]). The run that journaled says so and fails.
+//!
+//! The journal is JSON Lines, one entry per failed update:
+//! `{"endpoint": URL, "scenes": [[[[class, confidence], ...], zone], ...]}`.
+//! It keeps the scenes, not SPARQL text, so replaying checks the class names
+//! again and sends exactly the update the engine would have sent. Entries for
+//! another endpoint stay until a run with that endpoint replays them.
+//! Appends and replays hold the same kind of lock as the learned file
+//! ([`crate::learned_file::lock`]); an append that fails is cut off again, so
+//! the file never holds a partial entry unless the process was killed in the
+//! middle of one.
+//!
+//! An update that timed out may still have been applied by the server:
+//! replaying it then counts those scenes twice. SPARQL 1.1 updates carry no
+//! request id to tell; the journal errs on the side of not losing evidence.
+
+use crate::endpoint::SparqlEndpoint;
+use crate::error::{KnowledgeError, Location};
+use crate::learned_file::{lock, write_atomic};
+use crate::learning::{default_learned_path, scenes_update, SceneEvidence};
+use crate::store::Knowledge;
+use serde::{Deserialize, Serialize};
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Arc;
+
+/// File name of the default journal, beside the default learned file.
+pub const DEFAULT_JOURNAL_NAME: &str = "endpoint-journal.jsonl";
+
+/// One failed update.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Entry {
+    endpoint: String,
+    scenes: Vec<SceneEvidence>,
+}
+
+/// A journal file (it need not exist yet).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Journal {
+    path: PathBuf,
+}
+
+/// What a run journaled: the file and the scenes in it from this run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Journaled {
+    pub path: PathBuf,
+    pub scenes: usize,
+}
+
+impl Journal {
+    pub fn new(path: impl Into<PathBuf>) -> Journal {
+        Journal { path: path.into() }
+    }
+
+    /// `endpoint-journal.jsonl` in the directory of the default learned
+    /// file (`$GEOSEM_LEARNED`, else `.geosem/learned.nt`).
+    pub fn default_path() -> PathBuf {
+        let learned = default_learned_path();
+        match learned.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.join(DEFAULT_JOURNAL_NAME),
+            _ => PathBuf::from(DEFAULT_JOURNAL_NAME),
+        }
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    fn write_error(&self, source: std::io::Error) -> KnowledgeError {
+        KnowledgeError::Write {
+            location: Location::file(&self.path),
+            source,
+        }
+    }
+
+    /// Append the scenes of one update meant for `endpoint`, and fsync.
+    pub fn append(&self, endpoint: &str, scenes: &[SceneEvidence]) -> Result<(), KnowledgeError> {
+        let _lock = lock(&self.path)?;
+        let mut line = serde_json::to_string(&Entry {
+            endpoint: endpoint.to_string(),
+            scenes: scenes.to_vec(),
+        })
+        .map_err(|e| KnowledgeError::Store(format!("journal entry: {e}")))?;
+        line.push('\n');
+        let mut f = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&self.path)
+            .map_err(|e| self.write_error(e))?;
+        let before = f.metadata().map_err(|e| self.write_error(e))?.len();
+        if let Err(e) = f.write_all(line.as_bytes()).and_then(|()| f.sync_all()) {
+            // No partial entry: cut back to where this one started.
+            let _ = f.set_len(before);
+            return Err(self.write_error(e));
+        }
+        Ok(())
+    }
+
+    /// Every entry with its line, in order (no file: none).
+    fn entries(&self) -> Result<Vec<(u64, Entry)>, KnowledgeError> {
+        let text = match std::fs::read_to_string(&self.path) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+            Err(source) => {
+                return Err(KnowledgeError::Io {
+                    location: Location::file(&self.path),
+                    source,
+                })
+            }
+        };
+        let mut out = Vec::new();
+        for (i, line) in text.lines().enumerate() {
+            let number = i as u64 + 1;
+            if line.trim().is_empty() {
+                continue;
+            }
+            let entry: Entry = serde_json::from_str(line).map_err(|e| KnowledgeError::Json {
+                location: Location::at(&self.path, number, e.column() as u64),
+                message: format!("{e} (a journal entry; an incomplete last line is an update cut off by a killed run)"),
+            })?;
+            // The scenes must make a valid update (class names checked).
+            scenes_update(&entry.scenes).map_err(|e| KnowledgeError::Data {
+                location: Location::at(&self.path, number, 1),
+                field: "scenes".into(),
+                message: e.to_string(),
+            })?;
+            out.push((number, entry));
+        }
+        Ok(out)
+    }
+
+    /// Scenes waiting for `endpoint` (the URL as given to the endpoint).
+    pub fn pending(&self, endpoint: &str) -> Result<usize, KnowledgeError> {
+        Ok(self
+            .entries()?
+            .iter()
+            .filter(|(_, e)| e.endpoint == endpoint)
+            .map(|(_, e)| e.scenes.len())
+            .sum())
+    }
+
+    /// Send every scene waiting for `endpoint` in one update and, once the
+    /// endpoint took it, drop those entries (the file goes when nothing is
+    /// left). Returns the number of scenes sent. On failure the journal is
+    /// left as it was.
+    pub fn replay(&self, endpoint: &SparqlEndpoint) -> Result<usize, KnowledgeError> {
+        if !self.path.exists() {
+            return Ok(0);
+        }
+        let _lock = lock(&self.path)?;
+        let entries = self.entries()?;
+        let (mine, others): (Vec<_>, Vec<_>) = entries
+            .into_iter()
+            .partition(|(_, e)| e.endpoint == endpoint.url());
+        let scenes: Vec<SceneEvidence> = mine.into_iter().flat_map(|(_, e)| e.scenes).collect();
+        if scenes.is_empty() {
+            return Ok(0);
+        }
+        if let Some(update) = scenes_update(&scenes)? {
+            endpoint.update(&update)?;
+        }
+        if others.is_empty() {
+            std::fs::remove_file(&self.path).map_err(|e| self.write_error(e))?;
+        } else {
+            let mut text = String::new();
+            for (_, e) in &others {
+                let line = serde_json::to_string(e)
+                    .map_err(|e| KnowledgeError::Store(format!("journal entry: {e}")))?;
+                text.push_str(&line);
+                text.push('\n');
+            }
+            write_atomic(&self.path, text.as_bytes())?;
+        }
+        Ok(scenes.len())
+    }
+}
+
+/// A remote [`Knowledge`]'s journal and what this run put in it (shared by
+/// clones, like the store).
+#[derive(Debug)]
+pub(crate) struct JournalState {
+    journal: Journal,
+    /// The endpoint failed once in this run: later updates go straight to
+    /// the journal (no waiting for a timeout per scene).
+    down: AtomicBool,
+    scenes: AtomicUsize,
+}
+
+impl JournalState {
+    pub(crate) fn new(journal: Journal) -> Arc<JournalState> {
+        Arc::new(JournalState {
+            journal,
+            down: AtomicBool::new(false),
+            scenes: AtomicUsize::new(0),
+        })
+    }
+
+    /// Send `update` (the update of `scenes`) through `send`, or journal the
+    /// scenes if the endpoint failed now or before in this run.
+    pub(crate) fn send_or_keep(
+        &self,
+        url: &str,
+        scenes: &[SceneEvidence],
+        send: impl FnOnce() -> Result<(), KnowledgeError>,
+    ) -> Result<(), KnowledgeError> {
+        let cause = if self.down.load(Ordering::Acquire) {
+            None
+        } else {
+            match send() {
+                Ok(()) => return Ok(()),
+                Err(e) => {
+                    self.down.store(true, Ordering::Release);
+                    Some(e)
+                }
+            }
+        };
+        let cause = cause.map_or_else(
+            || "an earlier update of this run failed".to_string(),
+            |e| e.to_string(),
+        );
+        if let Err(e) = self.journal.append(url, scenes) {
+            return Err(KnowledgeError::Endpoint {
+                url: url.to_string(),
+                message: format!(
+                    "{} scene update(s) lost: {cause}; and the journal failed: {e}",
+                    scenes.len()
+                ),
+            });
+        }
+        self.scenes.fetch_add(scenes.len(), Ordering::AcqRel);
+        Err(KnowledgeError::Journaled {
+            url: url.to_string(),
+            journal: self.journal.path.clone(),
+            scenes: scenes.len(),
+            cause,
+        })
+    }
+
+    pub(crate) fn journaled(&self) -> Option<Journaled> {
+        let scenes = self.scenes.load(Ordering::Acquire);
+        (scenes > 0).then(|| Journaled {
+            path: self.journal.path.clone(),
+            scenes,
+        })
+    }
+}
