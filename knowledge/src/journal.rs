@@ -4,7 +4,7 @@
 //! With `--knowledge URL` the learning updates go to the endpoint. When one
 //! fails (the server is down, answers 502, or does not answer within the
 //! request timeout), that update's scenes and every later one of the run are
-//! appended to the journal instead of being sent ([`Knowledge::with_journal`]),
+//! appended to the journal instead of being sent ([`crate::Knowledge::with_journal`]),
 //! and the next run with the same endpoint sends them first
 //! ([`Journal::replay`]). The run that journaled says so and fails.
 //!
@@ -26,7 +26,6 @@ use crate::endpoint::SparqlEndpoint;
 use crate::error::{KnowledgeError, Location};
 use crate::learned_file::{lock, write_atomic};
 use crate::learning::{default_learned_path, scenes_update, SceneEvidence};
-use crate::store::Knowledge;
 use serde::{Deserialize, Serialize};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -184,7 +183,7 @@ impl Journal {
     }
 }
 
-/// A remote [`Knowledge`]'s journal and what this run put in it (shared by
+/// A remote [`crate::Knowledge`]'s journal and what this run put in it (shared by
 /// clones, like the store).
 #[derive(Debug)]
 pub(crate) struct JournalState {
