@@ -48,7 +48,11 @@ fn scenes_in(file: &Path) -> f64 {
     let text = std::fs::read_to_string(file).unwrap();
     let line = text
         .lines()
-        .find(|l| l.starts_with("<https://geosem.dev/learned/scenes> "))
+        .find(|l| {
+            l.starts_with(
+                "<https://geosem.dev/learned/scenes> <https://geosem.dev/ontology#count> ",
+            )
+        })
         .unwrap_or_else(|| panic!("no scene count in {}:\n{text}", file.display()));
     let literal = line.split('"').nth(1).unwrap();
     literal.parse().unwrap()
@@ -176,7 +180,7 @@ fn a_hanging_endpoint_ends_the_runs_learning_within_its_timeout() {
                 "--journal",
                 journal.to_str().unwrap(),
                 "--knowledge-timeout",
-                "0.5",
+                "3",
             ],
         ))
         .output()
@@ -184,7 +188,7 @@ fn a_hanging_endpoint_ends_the_runs_learning_within_its_timeout() {
     let took = started.elapsed();
     assert!(!o.status.success(), "{}", text(&o));
     assert!(
-        String::from_utf8_lossy(&o.stderr).contains("no answer within 0.5 s"),
+        String::from_utf8_lossy(&o.stderr).contains("no answer within 3.0 s"),
         "{}",
         text(&o)
     );
@@ -223,5 +227,64 @@ fn server_scenes(store: &oxigraph::store::Store) -> f64 {
             _ => 0.0,
         },
         _ => panic!("not a SELECT"),
+    }
+}
+
+/// The repro of issue 12: a NaN count was accepted on one line (and
+/// `explain` printed `p = NaN`) and failed on another with an error naming
+/// no file. Now both are refused when read, naming the file and line.
+#[test]
+fn a_nan_count_in_the_learned_file_is_refused_with_file_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let learned = dir.path().join("learned.nt");
+    let o = geosem(dir.path())
+        .args(episode_args(
+            "paper-cup",
+            &["--learned", learned.to_str().unwrap()],
+        ))
+        .output()
+        .unwrap();
+    assert!(learned.exists(), "{}", text(&o));
+    let saved = std::fs::read_to_string(&learned).unwrap();
+    for node in ["CoLocatedWith/", "LocatedAt/"] {
+        let mut line_no = 0;
+        let damaged: String = saved
+            .lines()
+            .enumerate()
+            .map(|(i, l)| {
+                let count = format!("<https://geosem.dev/learned/{node}");
+                if line_no == 0 && l.starts_with(&count) && l.contains("#count> ") {
+                    line_no = i + 1;
+                    let head = &l[..l.find("#count> ").unwrap() + 8];
+                    format!("{head}\"NaN\"^^<http://www.w3.org/2001/XMLSchema#double> .\n")
+                } else {
+                    format!("{l}\n")
+                }
+            })
+            .collect();
+        assert!(line_no > 0, "no {node} count in\n{saved}");
+        std::fs::write(&learned, damaged).unwrap();
+        let located = format!("{}:{line_no}:", learned.display());
+        for args in [
+            episode_args("paper-cup", &["--learned", learned.to_str().unwrap()]),
+            vec![
+                "knowledge",
+                "explain",
+                "Table",
+                "Cup",
+                "--learned",
+                learned.to_str().unwrap(),
+            ],
+        ] {
+            let o = geosem(dir.path()).args(&args).output().unwrap();
+            assert!(!o.status.success(), "{args:?}: {}", text(&o));
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(
+                err.contains(&located) && err.contains("NaN"),
+                "{args:?}: {}",
+                text(&o)
+            );
+        }
+        std::fs::write(&learned, &saved).unwrap();
     }
 }

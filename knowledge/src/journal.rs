@@ -53,6 +53,8 @@ pub struct Journal {
 pub struct Journaled {
     pub path: PathBuf,
     pub scenes: usize,
+    /// Why the endpoint did not take the first of them.
+    pub cause: String,
 }
 
 impl Journal {
@@ -192,6 +194,8 @@ pub(crate) struct JournalState {
     /// the journal (no waiting for a timeout per scene).
     down: AtomicBool,
     scenes: AtomicUsize,
+    /// The endpoint's first error in this run.
+    cause: std::sync::Mutex<Option<String>>,
 }
 
 impl JournalState {
@@ -200,6 +204,7 @@ impl JournalState {
             journal,
             down: AtomicBool::new(false),
             scenes: AtomicUsize::new(0),
+            cause: Default::default(),
         })
     }
 
@@ -222,10 +227,14 @@ impl JournalState {
                 }
             }
         };
-        let cause = cause.map_or_else(
-            || "an earlier update of this run failed".to_string(),
-            |e| e.to_string(),
-        );
+        let cause = match cause {
+            Some(e) => {
+                let e = e.to_string();
+                self.first_cause().get_or_insert_with(|| e.clone());
+                e
+            }
+            None => "an earlier update of this run failed".to_string(),
+        };
         if let Err(e) = self.journal.append(url, scenes) {
             return Err(KnowledgeError::Endpoint {
                 url: url.to_string(),
@@ -244,11 +253,18 @@ impl JournalState {
         })
     }
 
+    fn first_cause(&self) -> std::sync::MutexGuard<'_, Option<String>> {
+        self.cause
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
     pub(crate) fn journaled(&self) -> Option<Journaled> {
         let scenes = self.scenes.load(Ordering::Acquire);
         (scenes > 0).then(|| Journaled {
             path: self.journal.path.clone(),
             scenes,
+            cause: self.first_cause().clone().unwrap_or_default(),
         })
     }
 }

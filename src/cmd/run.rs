@@ -234,8 +234,9 @@ fn learning_outcome(store: &Knowledge, result: &geosem_sim::EpisodeResult) -> Re
     if let Some(j) = store.journaled() {
         let url = store.endpoint().map_or("", |e| e.url());
         anyhow::bail!(
-            "learning: {} scene update(s) could not be sent to {url}; kept in the journal {}: the next run with --knowledge {url} sends them",
+            "learning: {} scene update(s) could not be sent to {url} ({}); kept in the journal {}: the next run with --knowledge {url} sends them",
             j.scenes,
+            j.cause,
             j.path.display()
         );
     }
@@ -376,7 +377,7 @@ fn open_knowledge(args: &RunArgs) -> Result<(Knowledge, Option<LearnedFile>)> {
     // Best effort: another handler may be installed already.
     let _ = ctrlc::set_handler(move || {
         let code = match on_interrupt.save() {
-            Ok(()) => {
+            Ok(_) => {
                 eprintln!("\ninterrupted: saved {}", on_interrupt.path.display());
                 130
             }
