@@ -53,8 +53,8 @@
 //! target and fsyncs the directory: a crash leaves the old or the new file.
 //! The file ends with a marker line giving the triple count;
 //! [`Knowledge::load_learned`] refuses (with file and line) a file without it
-//! or with a different count, or with a count that is not a finite number
-//! >= 0 or disagrees with the others, and inserts nothing from a file it
+//! or with a different count, or with a count that is negative, not a finite
+//! number or disagrees with the others, and inserts nothing from a file it
 //! refuses. Two runs saving to one file at once are serialised by a lock and
 //! the second adds its evidence to what the first saved: see
 //! [`crate::learned_file`].
