@@ -109,4 +109,18 @@ pub enum KnowledgeError {
         "{name:?} is not a valid class name (letters, digits and `_`, starting with a letter)"
     )]
     Name { name: String },
+    /// A directory without what geosem needs from it (an ontology with no
+    /// Turtle file or no object classes, a query directory missing the query
+    /// of a relation); `missing` says what.
+    #[error("{location}: incomplete: {missing}")]
+    Incomplete { location: Location, missing: String },
+    /// A valid name that the knowledge has no class of (a misspelt target);
+    /// `suggestions` are the nearest known names, nearest first.
+    #[error("{}", crate::classes::unknown_class_message(name, what, suggestions))]
+    UnknownClass {
+        name: String,
+        /// What was expected: "object class", "object or zone class".
+        what: String,
+        suggestions: Vec<String>,
+    },
 }

@@ -7,6 +7,7 @@
 //! does no inference: queries walk the class hierarchy with
 //! `rdfs:subClassOf*` property paths.
 
+pub mod classes;
 pub mod endpoint;
 mod error;
 pub mod journal;

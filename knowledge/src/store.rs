@@ -136,7 +136,10 @@ impl Knowledge {
         Ok(k)
     }
 
-    /// Every `*.ttl` file of a directory, in name order.
+    /// Every `*.ttl` file of a directory, in name order. A directory with
+    /// no Turtle file, or whose files declare no object class (nothing under
+    /// `gs:Object`, as when core.ttl is left out), is an error: a robot
+    /// would run on no knowledge at all.
     pub fn load_dir(dir: &Path) -> Result<Self, KnowledgeError> {
         let mut k = Knowledge::empty()?;
         let entries = std::fs::read_dir(dir).map_err(|source| KnowledgeError::Io {
@@ -148,8 +151,20 @@ impl Knowledge {
             .filter(|p| p.extension().is_some_and(|x| x == "ttl"))
             .collect();
         files.sort();
+        let incomplete = |missing: &str| KnowledgeError::Incomplete {
+            location: Location::file(dir),
+            missing: missing.to_string(),
+        };
+        if files.is_empty() {
+            return Err(incomplete("no *.ttl file in this ontology directory"));
+        }
         for f in files {
             k.load_file(&f)?;
+        }
+        if k.object_classes()?.iter().all(|c| c == "Object") {
+            return Err(incomplete(
+                "no object class (nothing `rdfs:subClassOf gs:Object`; the ontology's core.ttl declares them)",
+            ));
         }
         Ok(k)
     }
@@ -248,6 +263,11 @@ impl Knowledge {
     /// may carry).
     pub fn object_classes(&self) -> Result<std::collections::HashSet<String>, KnowledgeError> {
         self.classes_under("gs:Object")
+    }
+
+    /// Local names of every class under `gs:Zone` (rooms and areas).
+    pub fn zone_classes(&self) -> Result<std::collections::HashSet<String>, KnowledgeError> {
+        self.classes_under("gs:Zone")
     }
 
     /// Local names of every class under `gs:Structure` (doors, walls,

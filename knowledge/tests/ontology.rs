@@ -136,3 +136,28 @@ fn procthor_ttl_is_what_the_importer_generates_from_the_shared_data() {
         "ontology/procthor.ttl is stale: regenerate it with the command in its header"
     );
 }
+
+#[test]
+fn a_misspelt_target_class_is_refused_with_the_nearest_known_names() {
+    let k = Knowledge::embedded().unwrap();
+    k.check_class("Cup").unwrap();
+    let cased = k.check_class("cup").unwrap_err();
+    match &cased {
+        geosem_knowledge::KnowledgeError::UnknownClass { suggestions, .. } => {
+            assert_eq!(suggestions.first().map(String::as_str), Some("Cup"))
+        }
+        other => panic!("expected UnknownClass, got {other:?}"),
+    }
+    assert!(cased.to_string().contains("did you mean Cup"), "{cased}");
+    let nonsense = k.check_class("Xyzzy").unwrap_err().to_string();
+    assert!(
+        nonsense.contains("\"Xyzzy\"") && !nonsense.contains("did you mean"),
+        "{nonsense}"
+    );
+    assert!(k.check_class("").is_err());
+    // A zone is not something to find, but is a side of a relation.
+    assert!(k.check_class("Kitchen").is_err());
+    k.check_object_or_zone("Kitchen").unwrap();
+    k.check_object_or_zone("Bottle").unwrap();
+    assert!(k.check_object_or_zone("bottle").is_err());
+}
