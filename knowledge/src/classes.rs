@@ -81,6 +81,10 @@ pub fn suggest<'a>(name: &str, known: impl IntoIterator<Item = &'a String>) -> V
         })
         .collect();
     near.sort();
+    // Only the right case when there is one: `bottle` is Bottle, not Kettle.
+    if near.first().is_some_and(|(d, _)| *d == 0) {
+        near.retain(|(d, _)| *d == 0);
+    }
     near.into_iter()
         .take(MAX_SUGGESTIONS)
         .map(|(_, k)| k.clone())
@@ -142,9 +146,11 @@ mod tests {
 
     #[test]
     fn a_wrongly_cased_class_suggests_the_right_case_first() {
-        let k = known(&["Cup", "Cap", "Bottle"]);
-        let s = suggest("cup", &k);
-        assert_eq!(s.first().map(String::as_str), Some("Cup"), "{s:?}");
+        let k = known(&["Cup", "Cap", "Bottle", "Kettle"]);
+        assert_eq!(suggest("cup", &k), vec!["Cup".to_string()]);
+        assert_eq!(suggest("bottle", &k), vec!["Bottle".to_string()]);
+        // No case match: the near ones, nearest first.
+        assert_eq!(suggest("Cop", &k), vec!["Cap".to_string(), "Cup".to_string()]);
     }
 
     #[test]
