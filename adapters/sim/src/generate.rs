@@ -472,7 +472,9 @@ impl Generator {
                 elevation: o.elevation,
             })
             .collect();
-        if world.validate().is_err() {
+        // The structure only: the start is not drawn yet (and the draws
+        // of every seed stay what they were).
+        if world.validate_structure().is_err() {
             return Ok(None);
         }
         match sample_start(&world, target, rng, 2.0, 60) {

@@ -175,6 +175,66 @@ pub fn point_in_polygon(p: Vec2, poly: &[Vec2]) -> bool {
     inside
 }
 
+/// The signed area of a polygon (shoelace; positive counter-clockwise).
+pub fn polygon_area(poly: &[Vec2]) -> f32 {
+    let n = poly.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (poly[i], poly[(i + 1) % n]);
+            a.x * b.y - b.x * a.y
+        })
+        .sum::<f32>()
+        * 0.5
+}
+
+/// Whether two edges of a closed polygon that are not neighbours touch or
+/// cross, or two neighbours fold back onto each other (a repeated point, a
+/// figure eight, a spike). O(n^2): room outlines are short.
+pub fn polygon_self_touches(poly: &[Vec2]) -> bool {
+    let n = poly.len();
+    let edge = |i: usize| (poly[i], poly[(i + 1) % n]);
+    for i in 0..n {
+        let (a, b) = edge(i);
+        if (b - a).length() < 1e-6 {
+            return true;
+        }
+        for j in i + 1..n {
+            let (c, d) = edge(j);
+            let neighbours = j == i + 1 || (i == 0 && j == n - 1);
+            if neighbours {
+                // Neighbours share one point; they touch elsewhere only
+                // when one folds back along the other.
+                let shared = if j == i + 1 { b } else { a };
+                let (p, q) = if j == i + 1 { (a, d) } else { (b, c) };
+                let (u, v) = (p - shared, q - shared);
+                if u.perp_dot(v).abs() <= 1e-6 * u.length() * v.length() && u.dot(v) > 0.0 {
+                    return true;
+                }
+            } else if segments_touch(a, b, c, d) {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// Whether segments `a`-`b` and `c`-`d` share a point.
+fn segments_touch(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
+    let orient = |p: Vec2, q: Vec2, r: Vec2| (q - p).perp_dot(r - p);
+    let (d1, d2) = (orient(c, d, a), orient(c, d, b));
+    let (d3, d4) = (orient(a, b, c), orient(a, b, d));
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
+        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+    {
+        return true;
+    }
+    let eps = 1e-6;
+    (d1.abs() <= eps && point_segment_distance(a, c, d) <= eps)
+        || (d2.abs() <= eps && point_segment_distance(b, c, d) <= eps)
+        || (d3.abs() <= eps && point_segment_distance(c, a, b) <= eps)
+        || (d4.abs() <= eps && point_segment_distance(d, a, b) <= eps)
+}
+
 /// Distance from a point to a segment.
 pub fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> f32 {
     let ab = b - a;
@@ -189,6 +249,36 @@ pub fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_polygon_that_crosses_or_repeats_itself_touches_itself() {
+        let v = |p: &[[f32; 2]]| p.iter().map(|q| Vec2::new(q[0], q[1])).collect::<Vec<_>>();
+        let square = v(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+        assert!(!polygon_self_touches(&square));
+        assert!((polygon_area(&square) - 1.0).abs() < 1e-6);
+        let l_shape = v(&[[0., 0.], [2., 0.], [2., 1.], [1., 1.], [1., 2.], [0., 2.]]);
+        assert!(!polygon_self_touches(&l_shape));
+        let bowtie = v(&[[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]);
+        assert!(polygon_self_touches(&bowtie));
+        let repeated = v(&[[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 1.0]]);
+        assert!(polygon_self_touches(&repeated));
+        let spike = v(&[[0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [0.0, 1.0]]);
+        assert!(polygon_self_touches(&spike));
+        // Two rooms' worth of square joined at one corner.
+        let pinched = v(&[
+            [0., 0.],
+            [1., 0.],
+            [1., 1.],
+            [2., 1.],
+            [2., 2.],
+            [1., 2.],
+            [1., 1.],
+            [0., 1.],
+        ]);
+        assert!(polygon_self_touches(&pinched));
+        let flat = v(&[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]);
+        assert!(polygon_area(&flat).abs() < 1e-6);
+    }
 
     #[test]
     fn ray_through_axis_aligned_box_gives_entry_and_exit() {

@@ -30,6 +30,7 @@ pub mod generate;
 pub mod geometry;
 pub mod palette;
 pub mod physics;
+pub mod reach;
 pub mod render;
 pub mod replay;
 pub mod scene;

@@ -491,6 +491,12 @@ pub enum Problem {
     NotOverSupport(String),
     #[error("robot starts in collision with {0}")]
     RobotInCollision(String),
+    /// The start, or an object, is in no room of the world.
+    #[error("({x}, {y}) is in no room: {what}")]
+    OutsideEveryRoom { x: f32, y: f32, what: &'static str },
+    /// Every instance of the target is out of the camera's sight.
+    #[error("the target {class} can never be seen: {why}")]
+    NeverVisible { class: String, why: String },
 }
 
 impl World {
@@ -734,11 +740,83 @@ impl World {
         }
     }
 
-    /// Checks numbers, ids, references and geometry. Called by the loaders;
-    /// call it again after building or editing a world in code. The
-    /// robot-in-collision check lives in [`crate::Sim::new`], which owns the
-    /// colliders, and is also run here.
+    /// Checks numbers, ids, references and geometry
+    /// ([`World::validate_structure`]), then that the task is possible
+    /// ([`World::validate_task`]). Called by the loaders; call it again
+    /// after building or editing a world in code.
     pub fn validate(&self) -> Result<(), WorldError> {
+        self.validate_structure()?;
+        self.validate_task()
+    }
+
+    /// That the robot can do what the world asks: it starts inside a room,
+    /// every object is in a room (worlds with no rooms skip both), and some
+    /// instance of the target is where the camera can see it from within
+    /// the success distance (see [`crate::reach`]).
+    pub fn validate_task(&self) -> Result<(), WorldError> {
+        let src = &self.source;
+        if !self.rooms.is_empty() {
+            let s = self.robot.start;
+            if !crate::reach::in_some_room(self, Vec2::new(s.x, s.y), 0.0) {
+                return Err(self.invalid(
+                    src.robot,
+                    "robot.start".into(),
+                    Problem::OutsideEveryRoom {
+                        x: s.x,
+                        y: s.y,
+                        what: "the robot must start on the floor of a room",
+                    },
+                ));
+            }
+            for (i, o) in self.objects.iter().enumerate() {
+                // A painting's centre may sit in the wall between rooms.
+                let slack = 0.5 * o.size[0].max(o.size[1]) + 0.1;
+                if !crate::reach::in_some_room(self, Vec2::new(o.at[0], o.at[1]), slack) {
+                    return Err(self.invalid(
+                        src.objects.get(i).copied(),
+                        format!("objects[{i}] ({}).at", o.id),
+                        Problem::OutsideEveryRoom {
+                            x: o.at[0],
+                            y: o.at[1],
+                            what: "an object must be in a room",
+                        },
+                    ));
+                }
+            }
+        }
+        let targets: Vec<usize> = self
+            .objects
+            .iter()
+            .enumerate()
+            .filter(|(_, o)| o.class == self.target)
+            .map(|(i, _)| i)
+            .collect();
+        let mut first = None;
+        for &i in &targets {
+            match crate::reach::never_visible(self, i) {
+                None => return Ok(()),
+                Some(why) => {
+                    first.get_or_insert((i, why));
+                }
+            }
+        }
+        match first {
+            Some((i, why)) => Err(self.invalid(
+                src.objects.get(i).copied(),
+                format!("objects[{i}] ({})", self.objects[i].id),
+                Problem::NeverVisible {
+                    class: self.target.clone(),
+                    why,
+                },
+            )),
+            None => Ok(()),
+        }
+    }
+
+    /// Checks numbers, ids, references and geometry. The robot-in-collision
+    /// check lives in [`crate::Sim::new`], which owns the colliders, and is
+    /// also run here.
+    pub fn validate_structure(&self) -> Result<(), WorldError> {
         let src = &self.source;
         let line = |v: &Vec<u32>, i: usize| v.get(i).copied();
 
@@ -844,6 +922,25 @@ impl World {
                     }
                     for v in poly.iter().flatten() {
                         finite(*v).map_err(|p| self.invalid(l, f(".polygon"), p))?;
+                    }
+                    let outline = room.outline();
+                    if crate::geometry::polygon_area(&outline).abs() < 1e-4 {
+                        return Err(self.invalid(
+                            l,
+                            f(".polygon"),
+                            Problem::BadShape(
+                                "the polygon encloses no area (its points are on one line, or its halves cancel)",
+                            ),
+                        ));
+                    }
+                    if crate::geometry::polygon_self_touches(&outline) {
+                        return Err(self.invalid(
+                            l,
+                            f(".polygon"),
+                            Problem::BadShape(
+                                "the polygon touches or crosses itself (a repeated point, a figure eight)",
+                            ),
+                        ));
                     }
                 }
                 _ => {
