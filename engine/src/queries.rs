@@ -70,10 +70,31 @@ impl QuerySet {
             .filter(|p| p.extension().is_some_and(|x| x == "rq"))
             .collect();
         files.sort();
-        let queries = files
+        let queries: Vec<QueryFile> = files
             .iter()
             .map(|f| checked(QueryFile::load(f)?))
             .collect::<Result<_, _>>()?;
+        // A relation with no query stays empty and the policy runs on
+        // nothing: every relation the shipped queries fill needs its file.
+        let missing: Vec<String> = EMBEDDED
+            .iter()
+            .filter_map(|(path, _)| Path::new(path).file_name()?.to_str())
+            .filter(|file| {
+                !queries
+                    .iter()
+                    .any(|q| q.path.file_name() == Some(file.as_ref()))
+            })
+            .map(str::to_string)
+            .collect();
+        if !missing.is_empty() {
+            return Err(KnowledgeError::Incomplete {
+                location: Location::file(dir),
+                missing: format!(
+                    "no {} (each fills the relation of rules/policy.dl it is named after)",
+                    missing.join(", ")
+                ),
+            });
+        }
         Ok(QuerySet { queries })
     }
 
