@@ -24,4 +24,4 @@ pub mod suite;
 
 pub use policy::{EgoView, EpisodeStart, Policy, PolicyError, PolicyKind};
 pub use run::{run_episode, run_suite, EndReason, EpisodeRow};
-pub use suite::{Episode, Suite, SuiteError, DEFAULT_SUITE_YAML};
+pub use suite::{Episode, Plan, Suite, SuiteError, DEFAULT_SUITE_YAML};

@@ -30,6 +30,18 @@ use std::sync::Arc;
 /// The default suite (`bench/suites/default.yaml`), embedded.
 pub const DEFAULT_SUITE_YAML: &str = include_str!("../suites/default.yaml");
 
+/// At most this many start poses per world and target (`starts`).
+pub const MAX_STARTS: u32 = 1_000;
+/// At most this many targets per entry (`targets`).
+pub const MAX_TARGETS: usize = 100;
+/// The largest step limit (`max_steps`).
+pub const MAX_STEPS: u32 = 100_000;
+/// The largest `min_shortest`, metres.
+pub const MAX_MIN_SHORTEST: f32 = 1_000.0;
+/// At most this many episodes in a suite (worlds x targets x starts, summed
+/// over the entries), so a typo cannot plan for days.
+pub const MAX_EPISODES: u64 = 100_000;
+
 /// A suite could not be read, parsed or expanded.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -110,6 +122,16 @@ struct GenerateSpec {
     rooms: Option<[u32; 2]>,
 }
 
+/// A planned suite: its episodes, and what was left out and why (a target
+/// that a world has no instance of, one no start pose reaches): each a
+/// [`SuiteError::Invalid`] naming the entry, not a reason to drop the
+/// whole suite.
+#[derive(Debug)]
+pub struct Plan {
+    pub episodes: Vec<Episode>,
+    pub warnings: Vec<SuiteError>,
+}
+
 /// A parsed suite.
 #[derive(Debug, Clone)]
 pub struct Suite {
@@ -120,6 +142,19 @@ pub struct Suite {
     file: String,
     base: Option<PathBuf>,
     entries: Vec<(u32, Entry)>,
+    /// Lines of the top-level `max_steps` and `min_shortest` (0: not given).
+    max_steps_line: u32,
+    min_shortest_line: u32,
+}
+
+/// The 1-based line of a top-level `key:` of a YAML text, 0 when absent.
+fn top_level_line(src: &str, key: &str) -> u32 {
+    src.lines()
+        .position(|l| {
+            l.strip_prefix(key)
+                .is_some_and(|rest| rest.trim_start().starts_with(':'))
+        })
+        .map_or(0, |i| (i + 1).min(u32::MAX as usize) as u32)
 }
 
 /// One episode: a world with its start pose set, a target, a seed, and the
@@ -189,6 +224,8 @@ impl Suite {
                 .into_iter()
                 .map(|e| (e.referenced.line().min(u32::MAX as u64) as u32, e.value))
                 .collect(),
+            max_steps_line: top_level_line(src, "max_steps"),
+            min_shortest_line: top_level_line(src, "min_shortest"),
         };
         suite.check()?;
         Ok(suite)
@@ -210,13 +247,80 @@ impl Suite {
 
     fn check(&self) -> Result<(), SuiteError> {
         if self.max_steps == Some(0) {
-            return Err(self.invalid(0, "max_steps".into(), "must be positive"));
+            return Err(self.invalid(self.max_steps_line, "max_steps".into(), "must be positive"));
+        }
+        if let Some(m) = self.max_steps.filter(|m| *m > MAX_STEPS) {
+            return Err(self.invalid(
+                self.max_steps_line,
+                "max_steps".into(),
+                format!("{m} is more than the limit of {MAX_STEPS} steps (MAX_STEPS)"),
+            ));
+        }
+        let m = self.min_shortest;
+        if !m.is_finite() || m < 0.0 {
+            return Err(self.invalid(
+                self.min_shortest_line,
+                "min_shortest".into(),
+                format!("{m} is not a distance (a finite number of metres >= 0)"),
+            ));
+        }
+        if m > MAX_MIN_SHORTEST {
+            return Err(self.invalid(
+                self.min_shortest_line,
+                "min_shortest".into(),
+                format!("{m} m is more than the limit of {MAX_MIN_SHORTEST} m (MAX_MIN_SHORTEST)"),
+            ));
         }
         if self.entries.is_empty() {
             return Err(self.invalid(0, "entries".into(), "a suite needs at least one entry"));
         }
+        let knowledge = geosem_engine::knowledge::Knowledge::embedded()
+            .map_err(|e| self.invalid(0, "targets".into(), e.to_string()))?;
+        let mut episodes: u64 = 0;
         for (i, (line, e)) in self.entries.iter().enumerate() {
             let f = |s: &str| format!("entries[{i}]{s}");
+            if e.starts > MAX_STARTS {
+                return Err(self.invalid(
+                    *line,
+                    f(".starts"),
+                    format!(
+                        "{} is more than the limit of {MAX_STARTS} start poses per world and target (MAX_STARTS)",
+                        e.starts
+                    ),
+                ));
+            }
+            if e.targets.len() > MAX_TARGETS {
+                return Err(self.invalid(
+                    *line,
+                    f(".targets"),
+                    format!(
+                        "{} targets is more than the limit of {MAX_TARGETS} (MAX_TARGETS)",
+                        e.targets.len()
+                    ),
+                ));
+            }
+            // The policies reason with the embedded knowledge: a class it
+            // does not know would be an episode spent looking for nothing.
+            for (j, t) in e.targets.iter().enumerate() {
+                knowledge.check_class(t).map_err(|err| {
+                    self.invalid(*line, f(&format!(".targets[{j}]")), err.to_string())
+                })?;
+            }
+            let worlds = e.generate.as_ref().map_or(1, |g| {
+                g.seeds[1].saturating_sub(g.seeds[0]).saturating_add(1)
+            });
+            let per_world =
+                e.targets.len().max(1) as u64 * (e.starts as u64 + e.world_start as u64);
+            episodes = episodes.saturating_add(worlds.saturating_mul(per_world));
+            if episodes > MAX_EPISODES {
+                return Err(self.invalid(
+                    *line,
+                    f(""),
+                    format!(
+                        "the suite reaches {episodes} episodes here, more than the limit of {MAX_EPISODES} (MAX_EPISODES)"
+                    ),
+                ));
+            }
             match (&e.world, &e.generate) {
                 (Some(_), None) => {}
                 (None, Some(g)) => {
@@ -269,10 +373,19 @@ impl Suite {
         Ok(())
     }
 
+    /// [`Suite::plan_with_warnings`]'s episodes; what it left out is not
+    /// reported (use that one to tell the user).
+    pub fn plan(&self, seed: u64) -> Result<Vec<Episode>, SuiteError> {
+        Ok(self.plan_with_warnings(seed)?.episodes)
+    }
+
     /// Expands the suite into episodes: loads or generates every world,
     /// draws start poses and computes each episode's shortest path, over
-    /// all cores. Deterministic per suite and seed.
-    pub fn plan(&self, seed: u64) -> Result<Vec<Episode>, SuiteError> {
+    /// all cores. Deterministic per suite and seed. A world's own target
+    /// that the knowledge does not know is an error; a target a world has
+    /// no instance of, or no start pose reaches, is a warning and leaves
+    /// out that world and target only.
+    pub fn plan_with_warnings(&self, seed: u64) -> Result<Plan, SuiteError> {
         let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
         let generator = Generator::embedded()
             .map_err(|e| self.invalid(0, "generator".into(), e.to_string()))?;
@@ -344,10 +457,20 @@ impl Suite {
         });
         // 3. Start poses per (world, target), in parallel.
         let mut tasks: Vec<(usize, usize, Arc<World>, String, String)> = Vec::new();
+        let mut warnings = Vec::new();
+        let knowledge = geosem_engine::knowledge::Knowledge::embedded()
+            .map_err(|e| self.invalid(0, "targets".into(), e.to_string()))?;
         for (w, ((k, _), world)) in sources.iter().zip(worlds).enumerate() {
             let (world, group) = world?;
-            let e = &self.entries[*k].1;
+            let (line, e) = &self.entries[*k];
             let targets = if e.targets.is_empty() {
+                knowledge.check_class(&world.target).map_err(|err| {
+                    self.invalid(
+                        *line,
+                        format!("entries[{k}].world"),
+                        format!("{}: target: {err}", world.source_file()),
+                    )
+                })?;
                 vec![world.target.clone()]
             } else {
                 e.targets.clone()
@@ -360,6 +483,17 @@ impl Suite {
             }
             let world = Arc::new(world);
             for t in targets {
+                if world.instances_of(&t).next().is_none() {
+                    warnings.push(self.invalid(
+                        *line,
+                        format!("entries[{k}].targets"),
+                        format!(
+                            "{}: no {t} in this world (nor anything that counts as one); left out",
+                            world.name
+                        ),
+                    ));
+                    continue;
+                }
                 tasks.push((*k, w, world.clone(), group.clone(), t));
             }
         }
@@ -369,21 +503,20 @@ impl Suite {
             let mut rng =
                 ChaCha8Rng::seed_from_u64(mix(&[seed, *k as u64, *w as u64, hash_str(target)]));
             let mut starts: Vec<(StartPose, f64)> = Vec::new();
+            let mut left_out = Vec::new();
             if e.world_start {
                 let sim = Sim::new(world, 0)
                     .map_err(|err| self.invalid(*line, f(".world"), err.to_string()))?;
                 match sim.shortest_success_path(target) {
                     Some(d) => starts.push((world.robot.start, d)),
-                    None => {
-                        return Err(self.invalid(
-                            *line,
-                            f(".world_start"),
-                            format!(
-                            "{}: no success pose for {target} is reachable from the world's start",
+                    None => left_out.push(self.invalid(
+                        *line,
+                        f(".world_start"),
+                        format!(
+                            "{}: no success pose for {target} is reachable from the world's start; left out",
                             world.name
                         ),
-                        ))
-                    }
+                    )),
                 }
             }
             let wanted = starts.len() + e.starts as usize;
@@ -397,21 +530,23 @@ impl Suite {
                 }
             }
             if starts.is_empty() {
-                return Err(self.invalid(
+                left_out.push(self.invalid(
                     *line,
                     f(""),
                     format!(
-                        "{}: no start pose with a reachable {target} found",
+                        "{}: no start pose with a reachable {target} found; left out",
                         world.name
                     ),
                 ));
             }
-            Ok(starts)
+            Ok((starts, left_out))
         });
         // 4. Episodes, in suite order.
         let mut episodes = Vec::new();
         for ((_, _, world, group, target), starts) in tasks.iter().zip(starts) {
-            for (start, shortest) in starts? {
+            let (starts, left_out) = starts?;
+            warnings.extend(left_out);
+            for (start, shortest) in starts {
                 let mut wd = (**world).clone();
                 wd.robot.start = start;
                 if let Some(m) = self.max_steps {
@@ -429,7 +564,7 @@ impl Suite {
                 });
             }
         }
-        Ok(episodes)
+        Ok(Plan { episodes, warnings })
     }
 }
 

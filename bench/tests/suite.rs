@@ -185,3 +185,91 @@ fn geosem_learning_carries_what_it_learned_to_the_next_episode_of_a_world() {
             .collect::<Vec<_>>()))
     );
 }
+
+#[test]
+fn suite_numbers_beyond_their_limits_are_refused_naming_the_limit() {
+    let e = Suite::from_yaml_str(
+        "entries:\n  - { world: paper-cup, starts: 4000000000 }\n",
+        "s.yaml",
+        None,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.starts_with("s.yaml:2: entries[0].starts:")
+            && e.contains("4000000000")
+            && e.contains("MAX_STARTS")
+            && e.contains(&geosem_bench::suite::MAX_STARTS.to_string()),
+        "{e}"
+    );
+    let e = Suite::from_yaml_str(
+        "name: x\nmin_shortest: .nan\nentries:\n  - { world: paper-cup }\n",
+        "s.yaml",
+        None,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.starts_with("s.yaml:2: min_shortest:") && e.contains("NaN"),
+        "{e}"
+    );
+    let e = Suite::from_yaml_str(
+        "max_steps: 4000000000\nentries:\n  - { world: paper-cup }\n",
+        "s.yaml",
+        None,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.starts_with("s.yaml:1: max_steps:") && e.contains("MAX_STEPS"),
+        "{e}"
+    );
+    // Within each limit, but together too many episodes.
+    let e = Suite::from_yaml_str(
+        "entries:\n  - { generate: { kind: house, seeds: [0, 9000] }, starts: 1000 }\n",
+        "s.yaml",
+        None,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("MAX_EPISODES"), "{e}");
+}
+
+#[test]
+fn a_misspelt_suite_target_is_refused_before_planning_with_a_suggestion() {
+    let e = Suite::from_yaml_str(
+        "entries:\n  - { world: paper-cup, targets: [Cup, bottle] }\n",
+        "s.yaml",
+        None,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.starts_with("s.yaml:2: entries[0].targets[1]:") && e.contains("did you mean Bottle?"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_target_missing_from_one_world_is_a_warning_and_the_rest_is_planned() {
+    // paper-cup has no Laptop; the Cup episodes are still planned.
+    let suite = Suite::from_yaml_str(
+        "entries:\n  - { world: paper-cup, targets: [Cup, Laptop], starts: 1 }\n",
+        "s.yaml",
+        None,
+    )
+    .unwrap();
+    let plan = suite.plan_with_warnings(0).unwrap();
+    assert!(
+        !plan.episodes.is_empty() && plan.episodes.iter().all(|e| e.target == "Cup"),
+        "{:?}",
+        plan.episodes.iter().map(|e| &e.target).collect::<Vec<_>>()
+    );
+    let w: Vec<String> = plan.warnings.iter().map(|w| w.to_string()).collect();
+    assert!(
+        w.len() == 1
+            && w[0].starts_with("s.yaml:2: entries[0].targets")
+            && w[0].contains("no Laptop"),
+        "{w:?}"
+    );
+}
