@@ -6,11 +6,15 @@ use clap::{Parser, Subcommand};
 
 mod cmd;
 
+/// The exit codes, for `--help` (README.md lists the same).
+const EXIT_CODES: &str = "Exit codes:\n  0  success (`run`: the target was found)\n  1  error (bad input, a failed save; `bench`: an episode failed with an error)\n  2  usage error (unknown option, missing argument)\n  3  `run`: the episode ended without finding the target\n  130  `run` interrupted (Ctrl-C), learning saved";
+
 #[derive(Parser)]
 #[command(
     name = "geosem",
     version,
-    about = "Find an object with an RGB camera, semantic knowledge and Datalog rules"
+    about = "Find an object with an RGB camera, semantic knowledge and Datalog rules",
+    after_help = EXIT_CODES
 )]
 struct Cli {
     #[command(subcommand)]
@@ -21,6 +25,7 @@ struct Cli {
 enum Command {
     // Subcommands: one variant per `src/cmd/<name>.rs` module.
     /// Run one simulated episode: a line per step, a summary, and pictures
+    #[command(after_help = EXIT_CODES)]
     Run(cmd::run::RunArgs),
     /// Test the policy rules on YAML fact fixtures
     Rules {
@@ -48,6 +53,7 @@ enum Command {
     /// Watch a simulated episode in the browser: live, then a replay with a step slider (ego view with boxes, GeoSem map, the rule behind each action)
     Watch(cmd::watch::WatchArgs),
     /// Benchmark policies on a suite of episodes: success rate, SPL, time; writes a table, a CSV and a plot
+    #[command(after_help = EXIT_CODES)]
     Bench(cmd::bench::BenchArgs),
     /// Generate worlds: seeded houses and office floors (`world generate --seed N --kind house|office -o FILE`)
     World {
@@ -59,6 +65,10 @@ enum Command {
 fn main() -> std::process::ExitCode {
     match run(Cli::parse()) {
         Ok(()) => std::process::ExitCode::SUCCESS,
+        // The summary said so already; the code tells a script.
+        Err(e) if e.downcast_ref::<cmd::run::NotFound>().is_some() => {
+            std::process::ExitCode::from(cmd::run::NOT_FOUND_EXIT)
+        }
         Err(e) => {
             // The chain of causes, no backtrace: every error names its place.
             eprintln!("error: {e:#}");

@@ -40,7 +40,16 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let policies = PolicyKind::parse_list(&args.policies)?;
     anyhow::ensure!(!policies.is_empty(), "--policies: no policy given");
     let seed = args.seed.unwrap_or(suite.seed);
-    let mut episodes = suite.plan(seed)?;
+    let plan = suite.plan_with_warnings(seed)?;
+    for w in &plan.warnings {
+        eprintln!("warning: {w}");
+    }
+    let mut episodes = plan.episodes;
+    anyhow::ensure!(
+        !episodes.is_empty(),
+        "{}: no episode left to run (see the warnings above)",
+        suite.source_file()
+    );
     if let Some(n) = args.limit {
         episodes.truncate(n);
     }
@@ -93,5 +102,19 @@ pub fn run(args: BenchArgs) -> Result<()> {
         "wall time {wall:.1} s; wrote {0}/summary.md, {0}/episodes.csv, {0}/summary.svg",
         args.out.display()
     );
+    // The tables count an errored run as a failure; a script must still
+    // see that something broke.
+    let errors: Vec<&run::EpisodeRow> = rows.iter().filter(|r| r.error.is_some()).collect();
+    if let Some(first) = errors.first() {
+        anyhow::bail!(
+            "{} of {} episode runs failed with an error (episodes.csv has each); the first: episode {} ({}, {}): {}",
+            errors.len(),
+            rows.len(),
+            first.episode,
+            first.policy,
+            first.world,
+            first.error.as_deref().unwrap_or("")
+        );
+    }
     Ok(())
 }

@@ -127,7 +127,11 @@ pub fn run(cmd: KnowledgeCmd) -> Result<()> {
             target,
             knowledge,
         } => {
-            let e = knowledge.open()?.explain(&object, &target)?;
+            let backend = knowledge.open()?;
+            // `(none)` for a misspelt class would read as "no relation".
+            backend.check_object_or_zone(&object).context("OBJECT")?;
+            backend.check_object_or_zone(&target).context("TARGET")?;
+            let e = backend.explain(&object, &target)?;
             put!("{}", e.to_text(&object, &target));
             Ok(())
         }

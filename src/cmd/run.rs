@@ -113,17 +113,50 @@ pub trait Watcher {
     fn end(&mut self, result: &geosem_sim::EpisodeResult);
 }
 
-pub fn run(args: RunArgs) -> Result<()> {
-    run_watched(args, None)
+/// The exit code of `geosem run` when the episode ran but the target was
+/// not found (the robot gave up, declared found out of view or range, or
+/// ran out of steps). 1 is an error, 2 a usage error (clap's).
+pub const NOT_FOUND_EXIT: u8 = 3;
+
+/// The episode ran to its end without finding the target: not an error
+/// (the summary is printed, the learning saved), but `geosem run` exits with
+/// [`NOT_FOUND_EXIT`] so a script can tell.
+#[derive(Debug)]
+pub struct NotFound;
+
+impl std::fmt::Display for NotFound {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("the target was not found")
+    }
 }
 
-/// [`run`], with a watcher told of every step.
-pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Result<()> {
+impl std::error::Error for NotFound {}
+
+pub fn run(args: RunArgs) -> Result<()> {
+    if run_watched(args, None)? {
+        Ok(())
+    } else {
+        Err(NotFound.into())
+    }
+}
+
+/// [`run`], with a watcher told of every step; `Ok(true)` when the target
+/// was found.
+pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Result<bool> {
     let world = load_world(&args.world)?;
     let target = args.target.clone().unwrap_or_else(|| world.target.clone());
     let (knowledge, learned) = open_knowledge(&args)?;
     // A handle on the store (and the endpoint's journal) the engine takes.
     let store = knowledge.clone();
+    // Nothing moves for a class the knowledge does not know, or one this
+    // world has no instance of.
+    let target_field = match &args.target {
+        Some(_) => "--target".to_string(),
+        None => format!("{}: target", world.source_file()),
+    };
+    knowledge
+        .check_class(&target)
+        .with_context(|| target_field.clone())?;
     let queries = match &args.queries {
         Some(d) => QuerySet::load_dir(d)?,
         None => QuerySet::embedded()?,
@@ -131,6 +164,7 @@ pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Resu
     let mut config = engine_config_for(&world);
     config.learn_online = learned.is_some() || (args.knowledge.is_some() && !args.no_learn);
     let engine = Engine::new(config, knowledge, queries, &target)?;
+    check_target_in_world(&world, &engine, &target).with_context(|| target_field.clone())?;
     say!(
         "geosem: world `{}`, find `{target}` (seed {})",
         world.name,
@@ -225,7 +259,8 @@ pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Resu
             result.steps
         );
     }
-    learning_outcome(&store, &result)
+    learning_outcome(&store, &result)?;
+    Ok(result.success)
 }
 
 /// The run fails when some of its learning is not where it belongs: kept in
@@ -244,6 +279,37 @@ fn learning_outcome(store: &Knowledge, result: &geosem_sim::EpisodeResult) -> Re
         anyhow::bail!("learning: this episode's evidence was not all recorded: {e}");
     }
     Ok(())
+}
+
+/// A target the world has no instance of (nor of a subclass, by the
+/// knowledge's `target_class` rows) could never be found: an error, named
+/// with the classes the world does hold.
+fn check_target_in_world(world: &World, engine: &Engine, target: &str) -> Result<()> {
+    let counting: Vec<String> = engine
+        .knowledge_rows()
+        .get("target_class")
+        .map(|rows| {
+            rows.iter()
+                .filter_map(|r| r.first().and_then(|v| v.as_str().map(str::to_string)))
+                .collect()
+        })
+        .unwrap_or_default();
+    if world
+        .objects
+        .iter()
+        .any(|o| o.class == target || counting.contains(&o.class))
+    {
+        return Ok(());
+    }
+    let mut classes: Vec<&str> = world.objects.iter().map(|o| o.class.as_str()).collect();
+    classes.sort_unstable();
+    classes.dedup();
+    anyhow::bail!(
+        "world `{}` ({}) has no {target} (nor anything that counts as one); its objects: {}",
+        world.name,
+        world.source_file(),
+        classes.join(", ")
+    )
 }
 
 /// Replays the episode's frames (geosem-sim's [`Replay`]: the same frames

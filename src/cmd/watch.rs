@@ -89,6 +89,7 @@ pub fn run(args: WatchArgs) -> Result<()> {
         delay: Duration::from_millis(args.step_ms),
         feed: None,
     };
+    // Found or not, the replay is served: `watch` is for looking.
     super::run::run_watched(args.run, Some(&mut viewer)).context("the watched episode")?;
     if args.exit {
         return Ok(());
