@@ -150,7 +150,10 @@ mod tests {
         assert_eq!(suggest("cup", &k), vec!["Cup".to_string()]);
         assert_eq!(suggest("bottle", &k), vec!["Bottle".to_string()]);
         // No case match: the near ones, nearest first.
-        assert_eq!(suggest("Cop", &k), vec!["Cap".to_string(), "Cup".to_string()]);
+        assert_eq!(
+            suggest("Cop", &k),
+            vec!["Cap".to_string(), "Cup".to_string()]
+        );
     }
 
     #[test]
