@@ -98,6 +98,11 @@ pub fn run(args: Args) -> Result<()> {
             cancel_after,
         }) => {
             let p: NodeParams = load(&file, "geosem")?;
+            // The node refuses an unknown class too, but only says so in
+            // its log: say it here, with the nearest names.
+            geosem_engine::knowledge::Knowledge::embedded()?
+                .check_class(&target)
+                .context("TARGET")?;
             let network = Network::from_env(p.loopback_only)?;
             let mut n = 0usize;
             let out = client::find_object(

@@ -206,6 +206,17 @@ impl GeosemNode {
             mut node,
             context,
         } = self;
+        // The classes a goal may name: the brains reason with the embedded
+        // knowledge, so a class it lacks is refused before anything moves.
+        let known = geosem_engine::knowledge::Knowledge::embedded()
+            .and_then(|k| k.object_classes())
+            .map_err(|e| RosError::Other(format!("cannot read the knowledge's classes: {e}")))?;
+        if let Some(why) = (!params.target.is_empty())
+            .then(|| goal_refusal(&params.target, false, &known))
+            .flatten()
+        {
+            return Err(RosError::Other(format!("target: {why}")));
+        }
         let spinner = node.spinner().map_err(dds_err)?;
         let spin_task = smol::spawn(spinner.spin());
         let shared = Arc::new(Shared::default());
@@ -242,7 +253,7 @@ impl GeosemNode {
         smol::block_on(async {
             let images = image_loop(&image_sub, &shared, &stats).fuse();
             let outcomes = outcome_loop(&outcome_sub, &shared).fuse();
-            let goals = goal_loop(&server, &shared, rx).fuse();
+            let goals = goal_loop(&server, &shared, rx, &known).fuse();
             let shutdown = shutdown.fuse();
             futures::pin_mut!(images, outcomes, goals, shutdown);
             futures::select! {
@@ -414,9 +425,36 @@ async fn outcome_loop(sub: &Subscription<StringMsg>, shared: &Shared) {
     }
 }
 
+/// Why a `find_object` goal for `target` is rejected, `None` to accept it:
+/// another goal is `running`, the class is empty, or `known` (the object
+/// classes of the knowledge) lacks it; then the reason names the nearest
+/// known classes ("did you mean Cup?").
+pub fn goal_refusal(
+    target: &str,
+    running: bool,
+    known: &std::collections::HashSet<String>,
+) -> Option<String> {
+    let target = target.trim();
+    if running {
+        return Some("a goal is running (cancel it first)".into());
+    }
+    if target.is_empty() {
+        return Some("empty target_class".into());
+    }
+    geosem_engine::knowledge::classes::check_in(target, known, "object class")
+        .err()
+        .map(|e| e.to_string())
+}
+
 /// The `find_object` action server: one goal at a time; a goal that comes
-/// while another runs is rejected (cancel the first).
-async fn goal_loop(server: &Server, shared: &Shared, events: smol::channel::Receiver<GoalEvent>) {
+/// while another runs is rejected (cancel the first), and so is one for a
+/// class the knowledge does not know.
+async fn goal_loop(
+    server: &Server,
+    shared: &Shared,
+    events: smol::channel::Receiver<GoalEvent>,
+    known: &std::collections::HashSet<String>,
+) {
     let mut seq = 0u64;
     let mut active: Option<(u64, ExecutingGoalHandle<FindObjectGoal>)> = None;
     let mut results = FuturesUnordered::new();
@@ -425,8 +463,8 @@ async fn goal_loop(server: &Server, shared: &Shared, events: smol::channel::Rece
             g = server.receive_new_goal().fuse() => match g {
                 Ok(handle) => {
                     let target = server.get_new_goal(handle.clone()).map(|g| g.target_class).unwrap_or_default();
-                    if active.is_some() || target.trim().is_empty() {
-                        info!("rejected goal {target:?}: {}", if active.is_some() { "a goal is running" } else { "empty target_class" });
+                    if let Some(why) = goal_refusal(&target, active.is_some(), known) {
+                        warn!("rejected goal {target:?}: {why}");
                         if let Err(e) = server.reject_goal(handle).await {
                             warn!("cannot reject goal: {e:?}");
                         }
@@ -864,4 +902,25 @@ fn advertise<T: serde::Serialize>(
         .create_topic(&dds::name(topic)?, type_name, qos)
         .map_err(dds_err)?;
     node.create_publisher::<T>(&topic, None).map_err(dds_err)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::goal_refusal;
+
+    #[test]
+    fn a_goal_for_an_unknown_class_is_rejected_with_the_nearest_names() {
+        let known = geosem_engine::knowledge::Knowledge::embedded()
+            .and_then(|k| k.object_classes())
+            .unwrap();
+        assert_eq!(goal_refusal("Cup", false, &known), None);
+        assert_eq!(goal_refusal(" Cup ", false, &known), None);
+        let why = goal_refusal("cup", false, &known).unwrap();
+        assert!(why.contains("did you mean Cup?"), "{why}");
+        let why = goal_refusal("Xyzzy", false, &known).unwrap();
+        assert!(why.contains("\"Xyzzy\" is not an object class"), "{why}");
+        assert!(goal_refusal("", false, &known).is_some());
+        let why = goal_refusal("Cup", true, &known).unwrap();
+        assert!(why.contains("a goal is running"), "{why}");
+    }
 }
