@@ -270,7 +270,7 @@ impl Policy for GeosemPolicy {
             let rows = flatten_probabilities(engine.knowledge_rows(), p);
             engine.set_knowledge_rows(rows);
         }
-        let (detector, free) = ego_perception(ep.world);
+        let (detector, free) = ego_perception(ep.world, ep.seed);
         let perception =
             Perception::new(Box::new(detector), Box::new(free), engine.layout().clone());
         self.state = Some((engine, perception));
@@ -288,12 +288,15 @@ impl Policy for GeosemPolicy {
 }
 
 /// The detector and free-space estimator every ego-view policy uses: the
-/// same as `geosem run` (noise-free colour key, default palette).
-fn ego_perception(world: &World) -> (ColourKeyDetector, FloorFreeSpace) {
+/// same as `geosem run` (colour key, default palette), with the world's
+/// detector noise (the suite's or `--noise`, set on the episode's world)
+/// drawn from the episode's seed.
+fn ego_perception(world: &World, seed: u64) -> (ColourKeyDetector, FloorFreeSpace) {
     let palette = Palette::default();
     let floor = palette.floor;
+    let options = ColourKeyOptions::default().with_noise(&world.noise.unwrap_or_default(), seed);
     (
-        ColourKeyDetector::new(palette, ColourKeyOptions::default()),
+        ColourKeyDetector::new(palette, options),
         FloorFreeSpace::new(world.camera, floor),
     )
 }
@@ -433,7 +436,7 @@ impl Policy for FrontierPolicy {
 
     fn start(&mut self, ep: &EpisodeStart<'_>) -> Result<(), PolicyError> {
         let r = &ep.world.robot;
-        let (detector, free) = ego_perception(ep.world);
+        let (detector, free) = ego_perception(ep.world, ep.seed);
         let pose = Lattice::new(r.rotation_step);
         let mut visited = HashSet::new();
         visited.insert((0, 0));
@@ -762,7 +765,7 @@ impl Policy for RandomPolicy {
     }
 
     fn start(&mut self, ep: &EpisodeStart<'_>) -> Result<(), PolicyError> {
-        let (detector, free) = ego_perception(ep.world);
+        let (detector, free) = ego_perception(ep.world, ep.seed);
         self.state = Some(RandomWalk {
             rng: ChaCha8Rng::seed_from_u64(ep.seed ^ 0x7261_6e64_6f6d),
             approach: Approach::new(ep.world, ep.target),

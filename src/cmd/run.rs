@@ -7,8 +7,8 @@ use clap::Args;
 use geosem_engine::knowledge::Knowledge;
 use geosem_engine::{Engine, QuerySet};
 use geosem_sim::{
-    annotate, engine_config_for, run_episode, top_down_of, Annotation, EpisodeOptions, Replay,
-    World,
+    annotate, engine_config_for, run_episode, top_down_of, Annotation, ColourKeyOptions,
+    EpisodeOptions, Replay, World,
 };
 use std::path::{Path, PathBuf};
 
@@ -20,9 +20,12 @@ pub struct RunArgs {
     /// The class to find (default: the world's target)
     #[arg(long)]
     pub target: Option<String>,
-    /// Seed of the simulator's noise
+    /// Seed of the simulated detector's noise (`--noise`, or the world file's `noise:`)
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Detector noise, e.g. `miss=0.2,confusion=0.1,false_positive=0.05` (keys: miss, miss_frames, confusion, false_positive; rates in [0, 1]; `none` for none). Replaces the world file's `noise:`
+    #[arg(long, value_name = "SPEC")]
+    pub noise: Option<geosem_sim::Noise>,
     /// Where to write the pictures
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
@@ -73,6 +76,7 @@ impl Default for RunArgs {
             world: "paper-office".into(),
             target: None,
             seed: 0,
+            noise: None,
             out: PathBuf::from("out"),
             max_steps: None,
             ontology: None,
@@ -165,8 +169,9 @@ pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Resu
     config.learn_online = learned.is_some() || (args.knowledge.is_some() && !args.no_learn);
     let engine = Engine::new(config, knowledge, queries, &target)?;
     check_target_in_world(&world, &engine, &target).with_context(|| target_field.clone())?;
+    let noise = args.noise.or(world.noise).unwrap_or_default();
     say!(
-        "geosem: world `{}`, find `{target}` (seed {})",
+        "geosem: world `{}`, find `{target}` (seed {}, noise {noise})",
         world.name,
         args.seed
     );
@@ -175,7 +180,7 @@ pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Resu
         seed: args.seed,
         max_steps: args.max_steps,
         no_floor_grid: args.no_floor_grid,
-        ..EpisodeOptions::default()
+        detector: ColourKeyOptions::default().with_noise(&noise, args.seed),
     };
     let quiet = args.quiet;
     if let Some(w) = watcher.as_deref_mut() {

@@ -15,7 +15,11 @@
 //! Anything fully hidden has no pixels and is not detected. Two instances of
 //! a class that touch in the image merge into one detection, like a real
 //! detector's NMS would often do. For robustness runs a seeded RNG can drop
-//! detections (miss rate), swap classes (confusion) and add false positives.
+//! detections (misses that last a drawn number of frames), swap classes
+//! (confusion) and add false positives: [`crate::noise::Noise`]. A miss is
+//! kept per class in view: the colour key cannot tell two instances of a
+//! class apart (they share a colour), so with one instance of a class, as a
+//! benchmark's target usually is, a miss is a miss of that object.
 
 use crate::palette::{Palette, Rgb};
 use geosem_engine::{BBox, DetectError, Detection, Detector, RgbImage};
@@ -35,8 +39,11 @@ pub struct ColourKeyOptions {
     pub max_confidence: f32,
     /// Relative size (`sqrt(pixels) / height`) at which the size cue saturates.
     pub full_size: f32,
-    /// Probability that a true detection is dropped.
+    /// Fraction of frames in which a visible object is not reported.
     pub miss_rate: f32,
+    /// Mean length of one miss in frames (geometric, at least 1; 1: each
+    /// frame is drawn on its own).
+    pub miss_frames: f32,
     /// Probability per frame of one spurious detection.
     pub false_positive_rate: f32,
     /// Probability that a detection gets a wrong class.
@@ -53,10 +60,46 @@ impl Default for ColourKeyOptions {
             max_confidence: 0.95,
             full_size: 0.15,
             miss_rate: 0.0,
+            miss_frames: crate::noise::DEFAULT_MISS_FRAMES,
             false_positive_rate: 0.0,
             confusion_rate: 0.0,
             seed: 0,
         }
+    }
+}
+
+impl ColourKeyOptions {
+    /// These options with the rates of `noise` and the noise RNG seeded by `seed`.
+    pub fn with_noise(self, noise: &crate::noise::Noise, seed: u64) -> ColourKeyOptions {
+        ColourKeyOptions {
+            miss_rate: noise.miss,
+            miss_frames: noise.miss_frames,
+            confusion_rate: noise.confusion,
+            false_positive_rate: noise.false_positive,
+            seed,
+            ..self
+        }
+    }
+
+    /// The noise these options carry.
+    pub fn noise(&self) -> crate::noise::Noise {
+        crate::noise::Noise {
+            miss: self.miss_rate,
+            miss_frames: self.miss_frames,
+            confusion: self.confusion_rate,
+            false_positive: self.false_positive_rate,
+        }
+    }
+
+    /// Probability per frame that a miss starts for an object not being
+    /// missed, so that the long-run missed fraction is `miss_rate` with
+    /// misses of mean length `miss_frames`: `f = q m / (q m + 1 - q)`.
+    fn miss_onset(&self) -> f32 {
+        let (f, m) = (self.miss_rate.clamp(0.0, 1.0), self.miss_frames.max(1.0));
+        if f >= 1.0 {
+            return 1.0;
+        }
+        (f / (m * (1.0 - f) + f)).clamp(0.0, 1.0)
     }
 }
 
@@ -70,6 +113,8 @@ pub struct ColourKeyDetector {
     rng: ChaCha8Rng,
     /// Colour to class index + 1 (0: no class), memoised per colour.
     cache: HashMap<Rgb, u16>,
+    /// Per class index: frames the current miss still lasts (0: none).
+    missing: Vec<u32>,
     labels: Vec<u16>,
     stack: Vec<u32>,
 }
@@ -93,6 +138,7 @@ impl ColourKeyDetector {
             options,
             rng,
             cache: HashMap::new(),
+            missing: Vec::new(),
             labels: Vec::new(),
             stack: Vec::new(),
         }
@@ -198,6 +244,18 @@ impl ColourKeyDetector {
         out
     }
 
+    /// Frames a new miss lasts: geometric on 1, 2, ... with mean
+    /// `miss_frames` (no draw when the mean is 1).
+    fn miss_length(&mut self) -> u32 {
+        let m = self.options.miss_frames.max(1.0) as f64;
+        if m <= 1.0 {
+            return 1;
+        }
+        let stay = 1.0 - 1.0 / m;
+        let u: f64 = self.rng.random::<f64>().max(f64::MIN_POSITIVE);
+        (1.0 + (u.ln() / stay.ln()).floor()).clamp(1.0, 1.0e6) as u32
+    }
+
     fn confidence(&self, r: &Region, w: u32, h: u32) -> f32 {
         let o = &self.options;
         let rel = (r.pixels as f32).sqrt() / h.max(1) as f32;
@@ -234,14 +292,23 @@ impl Detector for ColourKeyDetector {
         let regions = self.regions(image);
         let n_classes = self.palette.classes().len();
         let mut out = Vec::new();
-        for r in regions
-            .iter()
-            .filter(|r| r.pixels >= self.options.min_pixels)
-        {
+        let onset = self.options.miss_onset();
+        if self.options.miss_rate > 0.0 && self.missing.len() != n_classes {
+            self.missing.resize(n_classes, 0);
+        }
+        let min_pixels = self.options.min_pixels;
+        for r in regions.iter().filter(|r| r.pixels >= min_pixels) {
             let confidence = self.confidence(r, w, h);
             let mut class = r.class;
-            if self.options.miss_rate > 0.0 && self.rng.random::<f32>() < self.options.miss_rate {
-                continue;
+            if self.options.miss_rate > 0.0 {
+                if self.missing[r.class] > 0 {
+                    continue;
+                }
+                if self.rng.random::<f32>() < onset {
+                    let frames = self.miss_length();
+                    self.missing[r.class] = frames;
+                    continue;
+                }
             }
             if self.options.confusion_rate > 0.0
                 && n_classes > 1
@@ -275,6 +342,10 @@ impl Detector for ColourKeyDetector {
                 confidence: self.rng.random_range(0.3..0.7),
                 bbox: BBox::new(x0, y0, x0 + bw, y0 + bh),
             });
+        }
+        // A frame has passed for every miss, in view or not.
+        for m in self.missing.iter_mut() {
+            *m = m.saturating_sub(1);
         }
         // Highest confidence first; ties by position, so output is deterministic.
         out.sort_by(|a, b| {

@@ -28,6 +28,7 @@ pub mod episode;
 pub mod freespace;
 pub mod generate;
 pub mod geometry;
+pub mod noise;
 pub mod palette;
 pub mod physics;
 pub mod reach;
@@ -47,6 +48,7 @@ pub use episode::{
 };
 pub use freespace::FloorFreeSpace;
 pub use generate::{GenerateError, GenerateOptions, Generator};
+pub use noise::{Noise, NoiseError};
 pub use palette::{Palette, PaletteError, Rgb};
 pub use render::{Frame, Renderer};
 pub use replay::Replay;

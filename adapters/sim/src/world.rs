@@ -339,6 +339,11 @@ pub struct World {
     pub openings: Vec<Gap>,
     #[serde(default)]
     pub objects: Vec<Object>,
+    /// The simulated detector's noise in this world (`noise: { miss: 0.2,
+    /// confusion: 0.1 }`, see [`crate::noise`]); none when absent. A suite's
+    /// or the command line's noise replaces it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise: Option<crate::noise::Noise>,
     /// Classes that count as another for success ("a Mug is a Cup"): filled
     /// by the harness from the knowledge's class hierarchy, not from the file,
     /// so the simulator itself knows no ontology.
@@ -355,6 +360,7 @@ struct SourceMap {
     file: String,
     robot: Option<u32>,
     camera: Option<u32>,
+    noise: Option<u32>,
     rooms: Vec<u32>,
     walls: Vec<u32>,
     doors: Vec<u32>,
@@ -392,6 +398,8 @@ struct WorldFile {
     openings: Vec<Spanned<Gap>>,
     #[serde(default)]
     objects: Vec<Spanned<Object>>,
+    #[serde(default)]
+    noise: Option<Spanned<crate::noise::Noise>>,
 }
 
 fn line_of<T>(s: &Spanned<T>) -> u32 {
@@ -522,6 +530,7 @@ impl World {
         let (objects, object_lines) = split(raw.objects);
         let robot_line = line_of(&raw.robot);
         let camera_line = raw.camera.as_ref().map(line_of);
+        let noise_line = raw.noise.as_ref().map(line_of);
         let name = if raw.name.is_empty() {
             default_name(file)
         } else {
@@ -542,11 +551,13 @@ impl World {
             doors,
             openings,
             objects,
+            noise: raw.noise.map(|n| n.value),
             kinds: Default::default(),
             source: SourceMap {
                 file: file.to_string(),
                 robot: Some(robot_line),
                 camera: camera_line,
+                noise: noise_line,
                 rooms: room_lines,
                 walls: wall_lines,
                 doors: door_lines,
@@ -577,6 +588,7 @@ impl World {
             doors: Vec::new(),
             openings: Vec::new(),
             objects: Vec::new(),
+            noise: None,
             kinds: Default::default(),
             source: SourceMap {
                 file: format!("generated:{name}"),
@@ -828,6 +840,20 @@ impl World {
         positive(self.door_height).map_err(|p| self.invalid(None, top("door_height"), p))?;
         if self.max_steps == 0 {
             return Err(self.invalid(None, top("max_steps"), Problem::NotPositive(0.0)));
+        }
+        if let Some(n) = &self.noise {
+            if let Err(crate::noise::NoiseError::OutOfRange { key, value, .. }) = n.validate() {
+                let range = if key == "miss_frames" {
+                    "1..=1e6"
+                } else {
+                    "0..=1"
+                };
+                return Err(self.invalid(
+                    src.noise,
+                    format!("noise.{key}"),
+                    Problem::OutOfRange { value, range },
+                ));
+            }
         }
         let r = &self.robot;
         let rl = src.robot;

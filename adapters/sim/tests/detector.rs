@@ -113,3 +113,56 @@ fn tiny_images_are_an_error_not_a_panic() {
     assert!(det.detect(&RgbImage::new(1, 1)).is_err());
     assert!(det.detect(&RgbImage::new(0, 0)).is_err());
 }
+
+/// Runs of missed frames of one object seen `frames` times in a row.
+fn miss_runs(options: ColourKeyOptions, frames: usize) -> Vec<usize> {
+    let mut img = RgbImage::from_pixel(64, 48, image::Rgb([0, 0, 0]));
+    paint(&mut img, 10, 10, 30, 30, colour("Cup"));
+    let mut d = ColourKeyDetector::new(geosem_sim::Palette::default(), options);
+    let mut runs = Vec::new();
+    let mut run = 0;
+    for _ in 0..frames {
+        if d.detect(&img).unwrap().is_empty() {
+            run += 1;
+        } else if run > 0 {
+            runs.push(run);
+            run = 0;
+        }
+    }
+    runs
+}
+
+#[test]
+fn a_miss_lasts_a_drawn_number_of_frames_and_keeps_the_missed_fraction() {
+    let frames = 20_000;
+    let persistent = miss_runs(
+        ColourKeyOptions {
+            miss_rate: 0.2,
+            miss_frames: 6.0,
+            seed: 3,
+            ..Default::default()
+        },
+        frames,
+    );
+    let missed: usize = persistent.iter().sum();
+    let fraction = missed as f64 / frames as f64;
+    let mean_run = missed as f64 / persistent.len() as f64;
+    assert!((fraction - 0.2).abs() < 0.03, "missed fraction {fraction}");
+    // Back-to-back misses merge into one run, so a run is a little longer
+    // than one drawn miss.
+    assert!((5.0..8.5).contains(&mean_run), "mean run {mean_run}");
+    // Drawn per frame (mean length 1): the same fraction in short runs.
+    let per_frame = miss_runs(
+        ColourKeyOptions {
+            miss_rate: 0.2,
+            miss_frames: 1.0,
+            seed: 3,
+            ..Default::default()
+        },
+        frames,
+    );
+    let missed: usize = per_frame.iter().sum();
+    let mean_run = missed as f64 / per_frame.len() as f64;
+    assert!((missed as f64 / frames as f64 - 0.2).abs() < 0.03);
+    assert!(mean_run < 1.5, "mean run {mean_run}");
+}
