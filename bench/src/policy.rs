@@ -11,7 +11,7 @@
 //! |---|---|
 //! | `geosem` | the engine: rules/policy.dl over the embedded knowledge |
 //! | `geosem-no-knowledge` | the same rules with every relation probability (`rel`, `target_zone`, `located_at`) flattened to one constant and online learning off: what the knowledge buys |
-//! | `frontier` | nearest-frontier exploration (Yamauchi 1997) on an occupancy grid built from the same RGB floor free space, dead-reckoned on the same lattice |
+//! | `frontier` | nearest-frontier exploration (Yamauchi 1997) on the engine's own floor grid (`geosem_engine::grid::FloorGrid`), built from the same RGB floor free space, dead-reckoned on the same lattice |
 //! | `random` | a random walk |
 //! | `oracle` | the shortest lattice path to the nearest success pose (ground truth) |
 //!
@@ -21,6 +21,7 @@
 //! blocked); a glimpse of it (>= `glimpse_confidence`) makes them turn to it
 //! and drive toward it first.
 
+use geosem_engine::grid::{FloorGrid, State};
 use geosem_engine::knowledge::{Knowledge, KnowledgeError, Value};
 use geosem_engine::{
     Action, DetectError, Detection, Detector, Engine, EngineError, FreeSpace, FreeSpaceEstimator,
@@ -28,13 +29,12 @@ use geosem_engine::{
 };
 use geosem_sim::physics::Lattice;
 use geosem_sim::{
-    engine_config_for, CameraSpec, ColourKeyDetector, ColourKeyOptions, FloorFreeSpace, Palette,
-    Sim, SimError, World,
+    engine_config_for, ColourKeyDetector, ColourKeyOptions, FloorFreeSpace, Palette, Sim, SimError,
+    World,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use std::cmp::Reverse;
-use std::collections::{BinaryHeap, HashMap, HashSet, VecDeque};
+use std::collections::{HashSet, VecDeque};
 use std::fmt;
 use std::str::FromStr;
 
@@ -391,17 +391,14 @@ fn turns(from: u8, to: u8, headings: u8) -> Vec<Action> {
 
 // ---------------------------------------------------------------- frontier
 
-/// Range up to which the floor boundary is trusted, metres.
-const RANGE: f32 = 3.0;
-/// Every how many image columns a ray is cast into the grid.
-const COLUMN_STRIDE: usize = 4;
-
-/// Nearest-frontier exploration (Yamauchi 1997): an occupancy grid in the
-/// start frame from the floor boundary of each image column
-/// ([`FloorFreeSpace::column_distances`], the estimator geosem reads per
-/// area), frontiers are known-free lattice cells next to unknown ones, and
-/// the robot drives the cheapest lattice path (time of turns and moves) to
-/// the nearest frontier, facing the unknown. Blocked moves are remembered.
+/// Nearest-frontier exploration (Yamauchi 1997) on the engine's own floor
+/// grid ([`FloorGrid`]): the floor boundary of each image column
+/// ([`FloorFreeSpace::column_distances`], the estimator geosem reads) is
+/// cast into the same occupancy grid geosem builds, frontiers are known
+/// floor facing unknown floor, and the robot drives the grid's cheapest
+/// lattice path (time of turns and moves) to the nearest one. One
+/// implementation of ray casting and frontier search for both: what differs
+/// between `frontier` and `geosem` is the choice, not the geometry.
 #[derive(Default)]
 pub struct FrontierPolicy {
     state: Option<Frontier>,
@@ -411,18 +408,15 @@ struct Frontier {
     approach: Approach,
     detector: ColourKeyDetector,
     free: FloorFreeSpace,
-    camera: CameraSpec,
-    step: f32,
-    res: f32,
+    hfov_deg: f64,
     pose: Lattice,
     last: Option<Action>,
-    /// (free hits, occupied hits) per grid cell.
-    grid: HashMap<(i32, i32), (u16, u16)>,
-    blocked: HashSet<((i32, i32), (i32, i32))>,
-    visited: HashSet<(i32, i32)>,
+    grid: FloorGrid,
+    /// Forward moves that were blocked (from, to): the approach stops at a
+    /// target it bumped into.
+    bumped: HashSet<((i32, i32), (i32, i32))>,
     plan: VecDeque<Action>,
-    goal: Option<(i32, i32, u8)>,
-    done_goals: HashSet<(i32, i32, u8)>,
+    goal: Option<State>,
     scan_left: u32,
     idle_turns: u32,
     turn_s: f64,
@@ -437,28 +431,23 @@ impl Policy for FrontierPolicy {
     fn start(&mut self, ep: &EpisodeStart<'_>) -> Result<(), PolicyError> {
         let r = &ep.world.robot;
         let (detector, free) = ego_perception(ep.world, ep.seed);
+        let config = engine_config_for(ep.world);
         let pose = Lattice::new(r.rotation_step);
-        let mut visited = HashSet::new();
-        visited.insert((0, 0));
         self.state = Some(Frontier {
             approach: Approach::new(ep.world, ep.target),
             detector,
             free,
-            camera: ep.world.camera,
-            step: r.step,
-            res: r.step * 0.5,
+            hfov_deg: config.hfov_deg,
+            grid: FloorGrid::new(pose.headings, config.step_m, config.robot_radius_m),
             scan_left: pose.headings as u32,
             pose,
             last: None,
-            grid: HashMap::new(),
-            blocked: HashSet::new(),
-            visited,
+            bumped: HashSet::new(),
             plan: VecDeque::new(),
             goal: None,
-            done_goals: HashSet::new(),
             idle_turns: 0,
-            turn_s: (r.rotation_step / r.angular_speed) as f64,
-            move_s: (r.step / r.linear_speed) as f64,
+            turn_s: config.turn_s,
+            move_s: config.move_s,
         });
         Ok(())
     }
@@ -472,14 +461,12 @@ impl Policy for FrontierPolicy {
     }
 }
 
-/// A lattice cell and heading.
-type LatticeState = (i32, i32, u8);
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum CellState {
-    Unknown,
-    Free,
-    Occupied,
+fn pose_of(l: Lattice) -> Pose {
+    Pose {
+        x: l.i,
+        y: l.j,
+        heading: l.heading,
+    }
 }
 
 impl Frontier {
@@ -487,17 +474,22 @@ impl Frontier {
         let before = (self.pose.i, self.pose.j);
         if let (Some(Action::Forward), Outcome::Blocked) = (self.last, outcome) {
             let ahead = self.pose.moved(1);
-            self.blocked.insert((before, (ahead.i, ahead.j)));
+            self.bumped.insert((before, (ahead.i, ahead.j)));
+            self.grid.block(pose_of(self.pose));
             self.plan.clear();
         }
         self.pose = reckon(self.pose, self.last, outcome);
-        self.visited.insert((self.pose.i, self.pose.j));
+        self.grid.arrive(pose_of(self.pose));
         let dets = self.detector.detect(image)?;
         let fs = self.free.estimate(image, &self.approach.layout);
-        self.integrate(image);
+        let (w, h) = image.dimensions();
+        let columns = self.free.column_distances(image);
+        let blind = self.free.blind_distance(w, h) as f64;
+        self.grid
+            .integrate(pose_of(self.pose), &columns, self.hfov_deg, blind);
         let here = (self.pose.i, self.pose.j);
         let ahead = self.pose.moved(1);
-        let blocked_ahead = self.blocked.contains(&(here, (ahead.i, ahead.j)));
+        let blocked_ahead = self.bumped.contains(&(here, (ahead.i, ahead.j)));
         let action = match self
             .approach
             .decide(&dets, &fs, image.dimensions(), blocked_ahead)
@@ -520,21 +512,24 @@ impl Frontier {
         }
         let here = (self.pose.i, self.pose.j, self.pose.heading);
         if self.goal == Some(here) {
-            self.done_goals.insert(here);
+            self.grid.done(here);
             self.goal = None;
             self.plan.clear();
         }
         let valid = match self.plan.front() {
-            Some(Action::Forward) => {
-                let a = self.pose.moved(1);
-                self.passable((self.pose.i, self.pose.j), (a.i, a.j))
-            }
+            Some(Action::Forward) => self.grid.passable_ahead(pose_of(self.pose)),
             Some(_) => true,
             None => false,
         };
         if !valid {
             self.plan.clear();
-            self.replan();
+            match self.grid.plan(pose_of(self.pose), self.turn_s, self.move_s) {
+                Some(p) => {
+                    self.plan = p.steps;
+                    self.goal = Some(p.goal);
+                }
+                None => self.goal = None,
+            }
         }
         match self.plan.pop_front() {
             Some(a) => {
@@ -547,196 +542,6 @@ impl Frontier {
             }
             None => Action::Stop(StopReason::NotFound),
         }
-    }
-
-    fn cell_of(&self, x: f32, y: f32) -> (i32, i32) {
-        ((x / self.res).floor() as i32, (y / self.res).floor() as i32)
-    }
-
-    fn state_of(&self, c: (i32, i32)) -> CellState {
-        match self.grid.get(&c) {
-            None => CellState::Unknown,
-            Some(&(f, o)) if o > 0 && 2 * o as u32 >= f as u32 => CellState::Occupied,
-            Some(&(f, _)) if f > 0 => CellState::Free,
-            Some(_) => CellState::Unknown,
-        }
-    }
-
-    fn node_xy(&self, n: (i32, i32)) -> (f32, f32) {
-        (n.0 as f32 * self.step, n.1 as f32 * self.step)
-    }
-
-    /// Rays of the image's floor boundary into the grid.
-    fn integrate(&mut self, image: &RgbImage) {
-        let (w, h) = image.dimensions();
-        let cols = self.free.column_distances(image);
-        let f = self.camera.focal_px(w);
-        let blind = self.free.blind_distance(w, h);
-        let (px, py) = self.node_xy((self.pose.i, self.pose.j));
-        let yaw = self.pose.heading_angle();
-        let mut free_cells = Vec::new();
-        let mut occ_cells = Vec::new();
-        for u in (0..w as usize).step_by(COLUMN_STRIDE) {
-            let a = yaw - ((u as f32 + 0.5 - w as f32 * 0.5) / f).atan();
-            let (c, s) = (a.cos(), a.sin());
-            let d = cols[u];
-            let (free_to, occ_at) = if d <= 0.0 {
-                (0.0, Some(blind * 0.8))
-            } else if !d.is_finite() || d > RANGE {
-                (RANGE, None)
-            } else {
-                ((d - 0.05).max(0.0), Some(d + 0.05))
-            };
-            let mut t = 0.0;
-            let dt = self.res * 0.5;
-            while t <= free_to {
-                free_cells.push(self.cell_of(px + c * t, py + s * t));
-                t += dt;
-            }
-            if let Some(o) = occ_at {
-                occ_cells.push(self.cell_of(px + c * o, py + s * o));
-            }
-        }
-        free_cells.sort_unstable();
-        free_cells.dedup();
-        occ_cells.sort_unstable();
-        occ_cells.dedup();
-        for c in free_cells {
-            let e = self.grid.entry(c).or_insert((0, 0));
-            e.0 = e.0.saturating_add(1);
-        }
-        for c in occ_cells {
-            let e = self.grid.entry(c).or_insert((0, 0));
-            e.1 = e.1.saturating_add(1);
-        }
-        // The robot stands here: its cell is floor.
-        let c = self.cell_of(px, py);
-        let e = self.grid.entry(c).or_insert((0, 0));
-        e.0 = e.0.saturating_add(2);
-    }
-
-    /// Known floor at a lattice node, no obstacle within the robot's radius.
-    fn traversable(&self, n: (i32, i32), cache: &mut HashMap<(i32, i32), bool>) -> bool {
-        if let Some(&t) = cache.get(&n) {
-            return t;
-        }
-        let (x, y) = self.node_xy(n);
-        let c = self.cell_of(x, y);
-        let t = (self.visited.contains(&n) || self.state_of(c) == CellState::Free) && {
-            let r = 0.22;
-            let k = (r / self.res).ceil() as i32;
-            let mut ok = true;
-            'scan: for di in -k..=k {
-                for dj in -k..=k {
-                    let q = (c.0 + di, c.1 + dj);
-                    if self.state_of(q) != CellState::Occupied {
-                        continue;
-                    }
-                    // Distance from the node to the nearest point of the cell.
-                    let (qx0, qy0) = (q.0 as f32 * self.res, q.1 as f32 * self.res);
-                    let dx = (qx0 - x).max(x - (qx0 + self.res)).max(0.0);
-                    let dy = (qy0 - y).max(y - (qy0 + self.res)).max(0.0);
-                    if (dx * dx + dy * dy).sqrt() < r {
-                        ok = false;
-                        break 'scan;
-                    }
-                }
-            }
-            ok
-        };
-        cache.insert(n, t);
-        t
-    }
-
-    fn passable(&self, a: (i32, i32), b: (i32, i32)) -> bool {
-        let mut cache = HashMap::new();
-        !self.blocked.contains(&(a, b)) && self.traversable(b, &mut cache)
-    }
-
-    /// Dijkstra over (node, heading) in seconds to the nearest frontier
-    /// state: a known-free node facing an unknown neighbour.
-    fn replan(&mut self) {
-        let n = self.pose.headings;
-        let start = (self.pose.i, self.pose.j, self.pose.heading);
-        let mut cache = HashMap::new();
-        let mut best: HashMap<(i32, i32, u8), u64> = HashMap::new();
-        let mut prev: HashMap<LatticeState, (LatticeState, Action)> = HashMap::new();
-        let mut heap = BinaryHeap::new();
-        best.insert(start, 0);
-        heap.push(Reverse((0u64, start)));
-        let ms = |s: f64| (s * 1000.0).round() as u64;
-        let mut found = None;
-        let mut expanded = 0usize;
-        while let Some(Reverse((cost, st))) = heap.pop() {
-            if best.get(&st).is_some_and(|&b| b < cost) {
-                continue;
-            }
-            expanded += 1;
-            if expanded > 200_000 {
-                break;
-            }
-            let l = Lattice {
-                i: st.0,
-                j: st.1,
-                heading: st.2,
-                headings: n,
-            };
-            let ahead = l.moved(1);
-            let node = (st.0, st.1);
-            if st != start && !self.done_goals.contains(&st) {
-                let (ax, ay) = self.node_xy((ahead.i, ahead.j));
-                if self.state_of(self.cell_of(ax, ay)) == CellState::Unknown
-                    && !self.visited.contains(&(ahead.i, ahead.j))
-                {
-                    found = Some(st);
-                    break;
-                }
-            }
-            let diagonal = ahead.i != st.0 && ahead.j != st.1;
-            let mut edges = vec![
-                (
-                    (st.0, st.1, l.turned(1).heading),
-                    Action::RotateLeft,
-                    ms(self.turn_s),
-                ),
-                (
-                    (st.0, st.1, l.turned(-1).heading),
-                    Action::RotateRight,
-                    ms(self.turn_s),
-                ),
-            ];
-            let next = (ahead.i, ahead.j);
-            if !self.blocked.contains(&(node, next)) && self.traversable(next, &mut cache) {
-                let c = if diagonal {
-                    self.move_s * std::f64::consts::SQRT_2
-                } else {
-                    self.move_s
-                };
-                edges.push(((next.0, next.1, st.2), Action::Forward, ms(c)));
-            }
-            for (to, a, c) in edges {
-                let nc = cost + c;
-                if best.get(&to).is_none_or(|&b| nc < b) {
-                    best.insert(to, nc);
-                    prev.insert(to, (st, a));
-                    heap.push(Reverse((nc, to)));
-                }
-            }
-        }
-        let Some(goal) = found else {
-            self.goal = None;
-            return;
-        };
-        let mut actions = Vec::new();
-        let mut cur = goal;
-        while cur != start {
-            let Some(&(p, a)) = prev.get(&cur) else { break };
-            actions.push(a);
-            cur = p;
-        }
-        actions.reverse();
-        self.plan = actions.into();
-        self.goal = Some(goal);
     }
 }
 
