@@ -1,8 +1,15 @@
 //! Reports of a benchmark run: per-policy summaries, a Markdown table (with
-//! a breakdown per world group and per end reason), a CSV with one row per
-//! episode, and an SVG bar chart of success rate, SPL and SoftSPL per policy.
+//! a breakdown per world group, per target class and per end reason, for
+//! each suite of the run), a CSV with one row per episode, and an SVG bar
+//! chart of success rate, SPL and SoftSPL per policy.
+//!
+//! Every success rate comes with its 95% Wilson score interval and every
+//! SPL with a 95% percentile bootstrap interval (2000 resamples of the
+//! episodes, a fixed seed: the same rows give the same interval).
 
 use crate::run::{EndReason, EpisodeRow};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
@@ -16,7 +23,11 @@ pub struct PolicySummary {
     pub policy: String,
     pub episodes: usize,
     pub success_rate: f64,
+    /// 95% Wilson score interval of the success rate.
+    pub success_ci: (f64, f64),
     pub spl: f64,
+    /// 95% bootstrap interval of the mean SPL.
+    pub spl_ci: (f64, f64),
     pub soft_spl: f64,
     pub distance_to_goal: f64,
     pub steps: f64,
@@ -45,6 +56,41 @@ fn quantile(sorted: &[u32], q: f64) -> u32 {
     sorted[k]
 }
 
+/// The 95% Wilson score interval of `k` successes in `n` trials
+/// (`(0, 0)` for no trials).
+pub fn wilson(k: usize, n: usize) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 0.0);
+    }
+    let z = 1.959_963_984_540_054_f64;
+    let (n, p) = (n as f64, k as f64 / n as f64);
+    let z2 = z * z;
+    let denom = 1.0 + z2 / n;
+    let centre = (p + z2 / (2.0 * n)) / denom;
+    let half = z * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt() / denom;
+    ((centre - half).max(0.0), (centre + half).min(1.0))
+}
+
+/// Resamples of [`bootstrap_mean`].
+pub const BOOTSTRAP_RESAMPLES: usize = 2000;
+/// Seed of [`bootstrap_mean`]: fixed, so a report is reproducible.
+pub const BOOTSTRAP_SEED: u64 = 0x5350_4c5f_4349;
+
+/// The 95% percentile bootstrap interval of the mean of `xs`.
+pub fn bootstrap_mean(xs: &[f64]) -> (f64, f64) {
+    if xs.is_empty() {
+        return (0.0, 0.0);
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(BOOTSTRAP_SEED);
+    let n = xs.len();
+    let mut means: Vec<f64> = (0..BOOTSTRAP_RESAMPLES)
+        .map(|_| (0..n).map(|_| xs[rng.random_range(0..n)]).sum::<f64>() / n as f64)
+        .collect();
+    means.sort_by(f64::total_cmp);
+    let at = |q: f64| means[((q * (means.len() - 1) as f64).round() as usize).min(means.len() - 1)];
+    (at(0.025), at(0.975))
+}
+
 /// Decision latency p50 and p99 of one episode, microseconds.
 pub fn latency_p50_p99(latencies: &[u32]) -> (u32, u32) {
     let mut v = latencies.to_vec();
@@ -70,11 +116,14 @@ pub fn summarize(rows: &[EpisodeRow]) -> Vec<PolicySummary> {
                 .collect();
             lat.sort_unstable();
             let total_s: f64 = lat.iter().map(|&u| u as f64 * 1e-6).sum();
+            let spls: Vec<f64> = rs.iter().map(|r| r.spl()).collect();
             PolicySummary {
                 policy: p.to_string(),
                 episodes: rs.len(),
                 success_rate: mean(rs.iter().map(|r| r.success as u8 as f64)),
-                spl: mean(rs.iter().map(|r| r.spl())),
+                success_ci: wilson(rs.iter().filter(|r| r.success).count(), rs.len()),
+                spl: mean(spls.iter().copied()),
+                spl_ci: bootstrap_mean(&spls),
                 soft_spl: mean(rs.iter().map(|r| r.soft_spl())),
                 distance_to_goal: mean(rs.iter().map(|r| r.distance_to_goal)),
                 steps: mean(rs.iter().map(|r| r.steps as f64)),
@@ -95,16 +144,20 @@ pub fn summarize(rows: &[EpisodeRow]) -> Vec<PolicySummary> {
 /// The summary table in Markdown.
 pub fn summary_table(summaries: &[PolicySummary]) -> String {
     let mut s = String::new();
-    s.push_str("| policy | episodes | SR | SPL | SoftSPL | dist. to goal (m) | steps | sim. s | decisions/s | decision p50 (us) | p99 (us) |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("| policy | episodes | SR | SR 95% CI | SPL | SPL 95% CI | SoftSPL | dist. to goal (m) | steps | sim. s | decisions/s | decision p50 (us) | p99 (us) |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for p in summaries {
         let _ = writeln!(
             s,
-            "| {} | {} | {:.3} | {:.3} | {:.3} | {:.2} | {:.1} | {:.1} | {:.0} | {} | {} |",
+            "| {} | {} | {:.3} | [{:.3}, {:.3}] | {:.3} | [{:.3}, {:.3}] | {:.3} | {:.2} | {:.1} | {:.1} | {:.0} | {} | {} |",
             p.policy,
             p.episodes,
             p.success_rate,
+            p.success_ci.0,
+            p.success_ci.1,
             p.spl,
+            p.spl_ci.0,
+            p.spl_ci.1,
             p.soft_spl,
             p.distance_to_goal,
             p.steps,
@@ -150,6 +203,53 @@ pub fn group_table(rows: &[EpisodeRow]) -> String {
     s
 }
 
+/// SR (with its Wilson interval) and SPL per target class (rows) and
+/// policy (columns).
+pub fn class_table(rows: &[EpisodeRow]) -> String {
+    let policies: Vec<String> = summarize(rows).into_iter().map(|p| p.policy).collect();
+    let mut classes: BTreeMap<&str, usize> = BTreeMap::new();
+    for r in rows.iter().filter(|r| Some(&r.policy) == policies.first()) {
+        *classes.entry(&r.target).or_insert(0) += 1;
+    }
+    let mut s = String::from("| target | episodes |");
+    for p in &policies {
+        let _ = write!(s, " {p} SR [95% CI] / SPL |");
+    }
+    s.push('\n');
+    s.push_str(&"|---".repeat(policies.len() + 2));
+    s.push_str("|\n");
+    for (c, n) in &classes {
+        let _ = write!(s, "| {c} | {n} |");
+        for p in &policies {
+            let rs: Vec<&EpisodeRow> = rows
+                .iter()
+                .filter(|r| &r.policy == p && r.target == *c)
+                .collect();
+            let k = rs.iter().filter(|r| r.success).count();
+            let (lo, hi) = wilson(k, rs.len());
+            let _ = write!(
+                s,
+                " {:.2} [{lo:.2}, {hi:.2}] / {:.2} |",
+                mean(rs.iter().map(|r| r.success as u8 as f64)),
+                mean(rs.iter().map(|r| r.spl()))
+            );
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// The suites of `rows`, in the order they first appear.
+pub fn suites(rows: &[EpisodeRow]) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for r in rows {
+        if !out.contains(&r.suite) {
+            out.push(r.suite.clone());
+        }
+    }
+    out
+}
+
 /// How episodes ended, per policy.
 pub fn end_table(rows: &[EpisodeRow]) -> String {
     let policies: Vec<String> = summarize(rows).into_iter().map(|p| p.policy).collect();
@@ -179,15 +279,32 @@ pub fn end_table(rows: &[EpisodeRow]) -> String {
     s
 }
 
-/// The whole Markdown report.
-pub fn markdown(title: &str, rows: &[EpisodeRow]) -> String {
-    let summaries = summarize(rows);
-    let mut s = format!("# {title}\n\n");
-    s.push_str(&summary_table(&summaries));
-    s.push_str("\nSR: success rate. SPL: success weighted by (shortest lattice path / max(path, shortest)). SoftSPL: progress toward the nearest success pose weighted the same way. Distance to goal: geodesic lattice distance left at the end. Simulated seconds: motion plus decision time.\n\n## Per world\n\n");
+/// The tables of one suite's rows; `h` is the heading level of its sections.
+fn suite_sections(s: &mut String, rows: &[EpisodeRow], h: &str) {
+    s.push_str(&summary_table(&summarize(rows)));
+    let _ = write!(s, "\n{h} Per world\n\n");
     s.push_str(&group_table(rows));
-    s.push_str("\n## How episodes ended\n\n");
+    let _ = write!(s, "\n{h} Per target class\n\n");
+    s.push_str(&class_table(rows));
+    let _ = write!(s, "\n{h} How episodes ended\n\n");
     s.push_str(&end_table(rows));
+}
+
+/// The whole Markdown report: the tables of each suite in the run.
+pub fn markdown(title: &str, rows: &[EpisodeRow]) -> String {
+    let mut s = format!("# {title}\n\n");
+    let names = suites(rows);
+    if names.len() <= 1 {
+        suite_sections(&mut s, rows, "##");
+    } else {
+        for name in &names {
+            let rs: Vec<EpisodeRow> = rows.iter().filter(|r| &r.suite == name).cloned().collect();
+            let _ = write!(s, "## Suite `{name}`\n\n");
+            suite_sections(&mut s, &rs, "###");
+            s.push('\n');
+        }
+    }
+    s.push_str("\nSR: success rate, with its 95% Wilson score interval. SPL: success weighted by (shortest lattice path / max(path, shortest)), with a 95% percentile bootstrap interval (2000 resamples, fixed seed). SoftSPL: progress toward the nearest success pose weighted the same way. Distance to goal: geodesic lattice distance left at the end. Simulated seconds: motion plus decision time.\n");
     let errors: Vec<&EpisodeRow> = rows.iter().filter(|r| r.error.is_some()).collect();
     if !errors.is_empty() {
         s.push_str("\n## Errors\n\n");
@@ -217,14 +334,14 @@ fn csv_field(s: &str) -> String {
 /// only ones that change between identical runs.
 pub fn csv(rows: &[EpisodeRow]) -> String {
     let mut s = String::from(
-        "policy,episode,world,group,target,seed,start_x,start_y,start_yaw,success,spl,soft_spl,distance_to_goal,steps,motion_seconds,sim_seconds,path_length,shortest,target_seen,decision_p50_us,decision_p99_us,failure_reason,error,actions\n",
+        "policy,episode,world,group,target,seed,start_x,start_y,start_yaw,success,spl,soft_spl,distance_to_goal,steps,motion_seconds,sim_seconds,path_length,shortest,target_seen,decision_p50_us,decision_p99_us,failure_reason,error,actions,suite\n",
     );
     for r in rows {
         let (p50, p99) = latency_p50_p99(&r.latencies_us);
         let failure = if r.success { "" } else { r.end.name() };
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{:.2},{:.2},{:.0},{},{:.4},{:.4},{:.3},{},{:.2},{:.2},{:.3},{:.3},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{:.2},{:.2},{:.0},{},{:.4},{:.4},{:.3},{},{:.2},{:.2},{:.3},{:.3},{},{},{},{},{},{},{}",
             csv_field(&r.policy),
             r.episode,
             csv_field(&r.world),
@@ -248,13 +365,15 @@ pub fn csv(rows: &[EpisodeRow]) -> String {
             p99,
             failure,
             csv_field(r.error.as_deref().unwrap_or("")),
-            r.actions
+            r.actions,
+            csv_field(&r.suite)
         );
     }
     s
 }
 
-/// Grouped bars (SR, SPL, SoftSPL) per policy, as a self-contained SVG.
+/// Grouped bars (SR, SPL, SoftSPL) per policy, as a self-contained SVG;
+/// SR and SPL carry their 95% intervals as error bars.
 pub fn svg(title: &str, summaries: &[PolicySummary]) -> String {
     let (w, h) = (140.0 + 130.0 * summaries.len() as f64, 360.0);
     let (left, top, bottom) = (60.0, 50.0, 300.0);
@@ -287,20 +406,39 @@ pub fn svg(title: &str, summaries: &[PolicySummary]) -> String {
     ];
     for (i, p) in summaries.iter().enumerate() {
         let x0 = left + 20.0 + 130.0 * i as f64;
-        for (j, ((_, colour), v)) in series
+        let cis = [Some(p.success_ci), Some(p.spl_ci), None];
+        for (j, (((_, colour), v), ci)) in series
             .iter()
             .zip([p.success_rate, p.spl, p.soft_spl])
+            .zip(cis)
             .enumerate()
         {
             let bh = v.clamp(0.0, 1.0) * plot_h;
             let x = x0 + 32.0 * j as f64;
+            // The label sits above the bar, or above its interval.
+            let label_y = bottom - ci.map_or(v, |c| c.1.max(v)).clamp(0.0, 1.0) * plot_h - 3.0;
             let _ = writeln!(
                 s,
-                "<rect x=\"{x:.1}\" y=\"{:.1}\" width=\"28\" height=\"{bh:.1}\" fill=\"{colour}\"/><text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\" font-size=\"10\">{v:.2}</text>",
+                "<rect x=\"{x:.1}\" y=\"{:.1}\" width=\"28\" height=\"{bh:.1}\" fill=\"{colour}\"/><text x=\"{:.1}\" y=\"{label_y:.1}\" text-anchor=\"middle\" font-size=\"10\">{v:.2}</text>",
                 bottom - bh,
                 x + 14.0,
-                bottom - bh - 3.0
             );
+            // The 95% interval as an error bar.
+            if let Some((lo, hi)) = ci {
+                let (ylo, yhi) = (
+                    bottom - lo.clamp(0.0, 1.0) * plot_h,
+                    bottom - hi.clamp(0.0, 1.0) * plot_h,
+                );
+                let xm = x + 14.0;
+                let _ = writeln!(
+                    s,
+                    "<path d=\"M{xm:.1} {ylo:.1}V{yhi:.1}M{:.1} {ylo:.1}H{:.1}M{:.1} {yhi:.1}H{:.1}\" stroke=\"#222\" stroke-width=\"1.2\" fill=\"none\"/>",
+                    xm - 5.0,
+                    xm + 5.0,
+                    xm - 5.0,
+                    xm + 5.0
+                );
+            }
         }
         let _ = writeln!(
             s,

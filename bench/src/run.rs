@@ -55,6 +55,8 @@ impl EndReason {
 pub struct EpisodeRow {
     pub policy: String,
     pub episode: usize,
+    /// The suite the episode belongs to.
+    pub suite: String,
     pub world: String,
     pub group: String,
     pub target: String,
@@ -124,6 +126,7 @@ fn run_with(kind: PolicyKind, policy: &mut dyn Policy, episode: &Episode) -> Epi
     let mut row = EpisodeRow {
         policy: kind.name().to_string(),
         episode: episode.index,
+        suite: episode.suite.clone(),
         world: world.name.clone(),
         group: episode.group.clone(),
         target: episode.target.clone(),

@@ -12,6 +12,11 @@
 //!   - { generate: { kind: house, seeds: [1, 4], rooms: [3, 10] }, starts: 1 }
 //! ```
 //!
+//! A suite may set the detector noise of all its episodes
+//! (`noise: { confusion: 0.2 }`, the keys of [`geosem_sim::noise`]); it
+//! replaces a world file's own `noise:`, and `geosem bench --noise` replaces
+//! both.
+//!
 //! A generated world is `geosem world generate --seed S --kind K --rooms R`
 //! exactly, so any episode can be re-run by hand. Start poses are drawn
 //! with [`geosem_sim::generate::sample_start`] (grid point, reachable success
@@ -29,6 +34,13 @@ use std::sync::Arc;
 
 /// The default suite (`bench/suites/default.yaml`), embedded.
 pub const DEFAULT_SUITE_YAML: &str = include_str!("../suites/default.yaml");
+/// The wide suite (`bench/suites/wide.yaml`), embedded: one target
+/// instance, targets on shelves and cabinets, apartments and long
+/// corridor floors, sixteen target classes.
+pub const WIDE_SUITE_YAML: &str = include_str!("../suites/wide.yaml");
+/// The embedded suites by name.
+pub const EMBEDDED_SUITES: [(&str, &str); 2] =
+    [("default", DEFAULT_SUITE_YAML), ("wide", WIDE_SUITE_YAML)];
 
 /// At most this many start poses per world and target (`starts`).
 pub const MAX_STARTS: u32 = 1_000;
@@ -79,6 +91,8 @@ struct SuiteFile {
     max_steps: Option<u32>,
     #[serde(default = "default_min_shortest")]
     min_shortest: f32,
+    #[serde(default)]
+    noise: Option<Spanned<geosem_sim::Noise>>,
     entries: Vec<Spanned<Entry>>,
 }
 
@@ -120,6 +134,10 @@ struct GenerateSpec {
     /// generator when absent.
     #[serde(default)]
     rooms: Option<[u32; 2]>,
+    /// Target classes cycled over the seeds (`--target` of `geosem world
+    /// generate`); drawn by the generator when absent.
+    #[serde(default)]
+    targets: Vec<String>,
 }
 
 /// A planned suite: its episodes, and what was left out and why (a target
@@ -139,6 +157,9 @@ pub struct Suite {
     pub seed: u64,
     pub max_steps: Option<u32>,
     pub min_shortest: f32,
+    /// Detector noise for every episode (replaces the worlds' own).
+    pub noise: Option<geosem_sim::Noise>,
+    noise_line: u32,
     file: String,
     base: Option<PathBuf>,
     entries: Vec<(u32, Entry)>,
@@ -164,6 +185,8 @@ fn top_level_line(src: &str, key: &str) -> u32 {
 pub struct Episode {
     /// Position in the suite, from 0.
     pub index: usize,
+    /// The suite's name (several suites can run in one bench).
+    pub suite: String,
     pub world: Arc<World>,
     /// For tables: the embedded world's name, or `generated-house` etc.
     pub group: String,
@@ -177,6 +200,22 @@ impl Suite {
     /// The embedded default suite.
     pub fn default_suite() -> Result<Suite, SuiteError> {
         Suite::from_yaml_str(DEFAULT_SUITE_YAML, "bench/suites/default.yaml", None)
+    }
+
+    /// An embedded suite by name (`default`, `wide`).
+    pub fn embedded(name: &str) -> Option<Result<Suite, SuiteError>> {
+        EMBEDDED_SUITES
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(n, src)| Suite::from_yaml_str(src, &format!("bench/suites/{n}.yaml"), None))
+    }
+
+    /// An embedded suite's name or a suite file.
+    pub fn resolve(name_or_path: &str) -> Result<Suite, SuiteError> {
+        match Suite::embedded(name_or_path) {
+            Some(s) if !Path::new(name_or_path).exists() => s,
+            _ => Suite::load(name_or_path),
+        }
     }
 
     /// Reads a suite file; world files in it are relative to its directory.
@@ -212,11 +251,17 @@ impl Suite {
                 .unwrap_or("suite")
                 .to_string()
         });
+        let noise_line = raw
+            .noise
+            .as_ref()
+            .map_or(0, |n| n.referenced.line().min(u32::MAX as u64) as u32);
         let suite = Suite {
             name,
             seed: raw.seed,
             max_steps: raw.max_steps,
             min_shortest: raw.min_shortest,
+            noise: raw.noise.map(|n| n.value),
+            noise_line,
             file: file.to_string(),
             base,
             entries: raw
@@ -273,6 +318,11 @@ impl Suite {
         }
         if self.entries.is_empty() {
             return Err(self.invalid(0, "entries".into(), "a suite needs at least one entry"));
+        }
+        if let Some(n) = &self.noise {
+            if let Err(e) = n.validate() {
+                return Err(self.invalid(self.noise_line, "noise".into(), e.to_string()));
+            }
         }
         let knowledge = geosem_engine::knowledge::Knowledge::embedded()
             .map_err(|e| self.invalid(0, "targets".into(), e.to_string()))?;
@@ -341,15 +391,17 @@ impl Suite {
                             "more than 10000 worlds",
                         ));
                     }
-                    if let Some([a, b]) = g.rooms {
-                        if a > b
-                            || a < geosem_sim::generate::MIN_ROOMS
-                            || b > geosem_sim::generate::MAX_ROOMS
-                        {
+                    if let (Some([a, b]), Ok(kind)) = (g.rooms, g.kind.parse::<Kind>()) {
+                        let range = kind.rooms_range();
+                        if a > b || a < *range.start() || b > *range.end() {
                             return Err(self.invalid(
                                 *line,
                                 f(".generate.rooms"),
-                                "needs [min, max] within 3..=10",
+                                format!(
+                                    "needs [min, max] within {}..={} for {kind}",
+                                    range.start(),
+                                    range.end()
+                                ),
                             ));
                         }
                     }
@@ -411,13 +463,16 @@ impl Suite {
                     let rooms = g
                         .rooms
                         .map(|[a, b]| a + ((s - g.seeds[0]) % (b - a + 1) as u64) as u32);
+                    let target = (!g.targets.is_empty()).then(|| {
+                        g.targets[((s - g.seeds[0]) % g.targets.len() as u64) as usize].clone()
+                    });
                     sources.push((
                         k,
                         Source::Generated(GenerateOptions {
                             kind,
                             seed: s,
                             rooms,
-                            target: None,
+                            target,
                         }),
                     ));
                 }
@@ -552,9 +607,13 @@ impl Suite {
                 if let Some(m) = self.max_steps {
                     wd.max_steps = m;
                 }
+                if self.noise.is_some() {
+                    wd.noise = self.noise;
+                }
                 let index = episodes.len();
                 episodes.push(Episode {
                     index,
+                    suite: self.name.clone(),
                     world: Arc::new(wd),
                     group: group.clone(),
                     target: target.clone(),

@@ -124,3 +124,171 @@ fn the_placement_model_is_not_the_knowledge_base() {
         .to_string();
     assert!(e.contains("p.yaml") && e.contains("Hovercraft"), "{e}");
 }
+
+/// The sixteen target classes of the wide suite.
+const WIDE_TARGETS: [&str; 16] = [
+    "Cup",
+    "Mug",
+    "Bottle",
+    "Apple",
+    "Banana",
+    "Orange",
+    "Book",
+    "Bowl",
+    "Plate",
+    "Pillow",
+    "Vase",
+    "Towel",
+    "RemoteControl",
+    "Keyboard",
+    "Laptop",
+    "Toaster",
+];
+
+/// Objects that count as the world's target by the ontology's class
+/// hierarchy (a mug is a cup), not by the generator's own model.
+fn target_instances(world: &World) -> Vec<usize> {
+    let counts = geosem_engine::classes_counting_as(&world.target);
+    world
+        .objects
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| o.class == world.target || counts.contains(&o.class))
+        .map(|(i, _)| i)
+        .collect()
+}
+
+fn wide(kind: Kind, rooms: u32, seed: u64, target: Option<&str>) -> World {
+    let g = Generator::embedded().expect("placement models parse");
+    let world = g
+        .generate(&GenerateOptions {
+            kind,
+            seed,
+            rooms: Some(rooms),
+            target: target.map(str::to_string),
+        })
+        .unwrap_or_else(|e| panic!("{kind} seed {seed} rooms {rooms}: {e}"));
+    check_solvable(&world);
+    assert_eq!(
+        target_instances(&world).len(),
+        1,
+        "{}: exactly one {}",
+        world.name,
+        world.target
+    );
+    world
+}
+
+#[test]
+fn apartments_open_door_to_door_with_no_corridor_and_one_target() {
+    for (rooms, seeds) in [(3, 0..3), (6, 0..3), (9, 0..2)] {
+        for seed in seeds {
+            let w = wide(Kind::Apartment, rooms, seed, None);
+            assert_eq!(w.rooms.len(), rooms as usize, "{}", w.name);
+            assert!(
+                w.rooms.iter().all(|r| r.zone != geosem_sim::Zone::Corridor),
+                "{}: a corridor",
+                w.name
+            );
+            // A spanning tree of passages at least.
+            assert!(
+                w.doors.len() + w.openings.len() >= rooms as usize - 1,
+                "{}",
+                w.name
+            );
+        }
+    }
+}
+
+#[test]
+fn corridor_floors_line_five_to_twelve_rooms_along_a_corridor_of_at_most_44_m() {
+    let mut longest: f32 = 0.0;
+    let mut l_shaped = 0;
+    for (rooms, seeds) in [(5, 0..3), (8, 0..3), (12, 0..4)] {
+        for seed in seeds {
+            let w = wide(Kind::Corridor, rooms, seed, None);
+            let corridor: Vec<_> = w
+                .rooms
+                .iter()
+                .filter(|r| r.zone == geosem_sim::Zone::Corridor)
+                .collect();
+            assert!(!corridor.is_empty(), "{}", w.name);
+            l_shaped += (corridor.len() == 2) as u32;
+            assert_eq!(w.rooms.len() - corridor.len(), rooms as usize, "{}", w.name);
+            let length: f32 = corridor
+                .iter()
+                .map(|r| {
+                    let [x0, y0, x1, y1] = r.rect.expect("rectangles");
+                    (x1 - x0).abs().max((y1 - y0).abs())
+                })
+                .sum();
+            assert!(length <= 44.0 + 2.5, "{}: corridor {length} m", w.name);
+            longest = longest.max(length);
+        }
+    }
+    assert!(longest >= 25.0, "the longest corridor is only {longest} m");
+    assert!(l_shaped > 0, "no L-shaped corridor in 10 floors");
+}
+
+#[test]
+fn wide_targets_stand_mostly_on_shelves_and_cabinets_up_to_096_m() {
+    let (mut on_shelf, mut n) = (0, 0);
+    for seed in 0..24u64 {
+        let kind = if seed % 2 == 0 {
+            Kind::Apartment
+        } else {
+            Kind::Corridor
+        };
+        let rooms = if kind == Kind::Apartment { 5 } else { 6 };
+        let w = wide(kind, rooms, seed, None);
+        let t = &w.objects[target_instances(&w)[0]];
+        let support =
+            t.on.as_ref()
+                .and_then(|s| w.objects.iter().find(|o| &o.id == s))
+                .expect("the target stands on something");
+        n += 1;
+        if ["ShelvingUnit", "Dresser"].contains(&support.class.as_str()) {
+            on_shelf += 1;
+            assert!(
+                (0.6..=0.96).contains(&support.height),
+                "{}: {} {} m",
+                w.name,
+                support.class,
+                support.height
+            );
+        }
+    }
+    let share = on_shelf as f64 / n as f64;
+    assert!((0.5..=0.9).contains(&share), "{on_shelf} of {n} on shelves");
+}
+
+#[test]
+fn every_one_of_the_sixteen_targets_can_be_generated_in_both_wide_kinds() {
+    for (k, t) in WIDE_TARGETS.iter().enumerate() {
+        let kind = if k % 2 == 0 {
+            Kind::Apartment
+        } else {
+            Kind::Corridor
+        };
+        let w = wide(kind, 6, k as u64, Some(t));
+        assert_eq!(&w.target, t);
+    }
+    let g = Generator::embedded().unwrap();
+    for kind in [Kind::Apartment, Kind::Corridor] {
+        let classes = g.target_classes_of(kind);
+        for t in WIDE_TARGETS {
+            assert!(classes.iter().any(|c| c == t), "{kind}: no {t}");
+        }
+    }
+}
+
+#[test]
+fn the_wide_placement_model_is_not_the_knowledge_base() {
+    let src = geosem_sim::generate::WIDE_PLACEMENT_YAML;
+    assert!(src.contains("It is NOT derived from the robot's knowledge base"));
+    let g = Generator::embedded().unwrap();
+    let mut o = GenerateOptions::new(Kind::Corridor, 1);
+    o.rooms = Some(4);
+    let e = g.generate(&o).unwrap_err().to_string();
+    assert!(e.contains("5..=12"), "{e}");
+}

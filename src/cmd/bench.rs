@@ -11,9 +11,12 @@ use std::time::Instant;
 
 #[derive(Args)]
 pub struct BenchArgs {
-    /// Suite file (default: the embedded bench/suites/default.yaml)
-    #[arg(long)]
-    pub suite: Option<PathBuf>,
+    /// Suite: an embedded one (`default`, `wide`) or a suite file; repeat to run several in one bench (`--suite default --suite wide`), each with its own rows in summary.md. Default: `default`
+    #[arg(long, value_name = "NAME|FILE")]
+    pub suite: Vec<String>,
+    /// Detector noise for every episode, e.g. `confusion=0.2` or `miss=0.2,false_positive=0.05` (keys: miss, miss_frames, confusion, false_positive; rates in [0, 1]). Replaces the suites' and worlds' own
+    #[arg(long, value_name = "SPEC")]
+    pub noise: Option<geosem_sim::Noise>,
     /// Comma-separated policies: geosem, geosem-learning (learns across the episodes of a world), geosem-no-knowledge, frontier, random, oracle (or `all`)
     #[arg(long, default_value = "all")]
     pub policies: String,
@@ -33,35 +36,73 @@ pub struct BenchArgs {
 
 pub fn run(args: BenchArgs) -> Result<()> {
     let started = Instant::now();
-    let suite = match &args.suite {
-        Some(p) => Suite::load(p)?,
-        None => Suite::default_suite()?,
+    let names = if args.suite.is_empty() {
+        vec!["default".to_string()]
+    } else {
+        args.suite.clone()
     };
+    let mut suites = Vec::new();
+    for n in &names {
+        let mut suite = Suite::resolve(n)?;
+        if let Some(noise) = args.noise {
+            suite.noise = Some(noise);
+        }
+        anyhow::ensure!(
+            !suites.iter().any(|s: &Suite| s.name == suite.name),
+            "--suite {n}: a suite named `{}` is already in this bench",
+            suite.name
+        );
+        suites.push(suite);
+    }
     let policies = PolicyKind::parse_list(&args.policies)?;
     anyhow::ensure!(!policies.is_empty(), "--policies: no policy given");
-    let seed = args.seed.unwrap_or(suite.seed);
-    let plan = suite.plan_with_warnings(seed)?;
-    for w in &plan.warnings {
-        eprintln!("warning: {w}");
+    // Episodes of all suites, numbered on: the first suite's rows are the
+    // same as when it runs alone.
+    let mut episodes = Vec::new();
+    let mut seeds = Vec::new();
+    for suite in &suites {
+        let seed = args.seed.unwrap_or(suite.seed);
+        let plan = suite.plan_with_warnings(seed)?;
+        for w in &plan.warnings {
+            eprintln!("warning: {w}");
+        }
+        let mut planned = plan.episodes;
+        if let Some(n) = args.limit {
+            planned.truncate(n);
+        }
+        for mut e in planned {
+            e.index = episodes.len();
+            episodes.push(e);
+        }
+        seeds.push(format!("{} seed {seed}", suite.name));
     }
-    let mut episodes = plan.episodes;
     anyhow::ensure!(
         !episodes.is_empty(),
-        "{}: no episode left to run (see the warnings above)",
-        suite.source_file()
+        "no episode left to run (see the warnings above)"
     );
-    if let Some(n) = args.limit {
-        episodes.truncate(n);
-    }
     let jobs = args
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let noise = args.noise.map_or_else(
+        || {
+            suites
+                .iter()
+                .map(|s| s.noise.map_or("the worlds' own".into(), |n| n.spec()))
+                .collect::<Vec<_>>()
+                .join(" / ")
+        },
+        |n| n.spec(),
+    );
+    let suite_list = suites
+        .iter()
+        .map(|s| format!("`{}` ({})", s.name, s.source_file()))
+        .collect::<Vec<_>>()
+        .join(", ");
     eprintln!(
-        "geosem bench: suite `{}` ({}), {} episodes x {} policies, seed {seed}, {jobs} jobs (planned in {:.1} s)",
-        suite.name,
-        suite.source_file(),
+        "geosem bench: suite {suite_list}, {} episodes x {} policies, {}, noise {noise}, {jobs} jobs (planned in {:.1} s)",
         episodes.len(),
         policies.len(),
+        seeds.join(", "),
         started.elapsed().as_secs_f64()
     );
     let bar = run::progress_bar((episodes.len() * policies.len()) as u64);
@@ -76,9 +117,14 @@ pub fn run(args: BenchArgs) -> Result<()> {
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let title = format!(
-        "geosem bench: suite `{}`, {} episodes, seed {seed}",
-        suite.name,
-        episodes.len()
+        "geosem bench: suite {}, {} episodes, {}, noise {noise}",
+        suites
+            .iter()
+            .map(|s| format!("`{}`", s.name))
+            .collect::<Vec<_>>()
+            .join(" + "),
+        episodes.len(),
+        seeds.join(", ")
     );
     let mut md = report::markdown(&title, &rows);
     md.push_str(&format!(
@@ -93,11 +139,24 @@ pub fn run(args: BenchArgs) -> Result<()> {
     };
     write("summary.md", &md)?;
     write("episodes.csv", &report::csv(&rows))?;
-    write(
-        "summary.svg",
-        &report::svg(&title, &report::summarize(&rows)),
-    )?;
-    say!("{}", report::summary_table(&report::summarize(&rows)));
+    // One group of bars per policy and suite.
+    let names = report::suites(&rows);
+    let mut plot = Vec::new();
+    for name in &names {
+        let rs: Vec<_> = rows.iter().filter(|r| &r.suite == name).cloned().collect();
+        let summaries = report::summarize(&rs);
+        if names.len() > 1 {
+            say!("suite `{name}`:");
+        }
+        say!("{}", report::summary_table(&summaries));
+        for mut p in summaries {
+            if names.len() > 1 {
+                p.policy = format!("{name}: {}", p.policy);
+            }
+            plot.push(p);
+        }
+    }
+    write("summary.svg", &report::svg(&title, &plot))?;
     say!(
         "wall time {wall:.1} s; wrote {0}/summary.md, {0}/episodes.csv, {0}/summary.svg",
         args.out.display()

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 #[derive(Subcommand)]
 pub enum WorldCmd {
-    /// Generate a seeded house or office floor of 3 to 10 rooms and write it as YAML
+    /// Generate a seeded house, office floor, apartment or corridor floor and write it as YAML
     Generate(GenerateArgs),
 }
 
@@ -18,10 +18,10 @@ pub struct GenerateArgs {
     /// Seed: the same seed gives the same world
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// house or office
+    /// house, office (the default suite's kinds), apartment or corridor (the wide suite's: one target instance, shelves and cabinets, no corridor / a corridor of up to 44 m)
     #[arg(long, default_value = "house")]
     pub kind: String,
-    /// Rooms, corridors included (3..=10; default: drawn from the seed)
+    /// Rooms: house and office 3..=10 corridors included, apartment 3..=9, corridor 5..=12 along the corridor (default: drawn from the seed)
     #[arg(long)]
     pub rooms: Option<u32>,
     /// The class to find (default: drawn from the placement model's targets)
