@@ -187,3 +187,47 @@ fn a_closed_stdout_is_no_panic_and_the_run_goes_on() {
         "the run went on to its pictures"
     );
 }
+
+#[test]
+fn a_malformed_noise_spec_names_the_item_and_the_known_keys() {
+    for cmd in ["run", "bench"] {
+        let (code, err) = geosem(&[cmd, "--noise", "miss=0.2,confussion=0.1"]);
+        assert_ne!(code, 0);
+        assert!(
+            err.contains("item 2") && err.contains("`confussion`"),
+            "{err}"
+        );
+        assert!(err.contains("did you mean `confusion`"), "{err}");
+        let (code, err) = geosem(&[cmd, "--noise", "false_positive=1.2"]);
+        assert_ne!(code, 0);
+        assert!(
+            err.contains("`false_positive`") && err.contains("[0, 1]"),
+            "{err}"
+        );
+    }
+}
+
+#[test]
+fn a_world_files_noise_out_of_range_names_file_line_and_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("w.yaml");
+    std::fs::write(
+        &f,
+        "target: Cup\nrobot:\n  start: {x: 1, y: 1}\nnoise: { miss: 0.1, confusion: 1.5 }\nrooms: []\nwalls: []\nobjects: []\n",
+    )
+    .unwrap();
+    let (code, text) = geosem(&["run", "--world", f.to_str().unwrap()]);
+    assert_eq!(code, 1, "{text}");
+    assert!(
+        text.contains("w.yaml:4") && text.contains("noise.confusion"),
+        "{text}"
+    );
+    std::fs::write(
+        &f,
+        "target: Cup\nrobot:\n  start: {x: 1, y: 1}\nnoise: { mis: 0.1 }\nrooms: []\nwalls: []\nobjects: []\n",
+    )
+    .unwrap();
+    let (code, text) = geosem(&["run", "--world", f.to_str().unwrap()]);
+    assert_eq!(code, 1, "{text}");
+    assert!(text.contains("w.yaml:4") && text.contains("mis"), "{text}");
+}

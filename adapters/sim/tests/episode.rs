@@ -97,3 +97,37 @@ fn with_the_floor_grid_both_paper_scenes_are_solved() {
         .collect();
     assert!(rules.contains(&"explore_frontier"), "{rules:?}");
 }
+
+fn noisy_actions(seed: u64, noise: &str) -> Vec<geosem_engine::Action> {
+    let world = World::embedded("house-1").unwrap();
+    let engine = Engine::new(
+        engine_config_for(&world),
+        Knowledge::embedded().unwrap(),
+        QuerySet::embedded().unwrap(),
+        &world.target,
+    )
+    .unwrap();
+    let noise: geosem_sim::Noise = noise.parse().unwrap();
+    let options = EpisodeOptions {
+        seed,
+        max_steps: Some(80),
+        detector: geosem_sim::ColourKeyOptions::default().with_noise(&noise, seed),
+        ..EpisodeOptions::default()
+    };
+    let r = run_episode(&world, engine, &options, |_| {}).unwrap();
+    r.records.iter().map(|s| s.decision.action).collect()
+}
+
+#[test]
+fn the_seed_changes_the_detector_noise_and_the_episode() {
+    // As `geosem run --world house-1 --seed 1|2 --noise miss=0.2` builds it.
+    let one = noisy_actions(1, "miss=0.2");
+    assert_eq!(one, noisy_actions(1, "miss=0.2"), "same seed, same episode");
+    assert_ne!(
+        one,
+        noisy_actions(2, "miss=0.2"),
+        "seeds 1 and 2 gave one episode"
+    );
+    // No noise: the seed changes nothing.
+    assert_eq!(noisy_actions(1, "none"), noisy_actions(2, "none"));
+}
