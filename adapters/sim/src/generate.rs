@@ -1432,7 +1432,13 @@ fn corridor_plan(rng: &mut impl Rng, n: usize) -> Option<Plan> {
             return None;
         }
         let y0 = ds + c + if na_in > 0 { dn } else { 0.0 };
-        let ys = widths(rng, nb, 3.0, 5.0);
+        // The first east room spans leg A's south rooms (0..ds) and its own
+        // width beyond, so its wall onto leg B is long enough for a door.
+        let ys: Vec<f32> = widths(rng, nb, 3.0, 5.0)
+            .into_iter()
+            .enumerate()
+            .map(|(k, y)| if k >= 1 { y + ds } else { y })
+            .collect();
         // East rooms from y = 0 (the first one also beside leg A's last
         // south room); leg B runs from ds to the top.
         let top = ys[ys.len() - 1].max(y0 + MIN_SIDE * nb_in.max(1) as f32);
