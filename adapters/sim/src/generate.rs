@@ -1179,9 +1179,12 @@ fn office_plan(rng: &mut impl Rng, k: usize) -> Option<Plan> {
 
 // ------------------------------------------------- wide kinds' floor plans
 
-/// The wall two rectangles share: `(vertical, at, lo, hi)` (the line
-/// `x = at` or `y = at` from `lo` to `hi`), when it is longer than 1 mm.
-fn shared_wall(a: &Rect, b: &Rect) -> Option<(bool, f32, f32, f32)> {
+/// A wall segment: `(vertical, at, lo, hi)`, the line `x = at` or `y = at`
+/// from `lo` to `hi`.
+type Segment = (bool, f32, f32, f32);
+
+/// The wall two rectangles share, when it is longer than 1 mm.
+fn shared_wall(a: &Rect, b: &Rect) -> Option<Segment> {
     let eq = |p: f32, q: f32| (p - q).abs() < 1e-3;
     let vertical = if eq(a.x1, b.x0) {
         Some(a.x1)
@@ -1269,7 +1272,7 @@ fn apartment_plan(rng: &mut impl Rng, k: usize) -> Option<Plan> {
     let region: Vec<usize> = (0..rooms.len()).collect();
     let walls = tiling_walls(&rooms, &region);
     // Walls long enough for a door, in random order.
-    let mut edges: Vec<(usize, usize, (bool, f32, f32, f32))> = Vec::new();
+    let mut edges: Vec<(usize, usize, Segment)> = Vec::new();
     for i in 0..rooms.len() {
         for j in i + 1..rooms.len() {
             if let Some(sw) = shared_wall(&rooms[i], &rooms[j]) {
