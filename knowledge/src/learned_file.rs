@@ -8,7 +8,7 @@
 //!   writer that opened the new one. The lock file is never removed, for the
 //!   same reason.
 //! - **The second writer merges.** A store remembers the counts it loaded
-//!   from a file ([`LearnedGraph`], the baseline). Saving, under the lock, it
+//!   from a file (the baseline). Saving, under the lock, it
 //!   reads what is on disk now and adds only its own new evidence, the delta
 //!   since it loaded: `disk + (mine - loaded)` per counter. Counters nobody
 //!   else changed are written as this store holds them, so a lone writer's
