@@ -389,6 +389,19 @@ impl Engine {
         &self.rows
     }
 
+    /// The classes that count as the target (its `target_class` rows: the
+    /// target and its subclasses), so a score or a check agrees with the rules.
+    pub fn target_classes(&self) -> Vec<String> {
+        self.rows
+            .get("target_class")
+            .map(|rows| {
+                rows.iter()
+                    .filter_map(|r| r.first().and_then(|v| v.as_str().map(str::to_string)))
+                    .collect()
+            })
+            .unwrap_or_default()
+    }
+
     /// Decide the next action for what was perceived after the last action
     /// ended with `outcome`.
     pub fn decide(&mut self, obs: &Observation, outcome: Outcome) -> Result<Decision, EngineError> {

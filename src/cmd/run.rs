@@ -290,15 +290,7 @@ fn learning_outcome(store: &Knowledge, result: &geosem_sim::EpisodeResult) -> Re
 /// knowledge's `target_class` rows) could never be found: an error, named
 /// with the classes the world does hold.
 fn check_target_in_world(world: &World, engine: &Engine, target: &str) -> Result<()> {
-    let counting: Vec<String> = engine
-        .knowledge_rows()
-        .get("target_class")
-        .map(|rows| {
-            rows.iter()
-                .filter_map(|r| r.first().and_then(|v| v.as_str().map(str::to_string)))
-                .collect()
-        })
-        .unwrap_or_default();
+    let counting = engine.target_classes();
     if world
         .objects
         .iter()

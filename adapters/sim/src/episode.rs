@@ -148,15 +148,7 @@ pub fn run_episode(
     // Success agrees with the rules' class hierarchy: what counts as the
     // target for the engine counts for the score.
     let mut world = world.clone();
-    let kinds: Vec<String> = engine
-        .knowledge_rows()
-        .get("target_class")
-        .map(|rows| {
-            rows.iter()
-                .filter_map(|r| r.first().and_then(|v| v.as_str().map(str::to_string)))
-                .collect()
-        })
-        .unwrap_or_default();
+    let kinds = engine.target_classes();
     world.kinds.insert(target.clone(), kinds);
     let world = &world;
     let mut sim = Sim::new(world, options.seed)?;
