@@ -1004,36 +1004,7 @@ fn house_plan(rng: &mut impl Rng, k: usize) -> Option<Plan> {
     let w = snap((area * aspect).sqrt(), 0.5).max(2.0 * MIN_SIDE);
     let h = snap(area / w, 0.5).max(MIN_SIDE + 1.5);
     let outer = Rect::new(0.0, 0.0, w, h);
-    let mut rooms = vec![outer];
-    // (vertical, at, lo, hi): a split line x = at (vertical) or y = at.
-    let mut splits: Vec<(bool, f32, f32, f32)> = Vec::new();
-    while rooms.len() < k {
-        let mut order: Vec<usize> = (0..rooms.len()).collect();
-        order.sort_by(|&a, &b| rooms[b].area().total_cmp(&rooms[a].area()).then(a.cmp(&b)));
-        let mut split = None;
-        'rooms: for &i in &order {
-            let r = rooms[i];
-            let longer_x = r.w() >= r.h();
-            for vertical in [longer_x, !longer_x] {
-                let (lo, hi) = if vertical { (r.x0, r.x1) } else { (r.y0, r.y1) };
-                if let Some(t) = grid_in(rng, lo + MIN_SIDE, hi - MIN_SIDE, 0.5) {
-                    split = Some((i, vertical, t));
-                    break 'rooms;
-                }
-            }
-        }
-        let (i, vertical, t) = split?;
-        let r = rooms[i];
-        if vertical {
-            rooms[i] = Rect { x1: t, ..r };
-            rooms.push(Rect { x0: t, ..r });
-            splits.push((true, t, r.y0, r.y1));
-        } else {
-            rooms[i] = Rect { y1: t, ..r };
-            rooms.push(Rect { y0: t, ..r });
-            splits.push((false, t, r.x0, r.x1));
-        }
-    }
+    let (rooms, splits) = bsp_rooms(rng, k, outer)?;
     let mut doors = Vec::new();
     let mut walls = Vec::new();
     for &(vertical, t, lo, hi) in &splits {
@@ -1268,7 +1239,7 @@ fn apartment_plan(rng: &mut impl Rng, k: usize) -> Option<Plan> {
     let w = snap((area * aspect).sqrt(), 0.5).max(2.0 * MIN_SIDE);
     let h = snap(area / w, 0.5).max(MIN_SIDE + 1.5);
     let outer = Rect::new(0.0, 0.0, w, h);
-    let rooms = bsp_rooms(rng, k, outer)?;
+    let (rooms, _) = bsp_rooms(rng, k, outer)?;
     let region: Vec<usize> = (0..rooms.len()).collect();
     let walls = tiling_walls(&rooms, &region);
     // Walls long enough for a door, in random order.
@@ -1322,8 +1293,9 @@ fn apartment_plan(rng: &mut impl Rng, k: usize) -> Option<Plan> {
 }
 
 /// Splits `outer` into `k` rooms, largest first, on the 0.5 m grid.
-fn bsp_rooms(rng: &mut impl Rng, k: usize, outer: Rect) -> Option<Vec<Rect>> {
+fn bsp_rooms(rng: &mut impl Rng, k: usize, outer: Rect) -> Option<(Vec<Rect>, Vec<Segment>)> {
     let mut rooms = vec![outer];
+    let mut splits: Vec<Segment> = Vec::new();
     while rooms.len() < k {
         let mut order: Vec<usize> = (0..rooms.len()).collect();
         order.sort_by(|&a, &b| rooms[b].area().total_cmp(&rooms[a].area()).then(a.cmp(&b)));
@@ -1344,12 +1316,14 @@ fn bsp_rooms(rng: &mut impl Rng, k: usize, outer: Rect) -> Option<Vec<Rect>> {
         if vertical {
             rooms[i] = Rect { x1: t, ..r };
             rooms.push(Rect { x0: t, ..r });
+            splits.push((true, t, r.y0, r.y1));
         } else {
             rooms[i] = Rect { y1: t, ..r };
             rooms.push(Rect { y0: t, ..r });
+            splits.push((false, t, r.x0, r.x1));
         }
     }
-    Some(rooms)
+    Some((rooms, splits))
 }
 
 /// `n + 1` cut points from 0, pieces of `lo..hi` metres (on the 0.5 m
