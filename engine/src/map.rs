@@ -162,6 +162,9 @@ impl GeoSemMap {
         let h = self.headings;
         match (action, outcome) {
             (_, Outcome::Start) | (Action::Stop(_), _) => {}
+            // A turn that made no progress (a stalled base closed on its
+            // odometry) leaves the heading.
+            (Action::RotateLeft | Action::RotateRight, Outcome::Blocked) => {}
             (Action::RotateLeft, _) => self.pose.heading = (p.heading + 1) % h,
             (Action::RotateRight, _) => self.pose.heading = (p.heading + h - 1) % h,
             (Action::Forward | Action::Backward, Outcome::Blocked) => {

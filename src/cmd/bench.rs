@@ -17,6 +17,8 @@ pub struct BenchArgs {
     /// Detector noise for every episode, e.g. `confusion=0.2` or `miss=0.2,false_positive=0.05` (keys: miss, miss_frames, confusion, false_positive; rates in [0, 1]). Replaces the suites' and worlds' own
     #[arg(long, value_name = "SPEC")]
     pub noise: Option<geosem_sim::Noise>,
+    #[command(flatten)]
+    pub actuation: super::run::ActuationArgs,
     /// Comma-separated policies: geosem, geosem-learning (learns across the episodes of a world), geosem-no-knowledge, frontier, random, oracle (or `all`)
     #[arg(long, default_value = "all")]
     pub policies: String,
@@ -72,6 +74,10 @@ pub fn run(args: BenchArgs) -> Result<()> {
         }
         for mut e in planned {
             e.index = episodes.len();
+            let actuation = args.actuation.resolve(e.world.actuation)?;
+            if actuation != e.world.actuation {
+                std::sync::Arc::make_mut(&mut e.world).actuation = actuation;
+            }
             episodes.push(e);
         }
         seeds.push(format!("{} seed {seed}", suite.name));
@@ -93,13 +99,19 @@ pub fn run(args: BenchArgs) -> Result<()> {
         },
         |n| n.spec(),
     );
+    // Said only when set, so a noise-free bench's summary reads as before.
+    let actuation = args
+        .actuation
+        .resolve(None)?
+        .map(|a| format!(", actuation {a}"))
+        .unwrap_or_default();
     let suite_list = suites
         .iter()
         .map(|s| format!("`{}` ({})", s.name, s.source_file()))
         .collect::<Vec<_>>()
         .join(", ");
     eprintln!(
-        "geosem bench: suite {suite_list}, {} episodes x {} policies, {}, noise {noise}, {jobs} jobs (planned in {:.1} s)",
+        "geosem bench: suite {suite_list}, {} episodes x {} policies, {}, noise {noise}{actuation}, {jobs} jobs (planned in {:.1} s)",
         episodes.len(),
         policies.len(),
         seeds.join(", "),
@@ -117,7 +129,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let title = format!(
-        "geosem bench: suite {}, {} episodes, {}, noise {noise}",
+        "geosem bench: suite {}, {} episodes, {}, noise {noise}{actuation}",
         suites
             .iter()
             .map(|s| format!("`{}`", s.name))

@@ -26,6 +26,8 @@ pub struct RunArgs {
     /// Detector noise, e.g. `miss=0.2,confusion=0.1,false_positive=0.05` (keys: miss, miss_frames, confusion, false_positive; rates in [0, 1]; `none` for none). Replaces the world file's `noise:`
     #[arg(long, value_name = "SPEC")]
     pub noise: Option<geosem_sim::Noise>,
+    #[command(flatten)]
+    pub actuation: ActuationArgs,
     /// Where to write the pictures
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
@@ -77,6 +79,7 @@ impl Default for RunArgs {
             target: None,
             seed: 0,
             noise: None,
+            actuation: ActuationArgs::default(),
             out: PathBuf::from("out"),
             max_steps: None,
             ontology: None,
@@ -92,6 +95,45 @@ impl Default for RunArgs {
             no_floor_grid: false,
             frames: None,
         }
+    }
+}
+
+/// The base's actuation noise on the command line (`geosem run`, `geosem
+/// bench`): replaces the world file's `actuation:`.
+#[derive(Args, Clone, Debug, Default)]
+pub struct ActuationArgs {
+    /// Wheel slip: mean fraction of each step lost (each step draws U[0, 2 SLIP]); shorthand for `--actuation slip=SLIP`
+    #[arg(long, value_name = "FRACTION")]
+    pub slip: Option<f32>,
+    /// Actuation noise, e.g. `slip=0.05,angle=2,stall=0.01` (keys: slip, distance, angle [degrees], stall, odometry; `none` for none). Replaces the world file's `actuation:`
+    #[arg(long, value_name = "SPEC")]
+    pub actuation: Option<geosem_sim::Actuation>,
+    /// Drive each step by time, not closed on odometry (slip and stalls then go unnoticed)
+    #[arg(long)]
+    pub open_loop: bool,
+}
+
+impl ActuationArgs {
+    /// The actuation for a world whose file says `world`; `None` when
+    /// neither says anything.
+    pub fn resolve(
+        &self,
+        world: Option<geosem_sim::Actuation>,
+    ) -> Result<Option<geosem_sim::Actuation>> {
+        let mut a = self.actuation.or(world);
+        if let Some(slip) = self.slip {
+            let mut b = a.unwrap_or_default();
+            b.slip = slip;
+            b.validate().context("--slip")?;
+            a = Some(b);
+        }
+        if self.open_loop {
+            a = Some(geosem_sim::Actuation {
+                open_loop: true,
+                ..a.unwrap_or_default()
+            });
+        }
+        Ok(a)
     }
 }
 
@@ -147,7 +189,8 @@ pub fn run(args: RunArgs) -> Result<()> {
 /// [`run`], with a watcher told of every step; `Ok(true)` when the target
 /// was found.
 pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Result<bool> {
-    let world = load_world(&args.world)?;
+    let mut world = load_world(&args.world)?;
+    world.actuation = args.actuation.resolve(world.actuation)?;
     let target = args.target.clone().unwrap_or_else(|| world.target.clone());
     let (knowledge, learned) = open_knowledge(&args)?;
     // A handle on the store (and the endpoint's journal) the engine takes.
@@ -170,8 +213,9 @@ pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Resu
     let engine = Engine::new(config, knowledge, queries, &target)?;
     check_target_in_world(&world, &engine, &target).with_context(|| target_field.clone())?;
     let noise = args.noise.or(world.noise).unwrap_or_default();
+    let actuation = world.actuation.unwrap_or_default();
     say!(
-        "geosem: world `{}`, find `{target}` (seed {}, noise {noise})",
+        "geosem: world `{}`, find `{target}` (seed {}, noise {noise}, actuation {actuation})",
         world.name,
         args.seed
     );

@@ -22,6 +22,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod actuation;
 pub mod annotate;
 pub mod detector;
 pub mod episode;
@@ -40,6 +41,7 @@ pub mod text;
 pub mod topdown;
 pub mod world;
 
+pub use actuation::{Actuation, ActuationError};
 pub use annotate::{annotate, Annotation};
 pub use detector::{ColourKeyDetector, ColourKeyOptions};
 pub use episode::{

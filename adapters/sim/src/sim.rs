@@ -3,6 +3,7 @@
 //! robot itself must never see (is this a success pose, how far is the
 //! target, the occupancy grid for geodesic SPL).
 
+use crate::actuation::{Actuation, StepDraw};
 use crate::detector::{ColourKeyDetector, ColourKeyOptions};
 use crate::freespace::FloorFreeSpace;
 use crate::geometry::Vec2;
@@ -13,6 +14,8 @@ use crate::scene::{PieceKind, Scene};
 use crate::topdown::{top_down, Overlay};
 use crate::world::{World, WorldError};
 use geosem_engine::{Action, Outcome, Pose, RgbImage};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use std::collections::HashMap;
 
 /// Why a simulator could not be built.
@@ -45,7 +48,17 @@ pub struct Sim {
     path_length: f64,
     steps: u32,
     trajectory: Vec<(f32, f32)>,
+    /// The world's actuation noise; exact when `None` (then nothing below
+    /// is used and the robot is always on its lattice).
+    actuation: Option<Actuation>,
+    rng: ChaCha8Rng,
+    /// The real pose (position, yaw) once actuation noise moved it off the
+    /// lattice, which then holds the commanded pose.
+    actual: Option<(Vec2, f32)>,
 }
+
+/// Seed offset of the actuation draws, so they are not the detector's.
+const ACTUATION_STREAM: u64 = 0x6163_7475_6174_6521;
 
 impl Sim {
     /// A simulator over a validated world with the default palette.
@@ -86,7 +99,15 @@ impl Sim {
             path_length: 0.0,
             steps: 0,
             trajectory: vec![(start.0, start.1)],
+            actuation: world.actuation.filter(Actuation::is_noisy),
+            rng: ChaCha8Rng::seed_from_u64(seed ^ ACTUATION_STREAM),
+            actual: None,
         })
+    }
+
+    /// The actuation noise in effect (exact: `None`).
+    pub fn actuation(&self) -> Option<&Actuation> {
+        self.actuation.as_ref()
     }
 
     pub fn world(&self) -> &World {
@@ -118,6 +139,9 @@ impl Sim {
     /// passes); rotations always succeed; a stop does nothing.
     pub fn execute(&mut self, action: Action) -> Outcome {
         self.steps += 1;
+        if let Some(a) = self.actuation {
+            return self.execute_noisy(action, a);
+        }
         let r = &self.world.robot;
         match action {
             Action::Forward | Action::Backward => {
@@ -145,15 +169,119 @@ impl Sim {
         }
     }
 
-    fn position(&self) -> Vec2 {
-        self.lattice.position(self.start, self.world.robot.step)
+    /// One action with actuation noise (see [`crate::actuation`]): closed
+    /// loop, the step ends on the odometry, so only the odometry's error
+    /// moves the robot off the commanded pose and a stall is a blocked
+    /// step; open loop, the step is timed and every error stays. A
+    /// translation that would touch a collider does not happen (blocked,
+    /// as without noise); a blocked step leaves the commanded pose alone.
+    fn execute_noisy(&mut self, action: Action, a: Actuation) -> Outcome {
+        let d = StepDraw::draw(&a, &mut self.rng);
+        let r = &self.world.robot;
+        let (from, yaw) = self.actual_pose();
+        match action {
+            Action::Forward | Action::Backward => {
+                let k = if action == Action::Forward { 1.0 } else { -1.0 };
+                let next = self.lattice.moved(k as i32);
+                let commanded = (next.position(self.start, r.step)
+                    - self.lattice.position(self.start, r.step))
+                .length();
+                let nominal = (commanded / r.linear_speed) as f64;
+                let (length, turn) = if a.open_loop {
+                    let moved = if d.stalled {
+                        0.0
+                    } else {
+                        commanded * (1.0 - d.slip) * (1.0 + d.distance).max(0.0)
+                    };
+                    (moved, if d.stalled { 0.0 } else { d.angle })
+                } else if d.stalled {
+                    // No progress within the timeout: blocked.
+                    self.time += 2.0 * nominal;
+                    return Outcome::Blocked;
+                } else {
+                    ((commanded * (1.0 + d.odometry)).max(0.0), 0.0)
+                };
+                let to = from + Vec2::new(yaw.cos(), yaw.sin()) * (k * length);
+                if self.physics.sweep(from, to).is_some() {
+                    return Outcome::Blocked;
+                }
+                self.lattice = next;
+                self.actual = Some((to, yaw + turn));
+                // Closed loop drives on until the distance is measured:
+                // slip costs time.
+                self.time += if a.open_loop {
+                    nominal
+                } else {
+                    nominal / (1.0 - d.slip as f64).max(0.5)
+                };
+                self.path_length += length as f64;
+                self.trajectory.push((to.x, to.y));
+                Outcome::Moved
+            }
+            Action::RotateLeft | Action::RotateRight => {
+                let k = if action == Action::RotateLeft {
+                    1.0
+                } else {
+                    -1.0
+                };
+                let step = r.rotation_step.to_radians();
+                let nominal = (r.rotation_step / r.angular_speed) as f64;
+                let turned = if a.open_loop {
+                    if d.stalled {
+                        0.0
+                    } else {
+                        k * step * (1.0 - d.slip) + d.angle
+                    }
+                } else if d.stalled {
+                    self.time += 2.0 * nominal;
+                    return Outcome::Blocked;
+                } else {
+                    k * step * (1.0 + d.odometry)
+                };
+                self.lattice = self.lattice.turned(k as i32);
+                self.actual = Some((from, yaw + turned));
+                self.time += if a.open_loop {
+                    nominal
+                } else {
+                    nominal / (1.0 - d.slip as f64).max(0.5)
+                };
+                Outcome::Moved
+            }
+            Action::Stop(_) => Outcome::Moved,
+        }
     }
 
-    /// Pose in world metres and radians (yaw counter-clockwise from +x).
+    /// The real position and yaw (the lattice's while no noise moved it).
+    fn actual_pose(&self) -> (Vec2, f32) {
+        self.actual.unwrap_or_else(|| {
+            (
+                self.lattice.position(self.start, self.world.robot.step),
+                self.start.2 + self.lattice.heading_angle(),
+            )
+        })
+    }
+
+    fn position(&self) -> Vec2 {
+        self.actual_pose().0
+    }
+
+    /// Pose in world metres and radians (yaw counter-clockwise from +x):
+    /// the real pose, which actuation noise may move off the lattice.
     pub fn pose(&self) -> (f32, f32, f32) {
-        let p = self.position();
-        let yaw = self.start.2 + self.lattice.heading_angle();
+        let (p, yaw) = self.actual_pose();
         (p.x, p.y, yaw.rem_euclid(std::f32::consts::TAU))
+    }
+
+    /// What the odometry measures, in world metres and radians: the
+    /// commanded pose when each step is closed on it (the base drove until
+    /// it read the step), the real pose in open loop (a timed base's
+    /// odometry still sees where it went; nothing in the episode reads it).
+    /// Without actuation noise, the pose.
+    pub fn odometry_pose(&self) -> (f32, f32, f32) {
+        match self.actuation {
+            Some(a) if !a.open_loop => self.lattice_to_world(self.lattice_pose()),
+            _ => self.pose(),
+        }
     }
 
     /// The pose on the engine's lattice (cells of the step from the start,

@@ -344,6 +344,11 @@ pub struct World {
     /// or the command line's noise replaces it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub noise: Option<crate::noise::Noise>,
+    /// The base's actuation noise (`actuation: { slip: 0.05 }`, see
+    /// [`crate::actuation`]); exact when absent. The command line's
+    /// `--slip` / `--actuation` replaces it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actuation: Option<crate::actuation::Actuation>,
     /// Classes that count as another for success ("a Mug is a Cup"): filled
     /// by the harness from the knowledge's class hierarchy, not from the file,
     /// so the simulator itself knows no ontology.
@@ -361,6 +366,7 @@ struct SourceMap {
     robot: Option<u32>,
     camera: Option<u32>,
     noise: Option<u32>,
+    actuation: Option<u32>,
     rooms: Vec<u32>,
     walls: Vec<u32>,
     doors: Vec<u32>,
@@ -400,6 +406,8 @@ struct WorldFile {
     objects: Vec<Spanned<Object>>,
     #[serde(default)]
     noise: Option<Spanned<crate::noise::Noise>>,
+    #[serde(default)]
+    actuation: Option<Spanned<crate::actuation::Actuation>>,
 }
 
 fn line_of<T>(s: &Spanned<T>) -> u32 {
@@ -531,6 +539,7 @@ impl World {
         let robot_line = line_of(&raw.robot);
         let camera_line = raw.camera.as_ref().map(line_of);
         let noise_line = raw.noise.as_ref().map(line_of);
+        let actuation_line = raw.actuation.as_ref().map(line_of);
         let name = if raw.name.is_empty() {
             default_name(file)
         } else {
@@ -552,12 +561,14 @@ impl World {
             openings,
             objects,
             noise: raw.noise.map(|n| n.value),
+            actuation: raw.actuation.map(|a| a.value),
             kinds: Default::default(),
             source: SourceMap {
                 file: file.to_string(),
                 robot: Some(robot_line),
                 camera: camera_line,
                 noise: noise_line,
+                actuation: actuation_line,
                 rooms: room_lines,
                 walls: wall_lines,
                 doors: door_lines,
@@ -589,6 +600,7 @@ impl World {
             openings: Vec::new(),
             objects: Vec::new(),
             noise: None,
+            actuation: None,
             kinds: Default::default(),
             source: SourceMap {
                 file: format!("generated:{name}"),
@@ -851,6 +863,17 @@ impl World {
                 return Err(self.invalid(
                     src.noise,
                     format!("noise.{key}"),
+                    Problem::OutOfRange { value, range },
+                ));
+            }
+        }
+        if let Some(a) = &self.actuation {
+            if let Err(crate::actuation::ActuationError::OutOfRange { key, value, range }) =
+                a.validate()
+            {
+                return Err(self.invalid(
+                    src.actuation,
+                    format!("actuation.{key}"),
                     Problem::OutOfRange { value, range },
                 ));
             }
