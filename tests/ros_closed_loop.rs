@@ -4,8 +4,10 @@
 //! `find_object` goal `Cup` by the goal client (`geosem ros find Cup`) and
 //! must find it, taking the same decisions as the direct run
 //! (`geosem run --world paper-cup`): the bridge executes exactly one
-//! discrete action per timed twist. All of them run inside this test's own
-//! network namespace, which has only loopback.
+//! discrete action per step. The node ends each step on the bridge's
+//! odometry (`/odom`); with 5 % wheel slip the base is slower, the steps
+//! last longer, and the decisions are still the direct run's. All of them
+//! run inside this test's own network namespace, which has only loopback.
 #![cfg(feature = "ros")]
 
 use geosem_ros::netns::{isolate, Isolation};
@@ -19,10 +21,14 @@ struct Proc(Option<Child>);
 
 impl Proc {
     fn spawn(args: &[&str], stdout: Stdio) -> Proc {
+        Proc::spawn_with(args, stdout, Stdio::inherit())
+    }
+    fn spawn_with(args: &[&str], stdout: Stdio, stderr: Stdio) -> Proc {
         let child = Command::new(BIN)
             .args(args)
             .env("RUST_LOG", "warn,rustdds=error,geosem_ros=info")
             .stdout(stdout)
+            .stderr(stderr)
             .spawn()
             .unwrap_or_else(|e| panic!("cannot start geosem {args:?}: {e}"));
         Proc(Some(child))
@@ -48,10 +54,11 @@ impl Drop for Proc {
 
 /// The actions of `geosem run --world paper-cup`, in order (the last one
 /// is the stop).
-fn direct_run(out: &std::path::Path) -> Vec<String> {
+fn direct_run(out: &std::path::Path, extra: &[&str]) -> Vec<String> {
     let run = Command::new(BIN)
         .args(["run", "--world", "paper-cup", "--out"])
         .arg(out.join("direct"))
+        .args(extra)
         .output()
         .expect("cannot run geosem run");
     let text = String::from_utf8_lossy(&run.stdout);
@@ -70,11 +77,21 @@ fn direct_run(out: &std::path::Path) -> Vec<String> {
         .collect()
 }
 
-#[test]
-fn find_object_goal_finds_the_cup_in_paper_cup_through_ros() {
-    if isolate("find_object_goal_finds_the_cup_in_paper_cup_through_ros") == Isolation::RanInChild {
-        return;
-    }
+/// The node's counters, from its last stderr line `geosem node stopped: {..}`.
+fn node_stats(stderr: &[u8]) -> serde_json::Value {
+    let text = String::from_utf8_lossy(stderr);
+    let line = text
+        .lines()
+        .rev()
+        .find_map(|l| l.split_once("geosem node stopped: ").map(|(_, j)| j))
+        .unwrap_or_else(|| panic!("the node printed no final stats: {text}"));
+    serde_json::from_str(line).unwrap_or_else(|e| panic!("bad node stats {line:?}: {e}"))
+}
+
+/// Bridge, node and `geosem ros find Cup` in paper-cup; asserts the goal
+/// succeeds with the direct run's actions (`geosem run` with `direct_extra`)
+/// and returns the node's final counters.
+fn find_the_cup(bridge_extra: &[&str], direct_extra: &[&str]) -> serde_json::Value {
     let dir = tempfile::tempdir().unwrap();
     let params = dir.path().join("params.yaml");
     // The default base speeds (0.5 s per action: the bridge counts one
@@ -89,19 +106,18 @@ fn find_object_goal_finds_the_cup_in_paper_cup_through_ros() {
               geosem_sim_bridge:\n  ros__parameters:\n    camera_rate_hz: 20.0\n",
         )
         .unwrap();
-    let direct = direct_run(dir.path());
+    let direct = direct_run(dir.path(), direct_extra);
     let p = params.to_str().unwrap();
-    let mut bridge = Proc::spawn(
-        &["ros", "sim-bridge", "--world", "paper-cup", "--params", p],
-        Stdio::piped(),
-    );
-    let mut node = Proc::spawn(&["ros", "--params", p], Stdio::null());
+    let mut args = vec!["ros", "sim-bridge", "--world", "paper-cup", "--params", p];
+    args.extend_from_slice(bridge_extra);
+    let mut bridge = Proc::spawn(&args, Stdio::piped());
+    let mut node = Proc::spawn_with(&["ros", "--params", p], Stdio::null(), Stdio::piped());
     let find = Command::new(BIN)
         .args(["ros", "find", "Cup", "--params", p, "--timeout", "300"])
         .env("RUST_LOG", "warn,rustdds=error")
         .output()
         .expect("cannot run geosem ros find");
-    node.stop();
+    let node_out = node.stop().expect("the node did not stop");
     let bridge_out = bridge.stop().expect("the sim bridge did not stop");
     let find_out = String::from_utf8_lossy(&find.stdout);
     let status = String::from_utf8_lossy(&bridge_out.stdout);
@@ -142,4 +158,31 @@ fn find_object_goal_finds_the_cup_in_paper_cup_through_ros() {
         sim["target_reached"], true,
         "the node declared found, but the simulator disagrees: {sim}"
     );
+    let stats = node_stats(&node_out.stderr);
+    assert_eq!(
+        stats["steps_on_odometry"].as_u64(),
+        Some(moves.len() as u64),
+        "every step should end on the odometry: {stats}"
+    );
+    assert_eq!(stats["steps_timed"], 0, "{stats}");
+    stats
+}
+
+#[test]
+fn find_object_goal_finds_the_cup_in_paper_cup_through_ros() {
+    if isolate("find_object_goal_finds_the_cup_in_paper_cup_through_ros") == Isolation::RanInChild {
+        return;
+    }
+    find_the_cup(&[], &[]);
+}
+
+#[test]
+fn with_five_percent_slip_steps_closed_on_odometry_still_find_the_cup() {
+    if isolate("with_five_percent_slip_steps_closed_on_odometry_still_find_the_cup")
+        == Isolation::RanInChild
+    {
+        return;
+    }
+    let stats = find_the_cup(&["--slip", "0.05"], &["--slip", "0.05"]);
+    assert_eq!(stats["steps_no_progress"], 0, "{stats}");
 }

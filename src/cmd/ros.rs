@@ -39,6 +39,9 @@ enum RosCmd {
         /// ROS 2 parameter file (section `geosem_sim_bridge:`)
         #[arg(long, value_name = "FILE")]
         params: Option<PathBuf>,
+        /// Wheel slip: the base moves this fraction slower than commanded (replaces the file's `slip`)
+        #[arg(long, value_name = "FRACTION")]
+        slip: Option<f64>,
     },
     /// Send a find_object goal, print its feedback and result
     Find {
@@ -80,9 +83,13 @@ pub fn run(args: Args) -> Result<()> {
         Some(RosCmd::SimBridge {
             world,
             params: file,
+            slip,
         }) => {
             let mut p: BridgeParams = load(&file, "geosem_sim_bridge")?;
             p.world = world;
+            if let Some(s) = slip {
+                p.slip = s;
+            }
             let network = Network::from_env(p.loopback_only)?;
             let bridge = geosem_ros::bridge::SimBridge::new(p, network)
                 .context("cannot start the sim bridge")?;

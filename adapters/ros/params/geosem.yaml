@@ -11,6 +11,11 @@ geosem:
     status_topic: /geosem/status    # std_msgs/String, JSON (latched)
     outcome_topic: /geosem/outcome  # std_msgs/String "moved" / "blocked", from the base (optional)
     action_name: /find_object       # geosem_interfaces/action/FindObject
+    odom_topic: /odom               # nav_msgs/Odometry: each step ends when measured ("": timed steps, open loop)
+    odom_timeout_s: 2.0             # no odometry progress this long: the step is blocked, s
+    odom_frame: odom
+    base_frame: base_link
+    tf_topic: /tf                   # the node publishes map_frame -> odom_frame here
     linear_speed: 0.5               # m/s
     angular_speed: 1.5707963        # rad/s
     step_m: 0.25                    # one forward/backward step, m
@@ -27,7 +32,7 @@ geosem:
     onnx_fallback_model: ""         # optional second model, run when the first finds nothing
     camera_hfov_deg: 70.0
     sim_world: ""                   # colour-key: the simulator world whose camera to assume
-    map_frame: odom
+    map_frame: geosem_map           # the GeoSem map: the robot's pose at the goal's start
     loopback_only: true             # false: DDS on all interfaces (RViz on another host)
     serve_port: 0                   # > 0: the browser viewer of the node's episodes on this port (geosem watch's page)
     serve_bind: 127.0.0.1           # the viewer's address; another one makes it reachable from the network
@@ -39,4 +44,9 @@ geosem_sim_bridge:
     outcome_topic: /geosem/outcome
     sim_status_topic: /geosem/sim/status
     camera_rate_hz: 10.0
+    odom_topic: /odom
+    tf_topic: /tf
+    odom_frame: odom
+    base_frame: base_link
+    slip: 0.0                       # the base moves this fraction slower than commanded
     loopback_only: true

@@ -5,7 +5,12 @@
 //! command of one step is one action), reports
 //! each action's outcome (`moved` / `blocked`) on the outcome topic and a
 //! JSON status (pose, steps, whether the target is reached) on
-//! `sim_status_topic`.
+//! `sim_status_topic`. It publishes the odometry (`nav_msgs/Odometry` on
+//! `odom_topic`, and `odom_frame -> base_frame` on `tf_topic`) every tick:
+//! the simulator's odometry pose from the start, plus the part of a running
+//! command not yet executed as an action. With `slip`, the base moves that
+//! fraction slower than commanded and the simulator's steps are
+//! closed-loop with that slip (they take longer).
 //!
 //! Commands are integrated on the publisher's clock (the DDS source
 //! timestamp), so how long a command lasted does not depend on how late it
@@ -15,8 +20,9 @@
 
 use crate::dds::{self, dds_err, Network, RosError};
 use crate::image::from_rgb;
+use crate::motion::Planar;
 use crate::motion::TwistIntegrator;
-use crate::msg::{self, Header, Image, StringMsg, Twist};
+use crate::msg::{self, Header, Image, Odometry, StringMsg, TFMessage, TransformStamped, Twist};
 use crate::params::BridgeParams;
 use futures::{FutureExt, StreamExt};
 use geosem_engine::{Action, Outcome};
@@ -72,6 +78,10 @@ struct Core {
     image_pub: Publisher<Image>,
     outcome_pub: Publisher<StringMsg>,
     status_pub: Publisher<StringMsg>,
+    odom_pub: Publisher<Odometry>,
+    tf_pub: Publisher<TFMessage>,
+    /// The commanded velocity as the base executes it (after slip).
+    twist: Twist,
     /// Every action executed, in order.
     history: Vec<Action>,
 }
@@ -79,8 +89,20 @@ struct Core {
 impl SimBridge {
     /// Load the embedded world `params.world` and join the DDS domain.
     pub fn new(params: BridgeParams, network: Network) -> Result<SimBridge, RosError> {
-        let world = World::embedded(&params.world)
+        let mut world = World::embedded(&params.world)
             .map_err(|e| RosError::Other(format!("world {}: {e}", params.world)))?;
+        if !(params.slip.is_finite() && (0.0..=0.5).contains(&params.slip)) {
+            return Err(RosError::Other(format!(
+                "slip must be in [0, 0.5] (got {})",
+                params.slip
+            )));
+        }
+        if params.slip > 0.0 {
+            world.actuation = Some(geosem_sim::Actuation {
+                slip: params.slip as f32,
+                ..Default::default()
+            });
+        }
         let sim = Sim::new(&world, 0)
             .map_err(|e| RosError::Other(format!("world {}: {e}", params.world)))?;
         if !(params.camera_rate_hz.is_finite() && params.camera_rate_hz > 0.0) {
@@ -124,6 +146,26 @@ impl SimBridge {
         let status_pub = node
             .create_publisher::<StringMsg>(&st, None)
             .map_err(dds_err)?;
+        let odt = node
+            .create_topic(
+                &dds::name(&params.odom_topic)?,
+                msg::types::odometry(),
+                &dds::reliable(10),
+            )
+            .map_err(dds_err)?;
+        let odom_pub = node
+            .create_publisher::<Odometry>(&odt, None)
+            .map_err(dds_err)?;
+        let tft = node
+            .create_topic(
+                &dds::name(&params.tf_topic)?,
+                msg::types::tf(),
+                &dds::reliable(100),
+            )
+            .map_err(dds_err)?;
+        let tf_pub = node
+            .create_publisher::<TFMessage>(&tft, None)
+            .map_err(dds_err)?;
         let ct = node
             .create_topic(
                 &dds::name(&params.cmd_vel_topic)?,
@@ -154,6 +196,9 @@ impl SimBridge {
                 image_pub,
                 outcome_pub,
                 status_pub,
+                odom_pub,
+                tf_pub,
+                twist: Twist::ZERO,
                 history: Vec::new(),
             },
             cmd_sub,
@@ -198,6 +243,7 @@ impl SimBridge {
                     _ = shutdown => break,
                     c = cmds.select_next_some() => match c {
                         Ok((twist, info)) => {
+                            let twist = core.slipped(twist);
                             let fired = integrator.command(twist, command_time(&info, unix_now()));
                             last = core.execute(fired).or(last);
                         }
@@ -206,6 +252,7 @@ impl SimBridge {
                     _ = tick.select_next_some() => {
                         let fired = integrator.advance(unix_now());
                         last = core.execute(fired).or(last);
+                        core.publish_odometry(integrator.pending());
                     }
                     _ = camera.select_next_some() => core.publish_frame(),
                 }
@@ -242,6 +289,50 @@ impl Core {
         let s = self.status(last).to_string();
         if let Err(e) = self.status_pub.publish(StringMsg { data: s }) {
             warn!("cannot publish the status: {e:?}");
+        }
+    }
+
+    /// What the base does with a command: slip makes it slower.
+    fn slipped(&mut self, twist: Twist) -> Twist {
+        let k = 1.0 - self.params.slip;
+        let t = Twist::planar(twist.linear.x * k, twist.angular.z * k);
+        self.twist = t;
+        t
+    }
+
+    /// The odometry from the start pose: the simulator's odometry pose and
+    /// `pending` (metres, radians) of a command not yet an action.
+    fn odometry(&self, pending: (f64, f64)) -> Planar {
+        let (sx, sy, syaw) = self.sim.world().start_pose();
+        let (x, y, yaw) = self.sim.odometry_pose();
+        let start = Planar {
+            x: sx as f64,
+            y: sy as f64,
+            yaw: syaw as f64,
+        };
+        let mut p = start.relative(&Planar {
+            x: x as f64,
+            y: y as f64,
+            yaw: yaw as f64,
+        });
+        p.x += pending.0 * p.yaw.cos();
+        p.y += pending.0 * p.yaw.sin();
+        p.yaw = crate::motion::wrap_angle(p.yaw + pending.1);
+        p
+    }
+
+    fn publish_odometry(&self, pending: (f64, f64)) {
+        let p = &self.params;
+        let o = self.odometry(pending);
+        let odom = Odometry::planar(&p.odom_frame, &p.base_frame, o.x, o.y, o.yaw, self.twist);
+        if let Err(e) = self.odom_pub.publish(odom) {
+            warn!("cannot publish odometry: {e:?}");
+        }
+        let tf = TransformStamped::planar(&p.odom_frame, &p.base_frame, o.x, o.y, o.yaw);
+        if let Err(e) = self.tf_pub.publish(TFMessage {
+            transforms: vec![tf],
+        }) {
+            warn!("cannot publish tf: {e:?}");
         }
     }
 

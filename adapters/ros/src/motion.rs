@@ -78,6 +78,93 @@ impl MotionProfile {
     }
 }
 
+/// A planar pose from odometry: metres and radians in the odometry frame.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Planar {
+    pub x: f64,
+    pub y: f64,
+    pub yaw: f64,
+}
+
+/// An angle in `(-pi, pi]`.
+pub fn wrap_angle(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    let r = a.rem_euclid(t);
+    if r > std::f64::consts::PI {
+        r - t
+    } else {
+        r
+    }
+}
+
+impl Planar {
+    /// `other` in this pose's frame.
+    pub fn relative(&self, other: &Planar) -> Planar {
+        let (s, c) = self.yaw.sin_cos();
+        let (dx, dy) = (other.x - self.x, other.y - self.y);
+        Planar {
+            x: c * dx + s * dy,
+            y: -s * dx + c * dy,
+            yaw: wrap_angle(other.yaw - self.yaw),
+        }
+    }
+    /// The inverse transform: where the frame's origin is, seen from here.
+    pub fn inverse(&self) -> Planar {
+        let (s, c) = self.yaw.sin_cos();
+        Planar {
+            x: -(c * self.x + s * self.y),
+            y: s * self.x - c * self.y,
+            yaw: -self.yaw,
+        }
+    }
+}
+
+impl MotionProfile {
+    /// Headings of the lattice (8 for 45 degree turns, 4 for 90).
+    pub fn headings(&self) -> u32 {
+        (std::f64::consts::TAU / self.rotation_step)
+            .round()
+            .max(1.0) as u32
+    }
+
+    /// The lattice's step at a heading measured from the goal's start:
+    /// a diagonal heading of an 8-heading lattice steps `step_m * sqrt 2`
+    /// (one cell across), as the engine's map counts it.
+    pub fn step_at(&self, yaw_from_start: f64) -> f64 {
+        let n = self.headings();
+        let k = (wrap_angle(yaw_from_start) / self.rotation_step).round() as i64;
+        if n == 8 && k.rem_euclid(2) == 1 {
+            self.step_m * std::f64::consts::SQRT_2
+        } else {
+            self.step_m
+        }
+    }
+
+    /// How far `action` has got from `start` to `now`, in metres (moves,
+    /// along the start heading) or radians (turns), positive in the
+    /// action's direction; `None` for a stop.
+    pub fn progress(&self, action: Action, start: &Planar, now: &Planar) -> Option<f64> {
+        let r = start.relative(now);
+        Some(match action {
+            Action::Forward => r.x,
+            Action::Backward => -r.x,
+            Action::RotateLeft => r.yaw,
+            Action::RotateRight => -r.yaw,
+            Action::Stop(_) => return None,
+        })
+    }
+
+    /// What a step of `action` must measure: the lattice's step at the
+    /// heading (`yaw_from_start`) or the rotation step.
+    pub fn target(&self, action: Action, yaw_from_start: f64) -> Option<f64> {
+        match action {
+            Action::Forward | Action::Backward => Some(self.step_at(yaw_from_start)),
+            Action::RotateLeft | Action::RotateRight => Some(self.rotation_step),
+            Action::Stop(_) => None,
+        }
+    }
+}
+
 /// Integrates `cmd_vel` into discrete actions (the sim bridge's base).
 ///
 /// A *segment* is the time from a non-zero command on an axis (linear x or
@@ -230,6 +317,21 @@ impl TwistIntegrator {
         out
     }
 
+    /// The motion of the running segments not yet fired as actions, in
+    /// metres and radians (signed; 0 once the fired actions cover it): what
+    /// a base's odometry shows between two discrete steps.
+    pub fn pending(&self) -> (f64, f64) {
+        let part = |a: &Axis| {
+            let t = a.travelled.abs() - a.fired as f64;
+            if t > 0.0 {
+                t.min(1.0) * a.travelled.signum() * a.step
+            } else {
+                0.0
+            }
+        };
+        (part(&self.linear), part(&self.angular))
+    }
+
     pub fn is_moving(&self) -> bool {
         self.linear.rate != 0.0 || self.angular.rate != 0.0
     }
@@ -262,6 +364,56 @@ mod tests {
         assert_eq!(p.motion(Action::Stop(StopReason::Found)), None);
         assert!(MotionProfile::new(0.0, 1.0, 1.0, 1.0).is_err());
         assert!(MotionProfile::new(f64::NAN, 1.0, 1.0, 1.0).is_err());
+    }
+
+    #[test]
+    fn progress_is_measured_along_the_start_heading_and_a_diagonal_step_is_longer() {
+        let p = profile();
+        let start = Planar {
+            x: 1.0,
+            y: 1.0,
+            yaw: std::f64::consts::FRAC_PI_2,
+        };
+        let ahead = Planar {
+            x: 1.05,
+            y: 1.2,
+            yaw: std::f64::consts::FRAC_PI_2,
+        };
+        let f = p.progress(Action::Forward, &start, &ahead).unwrap();
+        assert!((f - 0.2).abs() < 1e-9, "{f}");
+        assert!((p.progress(Action::Backward, &start, &ahead).unwrap() + 0.2).abs() < 1e-9);
+        let turned = Planar {
+            yaw: std::f64::consts::FRAC_PI_2 + 0.7,
+            ..start
+        };
+        assert!((p.progress(Action::RotateLeft, &start, &turned).unwrap() - 0.7).abs() < 1e-9);
+        assert!((p.progress(Action::RotateRight, &start, &turned).unwrap() + 0.7).abs() < 1e-9);
+        // Across +-pi: still the short way.
+        let a = Planar { yaw: 3.0, ..start };
+        let b = Planar { yaw: -3.0, ..start };
+        assert!(
+            (p.progress(Action::RotateLeft, &a, &b).unwrap() - (std::f64::consts::TAU - 6.0)).abs()
+                < 1e-9
+        );
+        assert_eq!(p.target(Action::Forward, 0.0), Some(0.25));
+        let diag = p.target(Action::Forward, FRAC_PI_4 + 0.05).unwrap();
+        assert!((diag - 0.25 * std::f64::consts::SQRT_2).abs() < 1e-9);
+        assert_eq!(p.target(Action::Stop(StopReason::Found), 0.0), None);
+        let o = Planar {
+            x: 2.0,
+            y: -1.0,
+            yaw: 0.4,
+        };
+        let back = o.inverse();
+        let id = Planar {
+            x: o.x + back.x * o.yaw.cos() - back.y * o.yaw.sin(),
+            y: o.y + back.x * o.yaw.sin() + back.y * o.yaw.cos(),
+            yaw: o.yaw + back.yaw,
+        };
+        assert!(
+            id.x.abs() < 1e-9 && id.y.abs() < 1e-9 && id.yaw.abs() < 1e-9,
+            "{id:?}"
+        );
     }
 
     #[test]

@@ -297,6 +297,103 @@ pub struct FindObjectFeedback {
 }
 impl Message for FindObjectFeedback {}
 
+/// `geometry_msgs/PoseWithCovariance`: the covariance is 36 `float64`
+/// (row-major 6x6), written as six rows of six (the same bytes on the wire:
+/// a fixed array has no length prefix in CDR).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct PoseWithCovariance {
+    pub pose: Pose,
+    pub covariance: [[f64; 6]; 6],
+}
+
+/// `geometry_msgs/TwistWithCovariance`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct TwistWithCovariance {
+    pub twist: Twist,
+    pub covariance: [[f64; 6]; 6],
+}
+
+/// `nav_msgs/Odometry`: the base's pose in `header.frame_id` (`odom`) and
+/// its velocity in `child_frame_id` (`base_link`).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Odometry {
+    pub header: Header,
+    pub child_frame_id: String,
+    pub pose: PoseWithCovariance,
+    pub twist: TwistWithCovariance,
+}
+impl Message for Odometry {}
+
+impl Odometry {
+    /// A planar odometry message: `(x, y, yaw)` in `frame`, velocity in `child`.
+    pub fn planar(frame: &str, child: &str, x: f64, y: f64, yaw: f64, twist: Twist) -> Odometry {
+        Odometry {
+            header: Header::now(frame),
+            child_frame_id: child.to_string(),
+            pose: PoseWithCovariance {
+                pose: Pose {
+                    position: Point { x, y, z: 0.0 },
+                    orientation: Quaternion::from_yaw(yaw),
+                },
+                covariance: [[0.0; 6]; 6],
+            },
+            twist: TwistWithCovariance {
+                twist,
+                covariance: [[0.0; 6]; 6],
+            },
+        }
+    }
+    /// `(x, y, yaw)` of the pose (yaw from the quaternion, about +z).
+    pub fn planar_pose(&self) -> (f64, f64, f64) {
+        let p = &self.pose.pose;
+        (p.position.x, p.position.y, p.orientation.yaw())
+    }
+}
+
+impl Quaternion {
+    /// The rotation about +z (a planar base's heading), radians.
+    pub fn yaw(&self) -> f64 {
+        let q = self;
+        (2.0 * (q.w * q.z + q.x * q.y)).atan2(1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    }
+}
+
+/// `geometry_msgs/Transform`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Transform {
+    pub translation: Vector3,
+    pub rotation: Quaternion,
+}
+
+/// `geometry_msgs/TransformStamped`: `child_frame_id` in `header.frame_id`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TransformStamped {
+    pub header: Header,
+    pub child_frame_id: String,
+    pub transform: Transform,
+}
+
+impl TransformStamped {
+    /// `child` at `(x, y, yaw)` in `parent`, stamped now.
+    pub fn planar(parent: &str, child: &str, x: f64, y: f64, yaw: f64) -> TransformStamped {
+        TransformStamped {
+            header: Header::now(parent),
+            child_frame_id: child.to_string(),
+            transform: Transform {
+                translation: Vector3 { x, y, z: 0.0 },
+                rotation: Quaternion::from_yaw(yaw),
+            },
+        }
+    }
+}
+
+/// `tf2_msgs/TFMessage` (the `/tf` and `/tf_static` topics).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TFMessage {
+    pub transforms: Vec<TransformStamped>,
+}
+impl Message for TFMessage {}
+
 /// ROS type names, as ros2-client wants them.
 pub mod types {
     use ros2_client::{ActionTypeName, MessageTypeName};
@@ -311,6 +408,12 @@ pub mod types {
     }
     pub fn string() -> MessageTypeName {
         MessageTypeName::new("std_msgs", "String")
+    }
+    pub fn odometry() -> MessageTypeName {
+        MessageTypeName::new("nav_msgs", "Odometry")
+    }
+    pub fn tf() -> MessageTypeName {
+        MessageTypeName::new("tf2_msgs", "TFMessage")
     }
     pub fn find_object() -> ActionTypeName {
         ActionTypeName::new("geosem_interfaces", "FindObject")

@@ -6,7 +6,9 @@
 //! | `cmd_vel_topic` (`/cmd_vel`) | `geometry_msgs/Twist` | published: timed command per action, then zero |
 //! | `map_topic` (`/geosem/map`) | `visualization_msgs/MarkerArray` | published after each decision (latched) |
 //! | `status_topic` (`/geosem/status`) | `std_msgs/String` (JSON) | published after each decision (latched) |
-//! | `outcome_topic` (`/geosem/outcome`) | `std_msgs/String` | subscribed: `moved` / `blocked` from the base (awaited after each action when `outcome_timeout_s > 0`) |
+//! | `outcome_topic` (`/geosem/outcome`) | `std_msgs/String` | subscribed: `moved` / `blocked` from the base (awaited after each action when `outcome_timeout_s > 0`; optional) |
+//! | `odom_topic` (`/odom`) | `nav_msgs/Odometry` | subscribed: once it arrives, each step ends when the odometry measures it; no progress for `odom_timeout_s` is a blocked step |
+//! | `tf_topic` (`/tf`) | `tf2_msgs/TFMessage` | published: `map_frame` (`geosem_map`, the robot's pose at the goal's start) -> `odom_frame` (`odom`) |
 //! | `action_name` (`/find_object`) | `geosem_interfaces/action/FindObject` | action server |
 //!
 //! Threads: the ROS entities live in one async task set (`smol`), with the
@@ -27,10 +29,10 @@ use crate::brain::{Brain, BrainDecision, BrainFactory};
 use crate::dds::{self, dds_err, Network, RosError};
 use crate::image as img;
 use crate::markers::map_markers;
-use crate::motion::MotionProfile;
+use crate::motion::{MotionProfile, Planar};
 use crate::msg::{
-    self, FindObjectFeedback, FindObjectGoal, FindObjectResult, Image, MarkerArray, StringMsg,
-    Twist,
+    self, FindObjectFeedback, FindObjectGoal, FindObjectResult, Image, MarkerArray, Odometry,
+    StringMsg, TFMessage, TransformStamped, Twist,
 };
 use crate::params::{NodeParams, Reliability};
 use crate::stats::{NodeStats, StatsSnapshot};
@@ -59,6 +61,7 @@ pub struct GeosemNode {
     pubs: Pubs,
     image_sub: Subscription<Image>,
     outcome_sub: Subscription<StringMsg>,
+    odom_sub: Option<Subscription<Odometry>>,
     server: Server,
     node: Node,
     context: Context,
@@ -67,6 +70,7 @@ pub struct GeosemNode {
 /// The publishers the control thread owns while the node runs.
 struct Pubs {
     cmd_vel: Publisher<Twist>,
+    tf: Publisher<TFMessage>,
     map: Publisher<MarkerArray>,
     status: Publisher<StringMsg>,
 }
@@ -94,6 +98,7 @@ impl GeosemNode {
         for (name, v) in [
             ("settle_s", params.settle_s),
             ("outcome_timeout_s", params.outcome_timeout_s),
+            ("odom_timeout_s", params.odom_timeout_s),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(RosError::Other(format!("{name} must be >= 0 (got {v})")));
@@ -121,6 +126,22 @@ impl GeosemNode {
             &params.outcome_topic,
             msg::types::string(),
             &dds::reliable(10),
+        )?;
+        let odom_sub = if params.odom_topic.is_empty() {
+            None
+        } else {
+            Some(subscribe::<Odometry>(
+                &mut node,
+                &params.odom_topic,
+                msg::types::odometry(),
+                &dds::best_effort(10),
+            )?)
+        };
+        let tf = advertise::<TFMessage>(
+            &mut node,
+            &params.tf_topic,
+            msg::types::tf(),
+            &dds::reliable(100),
         )?;
         let cmd_vel = advertise::<Twist>(
             &mut node,
@@ -175,11 +196,13 @@ impl GeosemNode {
             brains,
             pubs: Pubs {
                 cmd_vel,
+                tf,
                 map,
                 status,
             },
             image_sub,
             outcome_sub,
+            odom_sub,
             server,
             node,
             context,
@@ -202,6 +225,7 @@ impl GeosemNode {
             pubs,
             image_sub,
             outcome_sub,
+            odom_sub,
             server,
             mut node,
             context,
@@ -253,13 +277,21 @@ impl GeosemNode {
         smol::block_on(async {
             let images = image_loop(&image_sub, &shared, &stats).fuse();
             let outcomes = outcome_loop(&outcome_sub, &shared).fuse();
+            let odom = async {
+                match &odom_sub {
+                    Some(sub) => odom_loop(sub, &shared).await,
+                    None => futures::future::pending::<()>().await,
+                }
+            }
+            .fuse();
             let goals = goal_loop(&server, &shared, rx, &known).fuse();
             let shutdown = shutdown.fuse();
-            futures::pin_mut!(images, outcomes, goals, shutdown);
+            futures::pin_mut!(images, outcomes, odom, goals, shutdown);
             futures::select! {
                 _ = shutdown => info!("shutting down"),
                 _ = images => warn!("image subscription ended"),
                 _ = outcomes => warn!("outcome subscription ended"),
+                _ = odom => warn!("odometry subscription ended"),
                 _ = goals => warn!("action server loop ended"),
             }
         });
@@ -278,6 +310,7 @@ impl GeosemNode {
         drop(pubs);
         drop(image_sub);
         drop(outcome_sub);
+        drop(odom_sub);
         drop(server);
         drop(node);
         drop(context);
@@ -320,6 +353,8 @@ struct State {
     shutdown: bool,
     /// The base's last report (`moved` / `blocked`).
     outcome: Option<Outcome>,
+    /// The newest odometry pose.
+    odom: Option<Planar>,
 }
 
 impl Shared {
@@ -399,6 +434,25 @@ async fn image_loop(sub: &Subscription<Image>, shared: &Shared, stats: &NodeStat
                 NodeStats::inc(&stats.bad_messages);
                 warn!("dropped undecodable image sample: {e:?}");
             }
+        }
+    }
+}
+
+async fn odom_loop(sub: &Subscription<Odometry>, shared: &Shared) {
+    let stream = sub.async_stream();
+    futures::pin_mut!(stream);
+    while let Some(r) = stream.next().await {
+        match r {
+            Ok((m, _)) => {
+                let (x, y, yaw) = m.planar_pose();
+                if !(x.is_finite() && y.is_finite() && yaw.is_finite()) {
+                    warn!("ignored odometry with a non-finite pose");
+                    continue;
+                }
+                shared.lock().odom = Some(Planar { x, y, yaw });
+                shared.cv.notify_all();
+            }
+            Err(e) => warn!("dropped odometry sample: {e:?}"),
         }
     }
 }
@@ -555,6 +609,8 @@ struct Goal {
     steps: u32,
     last: Option<BrainDecision>,
     outcome: Outcome,
+    /// The odometry pose at the goal's start: the origin of `map_frame`.
+    origin: Option<Planar>,
 }
 
 enum Wake {
@@ -667,7 +723,9 @@ impl Control {
                     steps: 0,
                     last: None,
                     outcome: Outcome::Start,
+                    origin: self.shared.lock().odom,
                 });
+                self.publish_tf();
                 self.publish_status("navigating");
             }
             Err(e) => {
@@ -721,6 +779,7 @@ impl Control {
         let _ = self
             .events
             .send_blocking(GoalEvent::Feedback { seq, feedback });
+        self.publish_tf();
         if let Some(map) = map {
             if let Err(e) = self
                 .pubs
@@ -743,9 +802,29 @@ impl Control {
             }
             Some(motion) => {
                 self.publish_status("navigating");
-                self.shared.lock().outcome = None;
-                self.publish_twist(motion.twist);
-                let interrupted = self.sleep(motion.duration);
+                let odom = {
+                    let mut s = self.shared.lock();
+                    s.outcome = None;
+                    s.odom
+                };
+                let closed = match (odom, self.goal.as_mut()) {
+                    (Some(at), Some(g)) => {
+                        let origin = *g.origin.get_or_insert(at);
+                        Some((at, origin))
+                    }
+                    _ => None,
+                };
+                let (measured, interrupted) = match closed {
+                    Some((at, origin)) => {
+                        let yaw = origin.relative(&at).yaw;
+                        self.drive_on_odometry(decision.action, motion, at, yaw)
+                    }
+                    None => {
+                        NodeStats::inc(&self.stats.steps_timed);
+                        self.publish_twist(motion.twist);
+                        (None, self.sleep(motion.duration))
+                    }
+                };
                 self.stop_base();
                 if let Some(g) = self.goal.as_mut() {
                     g.steps += 1;
@@ -753,7 +832,12 @@ impl Control {
                 if interrupted {
                     return;
                 }
-                let (reported, interrupted) = self.await_outcome();
+                let (reported, interrupted) = match measured {
+                    // The odometry said how the step went; a report on the
+                    // outcome topic is not awaited.
+                    Some(o) => (Some(o), false),
+                    None => self.await_outcome(),
+                };
                 let interrupted =
                     interrupted || self.sleep(Duration::from_secs_f64(self.params.settle_s));
                 let reported = reported.or_else(|| self.shared.lock().outcome.take());
@@ -766,6 +850,103 @@ impl Control {
                     }
                 }
             }
+        }
+    }
+
+    /// Drive `motion` until the odometry measures the step (moved), or no
+    /// progress for `odom_timeout_s` or a `blocked` report (blocked). The
+    /// twist is sent again every 100 ms, for bases that stop when
+    /// `cmd_vel` goes quiet. Returns the outcome (`None` when interrupted)
+    /// and whether a command interrupted it.
+    fn drive_on_odometry(
+        &self,
+        action: Action,
+        motion: crate::motion::Motion,
+        start: Planar,
+        yaw_from_origin: f64,
+    ) -> (Option<Outcome>, bool) {
+        let Some(target) = self.profile.target(action, yaw_from_origin) else {
+            return (None, false);
+        };
+        // Close enough: a step within 2 % is the step.
+        let done = target * 0.98;
+        let min_progress = target * 0.02;
+        let no_progress = Duration::from_secs_f64(self.params.odom_timeout_s);
+        // However it goes, never more than this.
+        let cap = motion.duration * 4 + no_progress;
+        let t0 = Instant::now();
+        let mut best = 0.0f64;
+        let mut progressed_at = t0;
+        let mut sent_at = t0;
+        self.publish_twist(motion.twist);
+        let mut s = self.shared.lock();
+        loop {
+            if s.shutdown || s.cancel.is_some() || s.start.is_some() {
+                return (None, true);
+            }
+            if s.outcome == Some(Outcome::Blocked) {
+                s.outcome = None;
+                NodeStats::inc(&self.stats.steps_on_odometry);
+                return (Some(Outcome::Blocked), false);
+            }
+            let now = Instant::now();
+            let p = s
+                .odom
+                .and_then(|at| self.profile.progress(action, &start, &at))
+                .unwrap_or(0.0);
+            if p >= done {
+                NodeStats::inc(&self.stats.steps_on_odometry);
+                return (Some(Outcome::Moved), false);
+            }
+            if p > best + min_progress {
+                best = p;
+                progressed_at = now;
+            }
+            if now - progressed_at >= no_progress || now - t0 >= cap {
+                NodeStats::inc(&self.stats.steps_on_odometry);
+                NodeStats::inc(&self.stats.steps_no_progress);
+                warn!(
+                    "{action}: odometry shows {best:.3} of {target:.3} after {:.1} s: blocked",
+                    (now - t0).as_secs_f64()
+                );
+                return (Some(Outcome::Blocked), false);
+            }
+            if now - sent_at >= Duration::from_millis(100) {
+                drop(s);
+                self.publish_twist(motion.twist);
+                sent_at = now;
+                s = self.shared.lock();
+                continue;
+            }
+            s = self
+                .shared
+                .cv
+                .wait_timeout(s, Duration::from_millis(10))
+                .map(|(g, _)| g)
+                .unwrap_or_else(|p| p.into_inner().0);
+        }
+    }
+
+    /// `map_frame -> odom_frame` on `tf_topic`: the map's origin is the
+    /// odometry pose at the goal's start (the identity before any odometry).
+    fn publish_tf(&self) {
+        let origin = self
+            .goal
+            .as_ref()
+            .and_then(|g| g.origin)
+            .unwrap_or_default();
+        let inv = origin.inverse();
+        let t = TransformStamped::planar(
+            &self.params.map_frame,
+            &self.params.odom_frame,
+            inv.x,
+            inv.y,
+            inv.yaw,
+        );
+        if let Err(e) = self.pubs.tf.publish(TFMessage {
+            transforms: vec![t],
+        }) {
+            warn!("cannot publish tf: {e:?}");
         }
     }
 

@@ -74,6 +74,17 @@ pub struct NodeParams {
     /// (the sim bridge does); without reports every action counts as moved.
     pub outcome_topic: String,
     pub action_name: String,
+    /// `nav_msgs/Odometry` of the base; each step then ends when the
+    /// odometry measures it (empty: timed steps, open loop).
+    pub odom_topic: String,
+    /// A step whose odometry shows no progress for this long ends as
+    /// blocked, s.
+    pub odom_timeout_s: f64,
+    /// The odometry's fixed frame and the robot's frame.
+    pub odom_frame: String,
+    pub base_frame: String,
+    /// Where the node publishes the transform `map_frame -> odom_frame`.
+    pub tf_topic: String,
     pub image_reliability: Reliability,
     /// Forward / backward speed, m/s.
     pub linear_speed: f64,
@@ -117,7 +128,9 @@ pub struct NodeParams {
     /// `detector: colour-key`: the simulator world whose camera geometry the
     /// floor free-space estimator uses (empty: the default camera).
     pub sim_world: String,
-    /// The fixed frame of the map markers.
+    /// The frame of the GeoSem map (markers, poses in feedback and
+    /// result): the robot's pose at the goal's start; the node publishes
+    /// it on `tf_topic` as the parent of `odom_frame`.
     pub map_frame: String,
     /// Use only the loopback interface for DDS (discovery and data). Set
     /// false to reach other hosts (RViz on a laptop).
@@ -139,6 +152,11 @@ impl Default for NodeParams {
             status_topic: "/geosem/status".into(),
             outcome_topic: "/geosem/outcome".into(),
             action_name: "/find_object".into(),
+            odom_topic: "/odom".into(),
+            odom_timeout_s: 2.0,
+            odom_frame: "odom".into(),
+            base_frame: "base_link".into(),
+            tf_topic: "/tf".into(),
             image_reliability: Reliability::Reliable,
             linear_speed: 0.5,
             angular_speed: std::f64::consts::FRAC_PI_2,
@@ -156,7 +174,7 @@ impl Default for NodeParams {
             onnx_fallback_model: String::new(),
             camera_hfov_deg: 70.0,
             sim_world: String::new(),
-            map_frame: "odom".into(),
+            map_frame: "geosem_map".into(),
             loopback_only: true,
             serve_port: 0,
             serve_bind: "127.0.0.1".into(),
@@ -176,6 +194,14 @@ pub struct BridgeParams {
     pub sim_status_topic: String,
     /// Camera frames per second.
     pub camera_rate_hz: f64,
+    /// `nav_msgs/Odometry` out (and `odom_frame -> base_frame` on `tf_topic`).
+    pub odom_topic: String,
+    pub tf_topic: String,
+    pub odom_frame: String,
+    pub base_frame: String,
+    /// Wheel slip: the base moves this fraction slower than commanded (and
+    /// the simulator's steps are closed-loop with this slip).
+    pub slip: f64,
     pub loopback_only: bool,
 }
 
@@ -188,6 +214,11 @@ impl Default for BridgeParams {
             outcome_topic: "/geosem/outcome".into(),
             sim_status_topic: "/geosem/sim/status".into(),
             camera_rate_hz: 10.0,
+            odom_topic: "/odom".into(),
+            tf_topic: "/tf".into(),
+            odom_frame: "odom".into(),
+            base_frame: "base_link".into(),
+            slip: 0.0,
             loopback_only: true,
         }
     }

@@ -24,6 +24,12 @@ pub struct NodeStats {
     /// Actions whose `moved` / `blocked` report did not come within
     /// `outcome_timeout_s`.
     pub outcomes_missed: AtomicU64,
+    /// Steps ended by the odometry (moved, or blocked without progress).
+    pub steps_on_odometry: AtomicU64,
+    /// Steps driven by time (no odometry yet).
+    pub steps_timed: AtomicU64,
+    /// Steps the odometry showed no progress for (`odom_timeout_s`).
+    pub steps_no_progress: AtomicU64,
 }
 
 /// A copy of the counters at one moment.
@@ -38,6 +44,9 @@ pub struct StatsSnapshot {
     pub decisions: u64,
     pub twists_published: u64,
     pub outcomes_missed: u64,
+    pub steps_on_odometry: u64,
+    pub steps_timed: u64,
+    pub steps_no_progress: u64,
 }
 
 impl NodeStats {
@@ -56,6 +65,9 @@ impl NodeStats {
             decisions: g(&self.decisions),
             twists_published: g(&self.twists_published),
             outcomes_missed: g(&self.outcomes_missed),
+            steps_on_odometry: g(&self.steps_on_odometry),
+            steps_timed: g(&self.steps_timed),
+            steps_no_progress: g(&self.steps_no_progress),
         }
     }
 }
