@@ -16,6 +16,11 @@ use std::process::{Child, Command, Stdio};
 
 const BIN: &str = env!("CARGO_BIN_EXE_geosem");
 
+/// One closed loop at a time: two (six processes) on two loaded cores made
+/// the node see the odometry late enough for the bridge to count a second
+/// step (measured: both failed together, each passed alone).
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// A child process stopped with SIGINT (then SIGKILL) when dropped.
 struct Proc(Option<Child>);
 
@@ -170,6 +175,7 @@ fn find_the_cup(bridge_extra: &[&str], direct_extra: &[&str]) -> serde_json::Val
 
 #[test]
 fn find_object_goal_finds_the_cup_in_paper_cup_through_ros() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner());
     if isolate("find_object_goal_finds_the_cup_in_paper_cup_through_ros") == Isolation::RanInChild {
         return;
     }
@@ -178,6 +184,7 @@ fn find_object_goal_finds_the_cup_in_paper_cup_through_ros() {
 
 #[test]
 fn with_five_percent_slip_steps_closed_on_odometry_still_find_the_cup() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner());
     if isolate("with_five_percent_slip_steps_closed_on_odometry_still_find_the_cup")
         == Isolation::RanInChild
     {

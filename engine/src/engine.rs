@@ -319,6 +319,12 @@ impl Engine {
     pub fn pose(&self) -> Pose {
         self.map.pose()
     }
+    /// Where the target is believed to be, metres in the start frame (x
+    /// forward at the start, y left), from its last sighting with a
+    /// distance; `None` before one or once given up.
+    pub fn target_estimate(&self) -> Option<(f64, f64)> {
+        self.target_at.map(|(at, _)| at)
+    }
     pub fn target(&self) -> &str {
         &self.target
     }

@@ -16,6 +16,8 @@ geosem:
     odom_frame: odom
     base_frame: base_link
     tf_topic: /tf                   # the node publishes map_frame -> odom_frame here
+    diagnostics_topic: /diagnostics # diagnostic_msgs/DiagnosticArray: frames, latencies
+    camera_timeout_s: 5.0           # a goal and no camera frame this long: a warning (log, status, diagnostics)
     linear_speed: 0.5               # m/s
     angular_speed: 1.5707963        # rad/s
     step_m: 0.25                    # one forward/backward step, m

@@ -18,6 +18,8 @@ pub struct BrainDecision {
     pub best_candidate: String,
     /// This frame's detections, `Class confidence@area` (`Cup 0.90@middle`).
     pub detections: Vec<String>,
+    /// Seconds spent in perception (the detector and free space) for it.
+    pub perception_s: f64,
 }
 
 /// A map cell the robot visited, on the lattice (steps of `cell_size_m`).
@@ -75,6 +77,15 @@ pub trait Brain: Send {
     ) -> Result<BrainDecision, BrainError>;
     /// The GeoSem map so far, if the brain keeps one.
     fn map(&self) -> Option<MapView> {
+        None
+    }
+    /// The pose the brain believes it is in: metres and radians from the
+    /// goal's start (x forward, y left), if it keeps one.
+    fn pose(&self) -> Option<(f64, f64, f64)> {
+        None
+    }
+    /// Where the brain believes the target is, metres from the goal's start.
+    fn target_estimate(&self) -> Option<(f64, f64)> {
         None
     }
     /// The engine's last decision with its explanation and the frame's
@@ -147,6 +158,7 @@ impl Brain for ScriptedBrain {
             explanation: format!("{action}: scripted"),
             best_candidate: String::new(),
             detections: Vec::new(),
+            perception_s: 0.0,
         })
     }
     fn map(&self) -> Option<MapView> {
@@ -226,7 +238,9 @@ impl Brain for EngineBrain {
         time: f64,
         last_outcome: Outcome,
     ) -> Result<BrainDecision, BrainError> {
+        let t0 = std::time::Instant::now();
         let (obs, floor) = self.perception.observe_floor(image, time)?;
+        let perception_s = t0.elapsed().as_secs_f64();
         let d = self
             .engine
             .decide_with_floor(&obs, &floor, last_outcome)
@@ -258,6 +272,7 @@ impl Brain for EngineBrain {
                 .iter()
                 .map(|(class, conf, area, _)| format!("{class} {conf:.2}@{area}"))
                 .collect(),
+            perception_s,
         };
         self.last = Some((d, obs.detections));
         Ok(out)
@@ -265,6 +280,18 @@ impl Brain for EngineBrain {
 
     fn explained(&self) -> Option<(&geosem_engine::Decision, &[geosem_engine::Detection])> {
         self.last.as_ref().map(|(d, v)| (d, v.as_slice()))
+    }
+
+    fn pose(&self) -> Option<(f64, f64, f64)> {
+        let m = self.engine.map();
+        let p = m.pose();
+        let (x, y) = m.metric((p.x, p.y));
+        let turn = std::f64::consts::TAU / m.headings().max(1) as f64;
+        Some((x, y, p.heading as f64 * turn))
+    }
+
+    fn target_estimate(&self) -> Option<(f64, f64)> {
+        self.engine.target_estimate()
     }
 
     fn map(&self) -> Option<MapView> {

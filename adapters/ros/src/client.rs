@@ -50,7 +50,9 @@ async fn within<T>(
 
 /// Send a `find_object` goal for `target` to the server at `action_name`
 /// and wait (at most `timeout`) for its result. `on_feedback` sees each
-/// feedback message; returning `Break` cancels the goal.
+/// feedback message; returning `Break` cancels the goal. When `timeout`
+/// ends first, the goal is canceled before the error returns, so the robot
+/// stops and the server takes the next goal.
 pub fn find_object(
     network: Network,
     action_name: &str,
@@ -151,7 +153,24 @@ pub fn find_object(
                     }
                     Err(e) => log::warn!("bad feedback: {e:?}"),
                 },
-                _ = deadline => return Err(RosError::Other(format!("no result within {:.0} s", timeout.as_secs_f64()))),
+                _ = deadline => {
+                    let r = within(
+                        Duration::from_secs(5),
+                        "waiting for the cancel response",
+                        client.async_cancel_goal(goal_id, ros2_client::builtin_interfaces::Time::ZERO),
+                    )
+                    .await;
+                    let canceled = match r {
+                        Ok(Ok(resp)) => format!("goal canceled ({:?})", resp.return_code),
+                        Ok(Err(e)) => format!("the cancel request failed: {e:?}"),
+                        Err(e) => e.to_string(),
+                    };
+                    log::warn!("no result within {:.0} s: {canceled}", timeout.as_secs_f64());
+                    return Err(RosError::Other(format!(
+                        "no result within {:.0} s ({canceled})",
+                        timeout.as_secs_f64()
+                    )));
+                }
             }
         }
     });

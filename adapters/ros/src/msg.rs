@@ -281,6 +281,12 @@ pub struct FindObjectResult {
     pub steps: u32,
     pub time_s: f64,
     pub reason: String,
+    /// The robot's pose in `map_frame` at the end.
+    pub robot_pose: Pose,
+    /// The target's estimated pose in `map_frame` (position only), valid
+    /// when `object_known`.
+    pub object_pose: Pose,
+    pub object_known: bool,
 }
 impl Message for FindObjectResult {}
 
@@ -294,6 +300,11 @@ pub struct FindObjectFeedback {
     /// The detected object the robot is heading for, or empty.
     pub best_candidate: String,
     pub steps: u32,
+    /// The robot's pose in `map_frame`.
+    pub robot_pose: Pose,
+    /// The target's estimated pose in `map_frame`, valid when `object_known`.
+    pub object_pose: Pose,
+    pub object_known: bool,
 }
 impl Message for FindObjectFeedback {}
 
@@ -394,6 +405,49 @@ pub struct TFMessage {
 }
 impl Message for TFMessage {}
 
+/// `diagnostic_msgs/KeyValue`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct KeyValue {
+    pub key: String,
+    pub value: String,
+}
+
+/// `diagnostic_msgs/DiagnosticStatus`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct DiagnosticStatus {
+    /// [`DiagnosticStatus::OK`], `WARN`, `ERROR` or `STALE`.
+    pub level: u8,
+    pub name: String,
+    pub message: String,
+    pub hardware_id: String,
+    pub values: Vec<KeyValue>,
+}
+
+impl DiagnosticStatus {
+    pub const OK: u8 = 0;
+    pub const WARN: u8 = 1;
+    pub const ERROR: u8 = 2;
+    pub const STALE: u8 = 3;
+}
+
+/// `diagnostic_msgs/DiagnosticArray` (the `/diagnostics` topic).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct DiagnosticArray {
+    pub header: Header,
+    pub status: Vec<DiagnosticStatus>,
+}
+impl Message for DiagnosticArray {}
+
+impl Pose {
+    /// A planar pose: `(x, y)` and a heading.
+    pub fn planar(x: f64, y: f64, yaw: f64) -> Pose {
+        Pose {
+            position: Point { x, y, z: 0.0 },
+            orientation: Quaternion::from_yaw(yaw),
+        }
+    }
+}
+
 /// ROS type names, as ros2-client wants them.
 pub mod types {
     use ros2_client::{ActionTypeName, MessageTypeName};
@@ -414,6 +468,9 @@ pub mod types {
     }
     pub fn tf() -> MessageTypeName {
         MessageTypeName::new("tf2_msgs", "TFMessage")
+    }
+    pub fn diagnostics() -> MessageTypeName {
+        MessageTypeName::new("diagnostic_msgs", "DiagnosticArray")
     }
     pub fn find_object() -> ActionTypeName {
         ActionTypeName::new("geosem_interfaces", "FindObject")

@@ -8,6 +8,7 @@
 //! | `status_topic` (`/geosem/status`) | `std_msgs/String` (JSON) | published after each decision (latched) |
 //! | `outcome_topic` (`/geosem/outcome`) | `std_msgs/String` | subscribed: `moved` / `blocked` from the base (awaited after each action when `outcome_timeout_s > 0`; optional) |
 //! | `odom_topic` (`/odom`) | `nav_msgs/Odometry` | subscribed: once it arrives, each step ends when the odometry measures it; no progress for `odom_timeout_s` is a blocked step |
+//! | `diagnostics_topic` (`/diagnostics`) | `diagnostic_msgs/DiagnosticArray` | published after each decision and on a camera warning: frames received / used / dropped / bad, decision and detector latency |
 //! | `tf_topic` (`/tf`) | `tf2_msgs/TFMessage` | published: `map_frame` (`geosem_map`, the robot's pose at the goal's start) -> `odom_frame` (`odom`) |
 //! | `action_name` (`/find_object`) | `geosem_interfaces/action/FindObject` | action server |
 //!
@@ -31,8 +32,8 @@ use crate::image as img;
 use crate::markers::map_markers;
 use crate::motion::{MotionProfile, Planar};
 use crate::msg::{
-    self, FindObjectFeedback, FindObjectGoal, FindObjectResult, Image, MarkerArray, Odometry,
-    StringMsg, TFMessage, TransformStamped, Twist,
+    self, DiagnosticArray, DiagnosticStatus, FindObjectFeedback, FindObjectGoal, FindObjectResult,
+    Image, KeyValue, MarkerArray, Odometry, StringMsg, TFMessage, TransformStamped, Twist,
 };
 use crate::params::{NodeParams, Reliability};
 use crate::stats::{NodeStats, StatsSnapshot};
@@ -71,6 +72,7 @@ pub struct GeosemNode {
 struct Pubs {
     cmd_vel: Publisher<Twist>,
     tf: Publisher<TFMessage>,
+    diagnostics: Publisher<DiagnosticArray>,
     map: Publisher<MarkerArray>,
     status: Publisher<StringMsg>,
 }
@@ -99,6 +101,7 @@ impl GeosemNode {
             ("settle_s", params.settle_s),
             ("outcome_timeout_s", params.outcome_timeout_s),
             ("odom_timeout_s", params.odom_timeout_s),
+            ("camera_timeout_s", params.camera_timeout_s),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(RosError::Other(format!("{name} must be >= 0 (got {v})")));
@@ -142,6 +145,12 @@ impl GeosemNode {
             &params.tf_topic,
             msg::types::tf(),
             &dds::reliable(100),
+        )?;
+        let diagnostics = advertise::<DiagnosticArray>(
+            &mut node,
+            &params.diagnostics_topic,
+            msg::types::diagnostics(),
+            &dds::reliable(10),
         )?;
         let cmd_vel = advertise::<Twist>(
             &mut node,
@@ -197,6 +206,7 @@ impl GeosemNode {
             pubs: Pubs {
                 cmd_vel,
                 tf,
+                diagnostics,
                 map,
                 status,
             },
@@ -258,6 +268,8 @@ impl GeosemNode {
                 .name("geosem-control".into())
                 .spawn(move || {
                     let mut c = Control {
+                        warning: None,
+                        latency: Latency::default(),
                         shared,
                         stats,
                         params,
@@ -355,6 +367,8 @@ struct State {
     outcome: Option<Outcome>,
     /// The newest odometry pose.
     odom: Option<Planar>,
+    /// When the last image message (good or bad) came.
+    last_image: Option<Instant>,
 }
 
 impl Shared {
@@ -381,6 +395,7 @@ impl Shared {
 /// Check and filter one image message (called for every sample).
 fn on_image(shared: &Shared, stats: &NodeStats, msg: &Image) {
     NodeStats::inc(&stats.frames_received);
+    shared.lock().last_image = Some(Instant::now());
     if let Err(e) = img::check(msg) {
         NodeStats::inc(&stats.bad_messages);
         let n = stats
@@ -432,6 +447,7 @@ async fn image_loop(sub: &Subscription<Image>, shared: &Shared, stats: &NodeStat
                 // A sample that does not deserialize as sensor_msgs/Image.
                 NodeStats::inc(&stats.frames_received);
                 NodeStats::inc(&stats.bad_messages);
+                shared.lock().last_image = Some(Instant::now());
                 warn!("dropped undecodable image sample: {e:?}");
             }
         }
@@ -599,6 +615,18 @@ struct Control {
     goal: Option<Goal>,
     /// The browser viewer (`serve_port`).
     viewer: Option<crate::viewer::Viewer>,
+    /// What is wrong now (no camera frames), for the status.
+    warning: Option<String>,
+    latency: Latency,
+}
+
+/// The last and the worst decision and detector latency, seconds.
+#[derive(Debug, Clone, Copy, Default)]
+struct Latency {
+    decision: f64,
+    decision_max: f64,
+    detector: f64,
+    detector_max: f64,
 }
 
 struct Goal {
@@ -681,11 +709,135 @@ impl Control {
             if self.goal.is_some() {
                 if let Some((image, arrived)) = s.frame.take() {
                     s.busy = true;
+                    if self.warning.take().is_some() {
+                        info!("camera frames arrive again on {}", self.params.camera_topic);
+                    }
                     return Wake::Frame(image, arrived);
                 }
             }
-            s = shared.cv.wait(s).unwrap_or_else(|p| p.into_inner());
+            let Some(started) = self.goal.as_ref().map(|g| g.started) else {
+                s = shared.cv.wait(s).unwrap_or_else(|p| p.into_inner());
+                continue;
+            };
+            // A goal runs: say so when the camera is silent.
+            let since = s.last_image.map_or(started, |t| t.max(started));
+            let timeout = Duration::from_secs_f64(self.params.camera_timeout_s);
+            let now = Instant::now();
+            if now >= since + timeout {
+                if self.warning.is_none() {
+                    drop(s);
+                    self.camera_silent(now - since);
+                    s = shared.lock();
+                }
+                s = shared
+                    .cv
+                    .wait_timeout(s, Duration::from_millis(500))
+                    .map(|(g, _)| g)
+                    .unwrap_or_else(|p| p.into_inner().0);
+            } else {
+                s = shared
+                    .cv
+                    .wait_timeout(s, since + timeout - now)
+                    .map(|(g, _)| g)
+                    .unwrap_or_else(|p| p.into_inner().0);
+            }
         }
+    }
+
+    /// The camera warning: in the log, on the status and the diagnostics,
+    /// naming the topic and the QoS the node subscribes with.
+    fn camera_silent(&mut self, silent: Duration) {
+        let qos = match self.params.image_reliability {
+            crate::params::Reliability::Reliable => "reliable, keep last 1",
+            crate::params::Reliability::BestEffort => "best effort, keep last 1",
+        };
+        let hint = match self.params.image_reliability {
+            crate::params::Reliability::Reliable => {
+                "; a camera publishing with SensorDataQoS (best effort) does not match: set image_reliability: best_effort"
+            }
+            crate::params::Reliability::BestEffort => "",
+        };
+        let w = format!(
+            "no camera frame for {:.1} s on {} (sensor_msgs/Image, subscribed {qos}){hint}",
+            silent.as_secs_f64(),
+            self.params.camera_topic
+        );
+        warn!("{w}");
+        self.warning = Some(w);
+        self.publish_status("waiting_for_camera");
+        self.publish_diagnostics();
+    }
+
+    /// `/diagnostics`: the node's counters and latencies, WARN while the
+    /// camera is silent.
+    fn publish_diagnostics(&self) {
+        let st = self.stats.snapshot();
+        let kv = |k: &str, v: String| KeyValue {
+            key: k.to_string(),
+            value: v,
+        };
+        let l = self.latency;
+        let status = DiagnosticStatus {
+            level: if self.warning.is_some() {
+                DiagnosticStatus::WARN
+            } else {
+                DiagnosticStatus::OK
+            },
+            name: "geosem: node".into(),
+            message: self.warning.clone().unwrap_or_else(|| "ok".into()),
+            hardware_id: self.params.camera_topic.clone(),
+            values: vec![
+                kv("frames_received", st.frames_received.to_string()),
+                kv("frames_used", st.frames_used.to_string()),
+                kv(
+                    "frames_dropped",
+                    (st.frames_dropped_busy + st.frames_superseded).to_string(),
+                ),
+                kv("frames_bad", st.bad_messages.to_string()),
+                kv("decisions", st.decisions.to_string()),
+                kv("decision_latency_ms", format!("{:.1}", l.decision * 1e3)),
+                kv(
+                    "decision_latency_max_ms",
+                    format!("{:.1}", l.decision_max * 1e3),
+                ),
+                kv("detector_latency_ms", format!("{:.1}", l.detector * 1e3)),
+                kv(
+                    "detector_latency_max_ms",
+                    format!("{:.1}", l.detector_max * 1e3),
+                ),
+                kv("steps_on_odometry", st.steps_on_odometry.to_string()),
+                kv("steps_timed", st.steps_timed.to_string()),
+                kv("steps_no_progress", st.steps_no_progress.to_string()),
+            ],
+        };
+        if let Err(e) = self.pubs.diagnostics.publish(DiagnosticArray {
+            header: msg::Header::now(""),
+            status: vec![status],
+        }) {
+            warn!("cannot publish diagnostics: {e:?}");
+        }
+    }
+
+    /// The robot's pose in `map_frame`: measured (odometry from the goal's
+    /// origin) when there is odometry, else the brain's own.
+    fn robot_pose(&self, goal: &Goal) -> msg::Pose {
+        let odom = self.shared.lock().odom;
+        let p = match (goal.origin, odom) {
+            (Some(o), Some(at)) => {
+                let r = o.relative(&at);
+                Some((r.x, r.y, r.yaw))
+            }
+            _ => goal.brain.pose(),
+        };
+        p.map(|(x, y, yaw)| msg::Pose::planar(x, y, yaw))
+            .unwrap_or_default()
+    }
+
+    /// The target's estimated pose in `map_frame`, if the brain has one.
+    fn object_pose(goal: &Goal) -> Option<msg::Pose> {
+        goal.brain
+            .target_estimate()
+            .map(|(x, y)| msg::Pose::planar(x, y, 0.0))
     }
 
     /// Sleep `d` unless a command comes (true: interrupted).
@@ -738,6 +890,7 @@ impl Control {
                         steps: 0,
                         time_s: 0.0,
                         reason: e.to_string(),
+                        ..Default::default()
                     },
                 });
                 self.shared.lock().active = false;
@@ -753,7 +906,10 @@ impl Control {
         let time = arrived
             .saturating_duration_since(goal.started)
             .as_secs_f64();
-        let decision = match goal.brain.on_frame(image, time, goal.outcome) {
+        let t0 = Instant::now();
+        let decided = goal.brain.on_frame(image, time, goal.outcome);
+        let took = t0.elapsed().as_secs_f64();
+        let decision = match decided {
             Ok(d) => d,
             Err(e) => {
                 error!("goal {}: {e}", goal.seq);
@@ -769,13 +925,26 @@ impl Control {
             v.step(goal.steps + 1, &decision, goal.brain.as_ref(), image, time);
         }
         goal.last = Some(decision.clone());
+        let l = &mut self.latency;
+        l.decision = took;
+        l.decision_max = l.decision_max.max(took);
+        l.detector = decision.perception_s;
+        l.detector_max = l.detector_max.max(decision.perception_s);
+        let Some(goal) = self.goal.as_ref() else {
+            return;
+        };
+        let object = Self::object_pose(goal);
         let feedback = FindObjectFeedback {
             action: decision.action.name().to_string(),
             rule: decision.rule.clone(),
             best_candidate: decision.best_candidate.clone(),
             steps: goal.steps,
+            robot_pose: self.robot_pose(goal),
+            object_pose: object.unwrap_or_default(),
+            object_known: object.is_some(),
         };
         let seq = goal.seq;
+        self.publish_diagnostics();
         let _ = self
             .events
             .send_blocking(GoalEvent::Feedback { seq, feedback });
@@ -995,13 +1164,22 @@ impl Control {
     }
 
     fn finish(&mut self, status: GoalEndStatus, found: bool, reason: String) {
+        let Some(goal) = self.goal.as_ref() else {
+            return;
+        };
+        let object = Self::object_pose(goal);
+        let robot_pose = self.robot_pose(goal);
         let Some(goal) = self.goal.take() else { return };
         let result = FindObjectResult {
             found,
             steps: goal.steps,
             time_s: goal.started.elapsed().as_secs_f64(),
             reason,
+            robot_pose,
+            object_pose: object.unwrap_or_default(),
+            object_known: object.is_some(),
         };
+        self.warning = None;
         info!(
             "goal {} ({}): {:?} after {} steps: {}",
             goal.seq, goal.target, status, goal.steps, result.reason
@@ -1048,6 +1226,7 @@ impl Control {
             "best_candidate": last.map(|d| d.best_candidate.as_str()).unwrap_or(""),
             "detections": last.map(|d| d.detections.as_slice()).unwrap_or(&[]),
             "explanation": last.map(|d| d.explanation.as_str()).unwrap_or(""),
+            "warning": self.warning.as_deref(),
             "result": result.map(|r| serde_json::json!({"found": r.found, "steps": r.steps, "time_s": r.time_s, "reason": r.reason})),
             "stats": self.stats.snapshot(),
         });

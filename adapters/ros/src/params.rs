@@ -85,6 +85,11 @@ pub struct NodeParams {
     pub base_frame: String,
     /// Where the node publishes the transform `map_frame -> odom_frame`.
     pub tf_topic: String,
+    /// `diagnostic_msgs/DiagnosticArray` of the node's counters and latencies.
+    pub diagnostics_topic: String,
+    /// With a goal running, warn (log and status) when no camera frame has
+    /// come for this long, s.
+    pub camera_timeout_s: f64,
     pub image_reliability: Reliability,
     /// Forward / backward speed, m/s.
     pub linear_speed: f64,
@@ -157,6 +162,8 @@ impl Default for NodeParams {
             odom_frame: "odom".into(),
             base_frame: "base_link".into(),
             tf_topic: "/tf".into(),
+            diagnostics_topic: "/diagnostics".into(),
+            camera_timeout_s: 5.0,
             image_reliability: Reliability::Reliable,
             linear_speed: 0.5,
             angular_speed: std::f64::consts::FRAC_PI_2,

@@ -241,3 +241,123 @@ fn autostart_target_and_clean_shutdown() {
     assert!(twists.last().unwrap().is_zero(), "{twists:?}");
     assert!(stats.decisions >= 1);
 }
+
+/// Status messages of the node, read until `until` holds for one (or 30 s).
+fn watch_status(until: impl Fn(&serde_json::Value) -> bool) -> Option<serde_json::Value> {
+    let context = NET.context().unwrap();
+    let mut node = context
+        .new_node(
+            NodeName::new("/", "status_watcher").unwrap(),
+            NodeOptions::new().enable_rosout(false),
+        )
+        .unwrap();
+    let t = node
+        .create_topic(
+            &dds::name("/geosem/status").unwrap(),
+            msg::types::string(),
+            &dds::latched(),
+        )
+        .unwrap();
+    let sub = node
+        .create_subscription::<msg::StringMsg>(&t, None)
+        .unwrap();
+    let deadline = std::time::Instant::now() + Duration::from_secs(30);
+    while std::time::Instant::now() < deadline {
+        while let Ok(Some((m, _))) = sub.take() {
+            let v: serde_json::Value = serde_json::from_str(&m.data).unwrap();
+            if until(&v) {
+                return Some(v);
+            }
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    None
+}
+
+#[test]
+fn a_silent_camera_is_reported_on_the_status_within_camera_timeout() {
+    if isolate("a_silent_camera_is_reported_on_the_status_within_camera_timeout")
+        == Isolation::RanInChild
+    {
+        return;
+    }
+    let p = NodeParams {
+        camera_timeout_s: 1.0,
+        ..params()
+    };
+    let (stop, node) = start_node(p, scripted(vec![Action::Forward]));
+    // No camera at all: the goal is accepted and then nothing comes.
+    let client = std::thread::spawn(|| {
+        find_object(NET, "/find_object", "Cup", Duration::from_secs(8), |_| {
+            ControlFlow::Continue(())
+        })
+    });
+    let started = std::time::Instant::now();
+    let warned = watch_status(|v| v["state"] == "waiting_for_camera");
+    let after = started.elapsed();
+    let out = client.join().unwrap();
+    stop.send_blocking(()).unwrap();
+    let stats = node.join().unwrap();
+    let v = warned.expect("no camera warning on /geosem/status");
+    let w = v["warning"].as_str().unwrap_or("");
+    assert!(w.contains("/camera/image_raw"), "{w}");
+    assert!(w.contains("reliable"), "names the QoS: {w}");
+    assert!(w.contains("best_effort"), "says what to change: {w}");
+    assert!(after < Duration::from_secs(8), "{after:?}");
+    assert_eq!(stats.frames_received, 0);
+    // The client gave up, and said it canceled.
+    let e = out.unwrap_err().to_string();
+    assert!(e.contains("canceled"), "{e}");
+}
+
+#[test]
+fn a_goal_for_an_unknown_class_is_rejected_by_the_node() {
+    if isolate("a_goal_for_an_unknown_class_is_rejected_by_the_node") == Isolation::RanInChild {
+        return;
+    }
+    let (stop, node) = start_node(params(), scripted(vec![Action::Forward]));
+    let e = find_object(NET, "/find_object", "cup", Duration::from_secs(30), |_| {
+        ControlFlow::Continue(())
+    })
+    .unwrap_err()
+    .to_string();
+    stop.send_blocking(()).unwrap();
+    let stats = node.join().unwrap();
+    assert!(e.contains("rejected"), "{e}");
+    assert_eq!(stats.decisions, 0);
+}
+
+#[test]
+fn a_timed_out_client_cancels_its_goal_and_the_next_goal_is_taken() {
+    if isolate("a_timed_out_client_cancels_its_goal_and_the_next_goal_is_taken")
+        == Isolation::RanInChild
+    {
+        return;
+    }
+    let brains: BrainFactory =
+        Box::new(
+            |_t: &str| Ok(Box::new(ScriptedBrain::forever(Action::Forward)) as Box<dyn Brain>),
+        );
+    let (stop, node) = start_node(params(), brains);
+    let robot = Robot::start(None);
+    let mut poses = Vec::new();
+    let e = find_object(NET, "/find_object", "Cup", Duration::from_secs(4), |f| {
+        poses.push(f.robot_pose);
+        ControlFlow::Continue(())
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("no result within 4 s"), "{e}");
+    assert!(e.contains("goal canceled"), "{e}");
+    // One goal at a time: had the first one kept running, this one would
+    // be rejected.
+    let out = find_object(NET, "/find_object", "Cup", Duration::from_secs(30), |_| {
+        ControlFlow::Break(())
+    })
+    .unwrap();
+    robot.stop();
+    stop.send_blocking(()).unwrap();
+    node.join().unwrap();
+    assert_eq!(out.status, "canceled", "{out:?}");
+    assert!(!poses.is_empty());
+}
