@@ -230,6 +230,9 @@ pub struct Engine {
     /// A learning error found where it could not be returned, for the next
     /// [`Engine::flush_learning`].
     learning_error: Option<EngineError>,
+    /// A measured pose (odometry) for the next decision, which replaces
+    /// the dead-reckoned one after the last action is applied.
+    measured: Option<Pose>,
     #[allow(clippy::type_complexity)]
     distance_cache: std::cell::RefCell<
         Option<(
@@ -296,6 +299,7 @@ impl Engine {
             learner: None,
             scene: None,
             learning_error: None,
+            measured: None,
             distance_cache: Default::default(),
         })
     }
@@ -408,6 +412,14 @@ impl Engine {
             .unwrap_or_default()
     }
 
+    /// The pose measured after the last action (odometry, snapped to the
+    /// lattice): the next decision starts from it instead of the
+    /// dead-reckoned pose, so a step that slipped or stalled does not move
+    /// the map away from the building.
+    pub fn set_measured_pose(&mut self, pose: Pose) {
+        self.measured = Some(pose);
+    }
+
     /// Decide the next action for what was perceived after the last action
     /// ended with `outcome`.
     pub fn decide(&mut self, obs: &Observation, outcome: Outcome) -> Result<Decision, EngineError> {
@@ -442,6 +454,13 @@ impl Engine {
                     self.grid.block(before);
                     self.explore = None;
                 }
+            }
+        }
+        if let Some(m) = self.measured.take() {
+            if m != self.map.pose() {
+                self.map.relocate(m);
+                self.plan = None;
+                self.explore = None;
             }
         }
         match (self.last_action, outcome) {

@@ -195,6 +195,24 @@ impl GeoSemMap {
         }
     }
 
+    /// A measured pose replaces the dead-reckoned one (odometry disagrees):
+    /// the robot is there now; no link is assumed from where it was.
+    pub fn relocate(&mut self, pose: Pose) {
+        let h = self.headings.max(1);
+        let pose = Pose {
+            heading: pose.heading % h,
+            ..pose
+        };
+        if pose == self.pose {
+            return;
+        }
+        if (pose.x, pose.y) != (self.pose.x, self.pose.y) {
+            self.cell_mut((pose.x, pose.y)).visits += 1;
+        }
+        self.pose = pose;
+        self.path.push(pose);
+    }
+
     /// Record what was seen at the current pose.
     pub fn record_view(&mut self, objects: &[(String, f32)], best_score: f64, free_ahead: f64) {
         let p = self.pose;
@@ -510,6 +528,27 @@ impl GeoSemMap {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_blocked_turn_keeps_the_heading_and_a_measured_pose_replaces_dead_reckoning() {
+        let mut m = GeoSemMap::new(8, 0.25);
+        m.apply(Action::RotateLeft, Outcome::Blocked);
+        assert_eq!(m.pose().heading, 0);
+        m.apply(Action::RotateLeft, Outcome::Moved);
+        assert_eq!(m.pose().heading, 1);
+        m.apply(Action::Forward, Outcome::Moved);
+        // The odometry says the step stalled: still at the start, heading 1.
+        m.relocate(Pose {
+            x: 0,
+            y: 0,
+            heading: 9,
+        });
+        assert_eq!((m.pose().x, m.pose().y, m.pose().heading), (0, 0, 1));
+        assert_eq!(m.path().last(), Some(&m.pose()));
+        let n = m.path().len();
+        m.relocate(m.pose());
+        assert_eq!(m.path().len(), n, "the same pose is no new entry");
+    }
 
     #[test]
     fn dead_reckoning_follows_discrete_moves() {

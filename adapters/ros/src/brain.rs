@@ -75,6 +75,18 @@ pub trait Brain: Send {
         time: f64,
         last_outcome: Outcome,
     ) -> Result<BrainDecision, BrainError>;
+    /// As [`Brain::on_frame`], with the pose the odometry measured after
+    /// the last action (metres and radians from the goal's start, x
+    /// forward, y left): a brain with a map starts from it.
+    fn on_frame_measured(
+        &mut self,
+        image: &RgbImage,
+        time: f64,
+        last_outcome: Outcome,
+        _measured: (f64, f64, f64),
+    ) -> Result<BrainDecision, BrainError> {
+        self.on_frame(image, time, last_outcome)
+    }
     /// The GeoSem map so far, if the brain keeps one.
     fn map(&self) -> Option<MapView> {
         None
@@ -280,6 +292,32 @@ impl Brain for EngineBrain {
 
     fn explained(&self) -> Option<(&geosem_engine::Decision, &[geosem_engine::Detection])> {
         self.last.as_ref().map(|(d, v)| (d, v.as_slice()))
+    }
+
+    fn on_frame_measured(
+        &mut self,
+        image: &RgbImage,
+        time: f64,
+        last_outcome: Outcome,
+        measured: (f64, f64, f64),
+    ) -> Result<BrainDecision, BrainError> {
+        let (x, y, yaw) = measured;
+        if x.is_finite() && y.is_finite() && yaw.is_finite() {
+            let m = self.engine.map();
+            let step = m.step_m().max(1e-6);
+            let n = m.headings().max(1) as f64;
+            let turn = std::f64::consts::TAU / n;
+            // Snapped to the lattice (the heading after the last action
+            // is applied, as the map counts it).
+            let heading = ((yaw / turn).round().rem_euclid(n)) as u8;
+            let pose = geosem_engine::Pose {
+                x: (x / step).round().clamp(-1e6, 1e6) as i32,
+                y: (y / step).round().clamp(-1e6, 1e6) as i32,
+                heading,
+            };
+            self.engine.set_measured_pose(pose);
+        }
+        self.on_frame(image, time, last_outcome)
     }
 
     fn pose(&self) -> Option<(f64, f64, f64)> {

@@ -227,7 +227,9 @@ impl SimBridge {
             context,
         } = self;
         let spin_task = smol::spawn(node.spinner().map_err(dds_err)?.spin());
-        let mut integrator = TwistIntegrator::new(core.step_m, core.rotation_step);
+        // The node ends its steps on this bridge's odometry: a stalled
+        // bridge must not travel on unseen (see `with_max_dt`).
+        let mut integrator = TwistIntegrator::new(core.step_m, core.rotation_step).with_max_dt(0.1);
         let mut last = None;
         core.publish_status(None);
         smol::block_on(async {

@@ -187,6 +187,8 @@ pub struct TwistIntegrator {
     linear: Axis,
     angular: Axis,
     last_time: Option<f64>,
+    /// [`TwistIntegrator::with_max_dt`].
+    max_dt: Option<f64>,
 }
 
 /// One axis of a [`TwistIntegrator`], in steps.
@@ -267,12 +269,28 @@ impl TwistIntegrator {
             linear: Axis::new(step_m),
             angular: Axis::new(rotation_step),
             last_time: None,
+            max_dt: None,
         }
+    }
+
+    /// A base that only moves while it runs: one [`advance`](Self::advance)
+    /// integrates at most `dt` seconds, and a late command is taken at the
+    /// last advance's time (nothing is taken back). For a base whose steps
+    /// are closed on its own odometry: when the process stalls, the robot
+    /// does not travel on unseen (a stalled bridge would otherwise count
+    /// two steps at once when it resumes).
+    pub fn with_max_dt(mut self, dt: f64) -> Self {
+        self.max_dt = (dt.is_finite() && dt > 0.0).then_some(dt);
+        self
     }
 
     /// A new command, published (or received) at `time`.
     pub fn command(&mut self, twist: Twist, time: f64) -> Vec<Action> {
         let mut out = Vec::new();
+        let time = match (self.max_dt, self.last_time) {
+            (Some(_), Some(t)) => time.max(t),
+            _ => time,
+        };
         match self.last_time {
             Some(t) if time < t => {
                 // Late command: undo the integration past its time.
@@ -306,6 +324,7 @@ impl TwistIntegrator {
             Some(t) => (time - t).max(0.0),
             None => 0.0,
         };
+        let dt = self.max_dt.map_or(dt, |m| dt.min(m));
         self.last_time = Some(self.last_time.map_or(time, |t| t.max(time)));
         self.linear.integrate(dt);
         self.angular.integrate(dt);
@@ -364,6 +383,33 @@ mod tests {
         assert_eq!(p.motion(Action::Stop(StopReason::Found)), None);
         assert!(MotionProfile::new(0.0, 1.0, 1.0, 1.0).is_err());
         assert!(MotionProfile::new(f64::NAN, 1.0, 1.0, 1.0).is_err());
+    }
+
+    #[test]
+    fn a_stalled_base_with_max_dt_counts_one_step_not_two() {
+        let p = profile();
+        let m = p.motion(Action::Forward).unwrap();
+        let mut i = TwistIntegrator::new(p.step_m, p.rotation_step).with_max_dt(0.1);
+        let mut fired = i.command(m.twist, 0.0);
+        fired.extend(i.advance(0.2));
+        // The process stalls for a second, then the zero comes.
+        fired.extend(i.advance(1.2));
+        fired.extend(i.command(Twist::ZERO, 1.0));
+        assert_eq!(
+            fired,
+            Vec::<Action>::new(),
+            "0.2 s of motion counted (each advance at most 0.1 s): not yet a step"
+        );
+        let mut i = TwistIntegrator::new(p.step_m, p.rotation_step).with_max_dt(0.1);
+        let mut fired = i.command(m.twist, 0.0);
+        let mut t = 0.0;
+        while t < 1.0 {
+            t += 0.02;
+            fired.extend(i.advance(t));
+        }
+        fired.extend(i.advance(2.0));
+        fired.extend(i.command(Twist::ZERO, 1.5));
+        assert_eq!(fired, vec![Action::Forward, Action::Forward]);
     }
 
     #[test]

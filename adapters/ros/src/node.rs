@@ -907,7 +907,16 @@ impl Control {
             .saturating_duration_since(goal.started)
             .as_secs_f64();
         let t0 = Instant::now();
-        let decided = goal.brain.on_frame(image, time, goal.outcome);
+        // The GeoSem map takes the measured pose when there is odometry.
+        let odom = self.shared.lock().odom;
+        let decided = match (goal.origin, odom) {
+            (Some(o), Some(at)) => {
+                let r = o.relative(&at);
+                goal.brain
+                    .on_frame_measured(image, time, goal.outcome, (r.x, r.y, r.yaw))
+            }
+            _ => goal.brain.on_frame(image, time, goal.outcome),
+        };
         let took = t0.elapsed().as_secs_f64();
         let decision = match decided {
             Ok(d) => d,
