@@ -1,11 +1,24 @@
 //! The knowledge in a SPARQL 1.1 endpoint instead of the embedded store
 //! (`--knowledge http://host:port/`), for a fleet sharing what it learns.
 //!
-//! SPARQL 1.1 Protocol: queries are POSTed as `application/sparql-query`
-//! (answers read as `application/sparql-results+json`), updates as
-//! `application/sparql-update`. A base URL ending in `/` uses `BASE/query`
-//! and `BASE/update` (oxigraph's server, Fuseki's `/dataset/`); any other URL
-//! is used for both. Plain HTTP only (ureq without TLS). Learning writes the
+//! SPARQL 1.1 Protocol: queries and updates are POSTed URL-encoded
+//! (`application/x-www-form-urlencoded`, `query=` or `update=`; answers read
+//! as `application/sparql-results+json`), the one form every server takes:
+//! Virtuoso 7.2 never answers a query POSTed directly as
+//! `application/sparql-query` (the request hangs until the timeout). A base
+//! URL ending in `/` uses `BASE/query` and `BASE/update` (oxigraph's server,
+//! Fuseki's `/dataset/`); any other URL is used for both (Virtuoso's
+//! `/sparql`).
+//!
+//! # Graphs on a server
+//!
+//! `geosem knowledge push` ([`SparqlEndpoint::push_prior`]) writes the
+//! ontology and its priors into the named graph [`PRIOR_GRAPH`]; learning
+//! writes into the learned graphs. The policy's queries read the prior
+//! without `GRAPH`, so the server must read the union of its graphs as the
+//! default graph: Virtuoso does; `oxigraph serve` needs
+//! `--union-default-graph`. [`SparqlEndpoint::check_ontology`] refuses a
+//! server where no ontology can be read that way, naming the fix. Plain HTTP only (ureq without TLS). Learning writes the
 //! same SPARQL UPDATE as the embedded store ([`crate::learning::scene_update`]),
 //! so the endpoint holds the same learned graph.
 //!
@@ -27,6 +40,13 @@ use std::time::Duration;
 
 /// Largest answer read from an endpoint.
 const MAX_ANSWER: u64 = 512 * 1024 * 1024;
+
+/// The named graph `geosem knowledge push` loads the ontology into.
+pub const PRIOR_GRAPH: &str = "https://geosem.dev/graph/prior";
+
+/// Triples per `INSERT DATA` of a push: a few hundred kilobytes of text,
+/// well inside what servers take in one request.
+const PUSH_CHUNK: usize = 500;
 
 /// A SPARQL 1.1 Protocol endpoint.
 #[derive(Debug, Clone)]
@@ -112,13 +132,13 @@ impl SparqlEndpoint {
         }
     }
 
-    fn post(&self, url: &str, content_type: &str, body: &str) -> Result<String, KnowledgeError> {
+    /// POST `field=body` URL-encoded (the protocol's `query` or `update`).
+    fn post(&self, url: &str, field: &str, body: &str) -> Result<String, KnowledgeError> {
         let mut response = self
             .agent
             .post(url)
-            .header("Content-Type", content_type)
             .header("Accept", "application/sparql-results+json")
-            .send(body)
+            .send_form([(field, body)])
             .map_err(|e| self.request_error(url, e))?;
         let status = response.status();
         let text = response
@@ -154,14 +174,72 @@ impl SparqlEndpoint {
 
     /// Run a SELECT (or ASK: one column `boolean`) query.
     pub fn select(&self, sparql: &str) -> Result<Table, KnowledgeError> {
-        let text = self.post(&self.query_url, "application/sparql-query", sparql)?;
+        let text = self.post(&self.query_url, "query", sparql)?;
         parse_json_results(&text).map_err(|m| self.error(format!("SPARQL JSON results: {m}")))
     }
 
     /// Run a SPARQL UPDATE.
     pub fn update(&self, sparql: &str) -> Result<(), KnowledgeError> {
-        self.post(&self.update_url, "application/sparql-update", sparql)
-            .map(|_| ())
+        self.post(&self.update_url, "update", sparql).map(|_| ())
+    }
+
+    /// Replace the graph [`PRIOR_GRAPH`] with the default graph of `prior`
+    /// (the ontology and its priors), in chunks of whole subjects (a blank
+    /// node's triples stay in one request). Returns the triples sent. Then
+    /// checks that the policy can read it ([`SparqlEndpoint::check_ontology`]).
+    pub fn push_prior(&self, prior: &Knowledge) -> Result<usize, KnowledgeError> {
+        use oxigraph::model::{GraphNameRef, NamedOrBlankNode};
+        let store = prior.store();
+        let mut quads = store
+            .quads_for_pattern(None, None, None, Some(GraphNameRef::DefaultGraph))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| KnowledgeError::Store(e.to_string()))?;
+        quads.sort_by_cached_key(|q| q.subject.to_string());
+        self.update(&format!("DROP SILENT GRAPH <{PRIOR_GRAPH}>"))?;
+        let mut sent = 0;
+        let mut i = 0;
+        while i < quads.len() {
+            let mut text = String::new();
+            let mut n = 0;
+            let mut last: Option<&NamedOrBlankNode> = None;
+            while i < quads.len() && (n < PUSH_CHUNK || last == Some(&quads[i].subject)) {
+                let q = &quads[i];
+                text.push_str(&format!("{} {} {} .\n", q.subject, q.predicate, q.object));
+                last = Some(&q.subject);
+                n += 1;
+                i += 1;
+            }
+            // A template, not INSERT DATA: Virtuoso refuses blank nodes in
+            // INSERT DATA; in a template each request makes fresh ones.
+            self.update(&format!(
+                "INSERT {{ GRAPH <{PRIOR_GRAPH}> {{\n{text}}} }} WHERE {{}}"
+            ))?;
+            sent += n;
+        }
+        self.check_ontology()?;
+        Ok(sent)
+    }
+
+    /// Refuse an endpoint whose default graph shows no geosem object class
+    /// (a server started empty, or one that does not read its named graphs
+    /// as the default graph): the robot would drive on no knowledge at all.
+    pub fn check_ontology(&self) -> Result<(), KnowledgeError> {
+        let t = self.select(
+            "ASK { ?c <http://www.w3.org/2000/01/rdf-schema#subClassOf> <https://geosem.dev/ontology#Object> }",
+        )?;
+        if t.get(0, "boolean").and_then(Value::as_str) == Some("true") {
+            return Ok(());
+        }
+        Err(KnowledgeError::Incomplete {
+            location: crate::Location::file(&self.url),
+            missing: format!(
+                "no geosem ontology in this endpoint's default graph (no class `rdfs:subClassOf gs:Object`): \
+                 load it with `geosem knowledge push --knowledge {}` (into <{PRIOR_GRAPH}>); \
+                 the server must read the union of its graphs as the default graph \
+                 (Virtuoso does; start `oxigraph serve` with --union-default-graph)",
+                self.url
+            ),
+        })
     }
 }
 

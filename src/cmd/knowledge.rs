@@ -33,6 +33,23 @@ pub struct KnowledgeArgs {
 }
 
 impl KnowledgeArgs {
+    /// The --knowledge endpoint with its timeout (nothing sent yet).
+    pub fn endpoint(&self) -> Result<SparqlEndpoint> {
+        let url = self.knowledge.as_deref().context("no --knowledge URL")?;
+        let reach = super::run::reach(self.allow_remote_knowledge);
+        let mut endpoint = SparqlEndpoint::with_reach(url, reach)?;
+        if let Some(secs) = self.knowledge_timeout {
+            let t = std::time::Duration::try_from_secs_f64(secs)
+                .ok()
+                .filter(|t| !t.is_zero())
+                .with_context(|| {
+                    format!("--knowledge-timeout {secs}: expected a number of seconds > 0")
+                })?;
+            endpoint = endpoint.with_timeout(t);
+        }
+        Ok(endpoint)
+    }
+
     pub fn learned_path(&self) -> PathBuf {
         self.learned.clone().unwrap_or_else(default_learned_path)
     }
@@ -40,18 +57,9 @@ impl KnowledgeArgs {
     /// Open the knowledge: the endpoint, or the ontology plus the learned
     /// graph (unless --ignore-learned; a damaged learned file is an error).
     pub fn open(&self) -> Result<Backend> {
-        if let Some(url) = &self.knowledge {
-            let reach = super::run::reach(self.allow_remote_knowledge);
-            let mut endpoint = SparqlEndpoint::with_reach(url, reach)?;
-            if let Some(secs) = self.knowledge_timeout {
-                let t = std::time::Duration::try_from_secs_f64(secs)
-                    .ok()
-                    .filter(|t| !t.is_zero())
-                    .with_context(|| {
-                        format!("--knowledge-timeout {secs}: expected a number of seconds > 0")
-                    })?;
-                endpoint = endpoint.with_timeout(t);
-            }
+        if self.knowledge.is_some() {
+            let endpoint = self.endpoint()?;
+            endpoint.check_ontology()?;
             return Ok(Backend::Remote(endpoint));
         }
         let mut k = match &self.ontology {
@@ -107,6 +115,24 @@ pub enum KnowledgeCmd {
         #[command(flatten)]
         knowledge: KnowledgeArgs,
     },
+    /// Load the ontology (the embedded one, or --ontology DIR) into a SPARQL
+    /// server as its prior: the named graph <https://geosem.dev/graph/prior>,
+    /// replaced whole. The server must read the union of its graphs as the
+    /// default graph (Virtuoso does; `oxigraph serve --union-default-graph`)
+    Push {
+        /// The server (http://127.0.0.1:PORT/sparql for Virtuoso, http://127.0.0.1:PORT/ for oxigraph serve)
+        #[arg(long, value_name = "URL")]
+        knowledge: String,
+        /// Push every *.ttl of DIR instead of the ontology built into the binary
+        #[arg(long, value_name = "DIR")]
+        ontology: Option<PathBuf>,
+        /// Let --knowledge name a server on another host
+        #[arg(long)]
+        allow_remote_knowledge: bool,
+        /// Give up a request after SECS [default: 5]
+        #[arg(long, value_name = "SECS")]
+        knowledge_timeout: Option<f64>,
+    },
     /// Drop everything learned online (the prior stays)
     Reset {
         #[command(flatten)]
@@ -118,7 +144,12 @@ pub fn run(cmd: KnowledgeCmd) -> Result<()> {
     match cmd {
         KnowledgeCmd::ImportProcthor { from, output } => import_procthor(from, output),
         KnowledgeCmd::Query { sparql, knowledge } => {
-            let table = knowledge.open()?.select(&sparql)?;
+            // Any query, also on a server that holds no ontology yet.
+            let backend = match knowledge.knowledge {
+                Some(_) => Backend::Remote(knowledge.endpoint()?),
+                None => knowledge.open()?,
+            };
+            let table = backend.select(&sparql)?;
             put!("{}", table.to_text());
             Ok(())
         }
@@ -141,6 +172,30 @@ pub fn run(cmd: KnowledgeCmd) -> Result<()> {
             knowledge,
         } => observe(&objects, zone.as_deref(), &knowledge),
         KnowledgeCmd::Reset { knowledge } => reset(&knowledge),
+        KnowledgeCmd::Push {
+            knowledge,
+            ontology,
+            allow_remote_knowledge,
+            knowledge_timeout,
+        } => {
+            let args = KnowledgeArgs {
+                knowledge: Some(knowledge.clone()),
+                allow_remote_knowledge,
+                knowledge_timeout,
+                ..KnowledgeArgs::default()
+            };
+            let endpoint = args.endpoint()?;
+            let prior = match &ontology {
+                Some(dir) => Knowledge::load_dir(dir)?,
+                None => Knowledge::embedded()?,
+            };
+            let n = endpoint.push_prior(&prior)?;
+            eprintln!(
+                "pushed {n} triples of the ontology to {knowledge} (graph <{}>)",
+                geosem_knowledge::endpoint::PRIOR_GRAPH
+            );
+            Ok(())
+        }
     }
 }
 

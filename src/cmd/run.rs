@@ -443,6 +443,7 @@ fn open_knowledge(args: &RunArgs) -> Result<(Knowledge, Option<LearnedFile>)> {
                 .clone()
                 .unwrap_or_else(geosem_knowledge::Journal::default_path),
         );
+        endpoint.check_ontology()?;
         let sent = journal
             .replay(&endpoint)
             .with_context(|| format!("sending the journal {}", journal.path().display()))?;
@@ -452,6 +453,7 @@ fn open_knowledge(args: &RunArgs) -> Result<(Knowledge, Option<LearnedFile>)> {
                 journal.path().display()
             );
         }
+
         return Ok((Knowledge::remote(endpoint)?.with_journal(journal), None));
     }
     let mut knowledge = match &args.ontology {

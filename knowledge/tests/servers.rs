@@ -1,0 +1,134 @@
+//! geosem's queries and updates on real SPARQL servers (Virtuoso, Oxigraph's
+//! server), each started on 127.0.0.1 with a throwaway database and loaded
+//! with `SparqlEndpoint::push_prior` (what `geosem knowledge push` does).
+
+use geosem_knowledge::{Knowledge, QueryFile, SparqlEndpoint, Value};
+
+mod support {
+    pub mod servers;
+}
+use support::servers;
+
+fn policy_queries() -> Vec<QueryFile> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../rules/queries");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "rq"))
+        .collect();
+    files.sort();
+    files.iter().map(|f| QueryFile::load(f).unwrap()).collect()
+}
+
+/// Rows as sorted text, numbers to 9 decimals.
+fn rows(k: &Knowledge, q: &QueryFile, target: &str) -> Vec<String> {
+    let mut r: Vec<String> = q
+        .run(k, &[("target", target)])
+        .unwrap_or_else(|e| panic!("{}: {e}", q.path.display()))
+        .iter()
+        .map(|row| {
+            row.iter()
+                .map(|v| match v {
+                    Value::Number(n) => format!("{n:.9}"),
+                    other => format!("{other:?}"),
+                })
+                .collect::<Vec<_>>()
+                .join(" ")
+        })
+        .collect();
+    r.sort();
+    r
+}
+
+#[test]
+fn an_empty_server_is_refused_naming_knowledge_push_and_a_pushed_one_is_accepted() {
+    for server in servers::all() {
+        let endpoint = SparqlEndpoint::new(&server.url).unwrap();
+        let e = endpoint.check_ontology().unwrap_err().to_string();
+        assert!(
+            e.contains("geosem knowledge push") && e.contains(&server.url),
+            "{}: {e}",
+            server.name
+        );
+        let sent = endpoint
+            .push_prior(&Knowledge::embedded().unwrap())
+            .unwrap();
+        assert_eq!(
+            sent,
+            Knowledge::embedded().unwrap().store().len().unwrap(),
+            "{}",
+            server.name
+        );
+        endpoint.check_ontology().unwrap();
+        // A second push replaces the prior: nothing doubles.
+        endpoint
+            .push_prior(&Knowledge::embedded().unwrap())
+            .unwrap();
+        let t = endpoint
+            .select("SELECT (COUNT(*) AS ?n) WHERE { GRAPH <https://geosem.dev/graph/prior> { ?s ?p ?o } }")
+            .unwrap();
+        assert_eq!(
+            t.get(0, "n").and_then(Value::as_f64),
+            Some(sent as f64),
+            "{}",
+            server.name
+        );
+    }
+}
+
+/// Every policy query (rules/queries/*.rq, bound as the engine binds it)
+/// gives on each server the rows of the embedded store, before and after
+/// the same learning.
+#[test]
+fn the_policy_queries_on_each_real_server_give_the_embedded_rows() {
+    let queries = policy_queries();
+    assert!(queries.len() >= 8);
+    for server in servers::all() {
+        let endpoint = SparqlEndpoint::new(&server.url).unwrap();
+        endpoint
+            .push_prior(&Knowledge::embedded().unwrap())
+            .unwrap();
+        let mut remote = Knowledge::remote(endpoint).unwrap();
+        let mut local = Knowledge::embedded().unwrap();
+        let scenes = [
+            (
+                vec![("Cup", 0.9f32), ("Bottle", 0.7), ("Table", 0.8)],
+                "Kitchen",
+            ),
+            (vec![("Cup", 0.6), ("Laptop", 0.9)], "Office"),
+            (vec![("Bottle", 1.0), ("Mug", 0.5)], "Kitchen"),
+        ];
+        for learned in [false, true] {
+            if learned {
+                for (objects, zone) in &scenes {
+                    let objects: Vec<(String, f32)> =
+                        objects.iter().map(|(c, p)| (c.to_string(), *p)).collect();
+                    remote.update_relations(&objects, Some(zone)).unwrap();
+                    local.update_relations(&objects, Some(zone)).unwrap();
+                }
+            }
+            for q in &queries {
+                for target in ["Cup", "Mug", "Bottle"] {
+                    let started = std::time::Instant::now();
+                    let r = rows(&remote, q, target);
+                    let took = started.elapsed();
+                    let l = rows(&local, q, target);
+                    assert_eq!(
+                        r,
+                        l,
+                        "{}: {} for {target} (learned: {learned})",
+                        server.name,
+                        q.path.display()
+                    );
+                    eprintln!(
+                        "{}: {} ({target}): {} rows in {:.1} ms",
+                        server.name,
+                        q.name,
+                        r.len(),
+                        took.as_secs_f64() * 1e3
+                    );
+                }
+            }
+        }
+    }
+}
