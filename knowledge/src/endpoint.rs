@@ -178,6 +178,54 @@ impl SparqlEndpoint {
         parse_json_results(&text).map_err(|m| self.error(format!("SPARQL JSON results: {m}")))
     }
 
+    /// Run a SELECT whose columns are `variables`, numbers at full
+    /// precision: Virtuoso 7.2 writes a double in its JSON and XML results
+    /// with 6 significant digits (0.444444 for 4/9) but `STR()` of it with
+    /// 15, so the query is wrapped to also project `STR(?v)` of every column,
+    /// and a numeric value is read from that text.
+    pub fn select_precise(
+        &self,
+        sparql: &str,
+        variables: &[String],
+    ) -> Result<Table, KnowledgeError> {
+        let Some(at) = select_keyword(sparql) else {
+            return self.select(sparql);
+        };
+        let (prologue, body) = sparql.split_at(at);
+        let mut head = String::new();
+        for v in variables {
+            head.push_str(&format!(" ?{v} (STR(?{v}) AS ?{v}{TEXT_SUFFIX})"));
+        }
+        let wrapped = format!("{prologue}SELECT{head} WHERE {{\n{{\n{body}\n}}\n}}");
+        let table = self.select(&wrapped)?;
+        let col = |name: &str| table.variables.iter().position(|t| t == name);
+        let columns: Vec<(Option<usize>, Option<usize>)> = variables
+            .iter()
+            .map(|v| (col(v), col(&format!("{v}{TEXT_SUFFIX}"))))
+            .collect();
+        let rows = table
+            .rows
+            .iter()
+            .map(|r| {
+                columns
+                    .iter()
+                    .map(|(c, t)| {
+                        let v = c.and_then(|c| r.get(c).cloned()).unwrap_or(Value::Unbound);
+                        let text = t.and_then(|t| r.get(t)).and_then(Value::as_str);
+                        match (v, text.and_then(|t| t.parse::<f64>().ok())) {
+                            (Value::Number(_), Some(n)) => Value::Number(n),
+                            (v, _) => v,
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        Ok(Table {
+            variables: variables.to_vec(),
+            rows,
+        })
+    }
+
     /// Run a SPARQL UPDATE.
     pub fn update(&self, sparql: &str) -> Result<(), KnowledgeError> {
         self.post(&self.update_url, "update", sparql).map(|_| ())
@@ -241,6 +289,38 @@ impl SparqlEndpoint {
             ),
         })
     }
+}
+
+/// The suffix of the `STR()` columns [`SparqlEndpoint::select_precise`] adds.
+const TEXT_SUFFIX: &str = "_geosem_text";
+
+/// Where the `SELECT` keyword of a query starts (after its prologue), not
+/// counting comments, strings and IRIs; `None` when there is none.
+fn select_keyword(sparql: &str) -> Option<usize> {
+    let mut offset = 0;
+    for line in sparql.split_inclusive('\n') {
+        let code = line.split('#').next().unwrap_or("");
+        let upper = code.to_ascii_uppercase();
+        let mut from = 0;
+        while let Some(i) = upper[from..].find("SELECT") {
+            let at = from + i;
+            let before = upper[..at].chars().next_back();
+            let after = upper[at + 6..].chars().next();
+            let word =
+                |c: Option<char>| c.is_some_and(|c| c.is_alphanumeric() || c == '_' || c == ':');
+            // Not inside an IRI or a prefixed name on a PREFIX line.
+            if !word(before)
+                && !word(after)
+                && !upper[..at].contains('<')
+                && !upper[..at].contains('"')
+            {
+                return Some(offset + at);
+            }
+            from = at + 6;
+        }
+        offset += line.len();
+    }
+    None
 }
 
 /// Parse `application/sparql-results+json` into a table.
@@ -311,6 +391,54 @@ impl Backend {
         }
     }
 
+    /// Run a SELECT whose columns are `variables`, numbers at full
+    /// precision: Virtuoso 7.2 writes a double in its JSON and XML results
+    /// with 6 significant digits (0.444444 for 4/9) but `STR()` of it with
+    /// 15, so the query is wrapped to also project `STR(?v)` of every column,
+    /// and a numeric value is read from that text.
+    pub fn select_precise(
+        &self,
+        sparql: &str,
+        variables: &[String],
+    ) -> Result<Table, KnowledgeError> {
+        let Some(at) = select_keyword(sparql) else {
+            return self.select(sparql);
+        };
+        let (prologue, body) = sparql.split_at(at);
+        let mut head = String::new();
+        for v in variables {
+            head.push_str(&format!(" ?{v} (STR(?{v}) AS ?{v}{TEXT_SUFFIX})"));
+        }
+        let wrapped = format!("{prologue}SELECT{head} WHERE {{\n{{\n{body}\n}}\n}}");
+        let table = self.select(&wrapped)?;
+        let col = |name: &str| table.variables.iter().position(|t| t == name);
+        let columns: Vec<(Option<usize>, Option<usize>)> = variables
+            .iter()
+            .map(|v| (col(v), col(&format!("{v}{TEXT_SUFFIX}"))))
+            .collect();
+        let rows = table
+            .rows
+            .iter()
+            .map(|r| {
+                columns
+                    .iter()
+                    .map(|(c, t)| {
+                        let v = c.and_then(|c| r.get(c).cloned()).unwrap_or(Value::Unbound);
+                        let text = t.and_then(|t| r.get(t)).and_then(Value::as_str);
+                        match (v, text.and_then(|t| t.parse::<f64>().ok())) {
+                            (Value::Number(_), Some(n)) => Value::Number(n),
+                            (v, _) => v,
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        Ok(Table {
+            variables: variables.to_vec(),
+            rows,
+        })
+    }
+
     /// Run a SPARQL UPDATE.
     pub fn update(&mut self, sparql: &str) -> Result<(), KnowledgeError> {
         match self {
@@ -349,7 +477,22 @@ impl Backend {
                 ("object", object)
             ])?
         );
-        Ok(blends_from_table(&self.select(&q)?)
+        let columns: Vec<String> = [
+            "relation",
+            "subject",
+            "object",
+            "probability",
+            "prior",
+            "count",
+            "trials",
+        ]
+        .map(String::from)
+        .to_vec();
+        let table = match self {
+            Backend::Remote(e) => e.select_precise(&q, &columns)?,
+            Backend::Local(_) => self.select(&q)?,
+        };
+        Ok(blends_from_table(&table)
             .into_iter()
             .next()
             .unwrap_or(Blend {

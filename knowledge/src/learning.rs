@@ -268,6 +268,9 @@ impl Increments {
         Ok(true)
     }
 
+    /// The old count is read by an aggregate, not `OPTIONAL`: Virtuoso 7.2
+    /// gives an update whose WHERE is a lone `OPTIONAL` no solution, so it
+    /// inserted nothing.
     fn update(&self) -> Option<String> {
         if self.by_node.is_empty() {
             return None;
@@ -280,7 +283,7 @@ impl Increments {
                 format!(
                     "DELETE {{ GRAPH <{g}> {{ <{node}> gs:count ?old }} }}
 INSERT {{ GRAPH <{g}> {{ <{node}> a gs:{kind} {props}; gs:count ?new }} }}
-WHERE {{ OPTIONAL {{ GRAPH <{g}> {{ <{node}> gs:count ?old }} }} BIND(COALESCE(?old, 0.0e0) + {} AS ?new) }}",
+WHERE {{ {{ SELECT (MAX(?c) AS ?old) WHERE {{ GRAPH <{g}> {{ <{node}> gs:count ?c }} }} }} BIND(COALESCE(?old, 0.0e0) + {} AS ?new) }}",
                     inc_literal(*inc)
                 )
             })

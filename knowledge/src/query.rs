@@ -182,6 +182,28 @@ impl QueryFile {
         Ok(bind_values(&self.parsed, vars, row))
     }
 
+    /// The text sent to an endpoint: the file with each bound variable that
+    /// is not projected replaced by its IRI (Virtuoso 7.2 cannot start a
+    /// property path such as `?target rdfs:subClassOf* ?t` at a variable a
+    /// `VALUES` block binds: "transitive start not given"); the bound algebra
+    /// ([`QueryFile::bound`]) when a bound variable is projected. The shipped
+    /// queries use `?target` at their top level only, where both mean the
+    /// same.
+    pub fn remote_text(&self, bind: &[(&str, &str)]) -> Result<String, KnowledgeError> {
+        if bind
+            .iter()
+            .any(|(v, _)| self.variables.iter().any(|p| p == v))
+        {
+            return Ok(self.bound(bind)?.to_string());
+        }
+        let mut text = self.text.clone();
+        for (var, local) in bind {
+            crate::relation::check_class_name(local)?;
+            text = substitute_variable(&text, var, &format!("<{}>", crate::gs(local)));
+        }
+        Ok(text)
+    }
+
     /// Send the bound query to the endpoint; columns in the order of
     /// [`QueryFile::variables`].
     fn run_remote(
@@ -189,29 +211,73 @@ impl QueryFile {
         endpoint: &crate::SparqlEndpoint,
         bind: &[(&str, &str)],
     ) -> Result<Vec<Row>, KnowledgeError> {
-        let text = self.bound(bind)?.to_string();
+        let text = self.remote_text(bind)?;
         let table = endpoint
-            .select(&text)
+            .select_precise(&text, &self.variables)
             .map_err(|e| KnowledgeError::Evaluation {
                 location: Location::file(&self.path),
                 message: e.to_string(),
             })?;
-        let columns: Vec<Option<usize>> = self
-            .variables
-            .iter()
-            .map(|v| table.variables.iter().position(|t| t == v))
-            .collect();
-        Ok(table
-            .rows
-            .into_iter()
-            .map(|r| {
-                columns
-                    .iter()
-                    .map(|c| c.and_then(|c| r.get(c).cloned()).unwrap_or(Value::Unbound))
-                    .collect()
-            })
-            .collect())
+        Ok(table.rows)
     }
+}
+
+/// `text` with every `?var` and `$var` (not a longer name, not in a
+/// comment or a string) replaced by `term`.
+fn substitute_variable(text: &str, var: &str, term: &str) -> String {
+    let is_name = |c: char| c.is_alphanumeric() || c == '_' || c == '\u{B7}';
+    let mut out = String::with_capacity(text.len());
+    for line in text.split_inclusive('\n') {
+        let mut quote: Option<char> = None;
+        let mut rest = line;
+        while let Some(c) = rest.chars().next() {
+            if let Some(q) = quote {
+                let n = if c == '\\' {
+                    rest.chars().take(2).map(char::len_utf8).sum()
+                } else {
+                    c.len_utf8()
+                };
+                out.push_str(&rest[..n]);
+                rest = &rest[n..];
+                if c == q {
+                    quote = None;
+                }
+                continue;
+            }
+            match c {
+                '#' => {
+                    out.push_str(rest);
+                    rest = "";
+                }
+                '"' | '\'' => {
+                    quote = Some(c);
+                    out.push(c);
+                    rest = &rest[1..];
+                }
+                '?' | '$'
+                    if rest[1..].starts_with(var)
+                        && !rest[1 + var.len()..].starts_with(is_name) =>
+                {
+                    out.push_str(term);
+                    rest = &rest[1 + var.len()..];
+                }
+                // An IRI may hold `#` and `?`: copy it whole.
+                '<' if rest
+                    .find('>')
+                    .is_some_and(|e| !rest[..e].contains(char::is_whitespace)) =>
+                {
+                    let e = rest.find('>').unwrap_or(0) + 1;
+                    out.push_str(&rest[..e]);
+                    rest = &rest[e..];
+                }
+                _ => {
+                    out.push(c);
+                    rest = &rest[c.len_utf8()..];
+                }
+            }
+        }
+    }
+    out
 }
 
 fn to_value(t: &Term) -> Value {
@@ -334,5 +400,19 @@ fn projected_variables(query: &spargebra::Query) -> Option<Vec<String>> {
             | GraphPattern::OrderBy { inner, .. } => p = inner,
             _ => return None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::substitute_variable;
+
+    #[test]
+    fn a_bound_variable_is_replaced_outside_comments_strings_iris_and_longer_names() {
+        let q = "# ?target here stays\nSELECT ?x WHERE { ?target <http://a/b#?target> ?x . ?targets ?p $target FILTER(?x != \"?target\") }";
+        assert_eq!(
+            substitute_variable(q, "target", "<T>"),
+            "# ?target here stays\nSELECT ?x WHERE { <T> <http://a/b#?target> ?x . ?targets ?p <T> FILTER(?x != \"?target\") }"
+        );
     }
 }

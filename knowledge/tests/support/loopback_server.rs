@@ -31,6 +31,7 @@ pub fn serve_on(store: Store, listener: TcpListener) {
                 continue;
             }
             let mut length = 0usize;
+            let mut form = false;
             loop {
                 let mut h = String::new();
                 if reader.read_line(&mut h).unwrap_or(0) == 0 || h == "\r\n" {
@@ -40,13 +41,27 @@ pub fn serve_on(store: Store, listener: TcpListener) {
                     if k.eq_ignore_ascii_case("content-length") {
                         length = v.trim().parse().unwrap_or(0);
                     }
+                    if k.eq_ignore_ascii_case("content-type") {
+                        form = v.trim().starts_with("application/x-www-form-urlencoded");
+                    }
                 }
             }
             let mut body = vec![0; length];
             if reader.read_exact(&mut body).is_err() {
                 continue;
             }
-            let body = String::from_utf8_lossy(&body).into_owned();
+            let mut body = String::from_utf8_lossy(&body).into_owned();
+            if form {
+                // `query=...` or `update=...`, URL-encoded (what geosem sends).
+                body = body
+                    .split('&')
+                    .find_map(|kv| {
+                        kv.strip_prefix("query=")
+                            .or_else(|| kv.strip_prefix("update="))
+                    })
+                    .map(form_decode)
+                    .unwrap_or_default();
+            }
             let path = request_line.split_whitespace().nth(1).unwrap_or("");
             let (status, answer) = match path {
                 "/query" => answer_query(&store, &body),
@@ -67,6 +82,29 @@ pub fn serve_on(store: Store, listener: TcpListener) {
             );
         }
     }
+}
+
+/// Decode one `application/x-www-form-urlencoded` value.
+fn form_decode(v: &str) -> String {
+    let mut out = Vec::with_capacity(v.len());
+    let b = v.as_bytes();
+    let mut i = 0;
+    while i < b.len() {
+        match b[i] {
+            b'+' => out.push(b' '),
+            b'%' if i + 2 < b.len() => {
+                let hex = std::str::from_utf8(&b[i + 1..i + 3]).unwrap_or("");
+                match u8::from_str_radix(hex, 16) {
+                    Ok(x) => out.push(x),
+                    Err(_) => out.extend_from_slice(&b[i..i + 3]),
+                }
+                i += 2;
+            }
+            x => out.push(x),
+        }
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
 }
 
 fn answer_query(store: &Store, q: &str) -> (&'static str, String) {
