@@ -27,7 +27,7 @@
 use crate::error::KnowledgeError;
 use crate::learning::{
     blends_from_table, explain_blend_query, explanation_from, literal_value,
-    prior_statements_query, scene_update, values_clause, Blend, Explanation, Table, BLEND_QUERY,
+    prior_statements_query, scenes_update_into, values_clause, Blend, Explanation, Table,
     LEARNED_GRAPH, SCENES_QUERY,
 };
 use crate::local_name;
@@ -57,6 +57,8 @@ pub struct SparqlEndpoint {
     agent: ureq::Agent,
     timeout: Duration,
     reach: Reach,
+    /// Where this client's learning goes ([`SparqlEndpoint::with_robot`]).
+    learned_graph: String,
 }
 
 /// How long one request may take unless [`SparqlEndpoint::with_timeout`]
@@ -96,6 +98,7 @@ impl SparqlEndpoint {
             agent: agent(reach, DEFAULT_TIMEOUT),
             timeout: DEFAULT_TIMEOUT,
             reach,
+            learned_graph: LEARNED_GRAPH.to_string(),
         })
     }
 
@@ -105,6 +108,28 @@ impl SparqlEndpoint {
         self.agent = agent(self.reach, timeout);
         self.timeout = timeout;
         self
+    }
+
+    /// The same endpoint, this robot's learning written into its own graph
+    /// ([`crate::learning::robot_graph`]) instead of the shared
+    /// `<https://geosem.dev/graph/learned>`.
+    pub fn with_robot(mut self, robot: &str) -> Result<SparqlEndpoint, KnowledgeError> {
+        self.learned_graph = crate::learning::robot_graph(robot)?;
+        Ok(self)
+    }
+
+    /// The named graph this client's learning updates write.
+    pub fn learned_graph(&self) -> &str {
+        &self.learned_graph
+    }
+
+    /// Drop what this client learned: its graph, and the shared learned graph.
+    pub fn reset_learned(&self) -> Result<(), KnowledgeError> {
+        self.update(&format!("DROP SILENT GRAPH <{LEARNED_GRAPH}>"))?;
+        if self.learned_graph != LEARNED_GRAPH {
+            self.update(&format!("DROP SILENT GRAPH <{}>", self.learned_graph))?;
+        }
+        Ok(())
     }
 
     pub fn timeout(&self) -> Duration {
@@ -453,7 +478,11 @@ impl Backend {
         objects: &[(String, f32)],
         zone: Option<&str>,
     ) -> Result<(), KnowledgeError> {
-        match scene_update(objects, zone)? {
+        let graph = match self {
+            Backend::Remote(e) => e.learned_graph().to_string(),
+            Backend::Local(_) => LEARNED_GRAPH.to_string(),
+        };
+        match scenes_update_into(&[(objects.to_vec(), zone.map(str::to_string))], &graph)? {
             Some(u) => self.update(&u),
             None => Ok(()),
         }
@@ -469,14 +498,11 @@ impl Backend {
         if let Backend::Local(k) = self {
             return k.blended(relation, subject, object);
         }
-        let q = format!(
-            "{BLEND_QUERY}{}",
-            values_clause(&[
-                ("relation", relation.local_name()),
-                ("subject", subject),
-                ("object", object)
-            ])?
-        );
+        let q = crate::learning::blend_query_with(&values_clause(&[
+            ("relation", relation.local_name()),
+            ("subject", subject),
+            ("object", object),
+        ])?);
         let columns: Vec<String> = [
             "relation",
             "subject",
@@ -518,7 +544,7 @@ impl Backend {
     pub fn reset_learned(&mut self) -> Result<(), KnowledgeError> {
         match self {
             Backend::Local(k) => k.reset_learned(),
-            Backend::Remote(e) => e.update(&format!("DROP SILENT GRAPH <{LEARNED_GRAPH}>")),
+            Backend::Remote(e) => e.reset_learned(),
         }
     }
 }

@@ -25,7 +25,9 @@
 use crate::endpoint::SparqlEndpoint;
 use crate::error::{KnowledgeError, Location};
 use crate::learned_file::{lock, write_atomic};
-use crate::learning::{default_learned_path, scenes_update, SceneEvidence};
+use crate::learning::{
+    default_learned_path, scenes_update, scenes_update_into, SceneEvidence, LEARNED_GRAPH,
+};
 use serde::{Deserialize, Serialize};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -39,6 +41,10 @@ pub const DEFAULT_JOURNAL_NAME: &str = "endpoint-journal.jsonl";
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct Entry {
     endpoint: String,
+    /// The robot's learned graph the scenes were for (none: the shared
+    /// `<https://geosem.dev/graph/learned>`, as journals before issue 18).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    graph: Option<String>,
     scenes: Vec<SceneEvidence>,
 }
 
@@ -85,9 +91,20 @@ impl Journal {
 
     /// Append the scenes of one update meant for `endpoint`, and fsync.
     pub fn append(&self, endpoint: &str, scenes: &[SceneEvidence]) -> Result<(), KnowledgeError> {
+        self.append_for(endpoint, None, scenes)
+    }
+
+    /// [`Journal::append`] for the learned graph `graph` (a robot's).
+    pub fn append_for(
+        &self,
+        endpoint: &str,
+        graph: Option<&str>,
+        scenes: &[SceneEvidence],
+    ) -> Result<(), KnowledgeError> {
         let _lock = lock(&self.path)?;
         let mut line = serde_json::to_string(&Entry {
             endpoint: endpoint.to_string(),
+            graph: graph.filter(|g| *g != LEARNED_GRAPH).map(str::to_string),
             scenes: scenes.to_vec(),
         })
         .map_err(|e| KnowledgeError::Store(format!("journal entry: {e}")))?;
@@ -162,12 +179,28 @@ impl Journal {
         let (mine, others): (Vec<_>, Vec<_>) = entries
             .into_iter()
             .partition(|(_, e)| e.endpoint == endpoint.url());
-        let scenes: Vec<SceneEvidence> = mine.into_iter().flat_map(|(_, e)| e.scenes).collect();
-        if scenes.is_empty() {
+        // One update per learned graph, in the order first journaled.
+        let mut by_graph: Vec<(String, Vec<SceneEvidence>)> = Vec::new();
+        for (_, e) in mine {
+            let graph = e.graph.unwrap_or_else(|| LEARNED_GRAPH.to_string());
+            match by_graph.iter_mut().find(|(g, _)| *g == graph) {
+                Some((_, s)) => s.extend(e.scenes),
+                None => by_graph.push((graph, e.scenes)),
+            }
+        }
+        let sent: usize = by_graph.iter().map(|(_, s)| s.len()).sum();
+        if sent == 0 {
             return Ok(0);
         }
-        if let Some(update) = scenes_update(&scenes)? {
-            endpoint.update(&update)?;
+        let mut updates = Vec::new();
+        for (graph, scenes) in &by_graph {
+            if let Some(update) = scenes_update_into(scenes, graph)? {
+                updates.push(update);
+            }
+        }
+        // All graphs in one request: the server takes all or none.
+        if !updates.is_empty() {
+            endpoint.update(&updates.join(" ;\n"))?;
         }
         if others.is_empty() {
             std::fs::remove_file(&self.path).map_err(|e| self.write_error(e))?;
@@ -181,7 +214,7 @@ impl Journal {
             }
             write_atomic(&self.path, text.as_bytes())?;
         }
-        Ok(scenes.len())
+        Ok(sent)
     }
 }
 
@@ -212,7 +245,7 @@ impl JournalState {
     /// scenes if the endpoint failed now or before in this run.
     pub(crate) fn send_or_keep(
         &self,
-        url: &str,
+        endpoint: &SparqlEndpoint,
         scenes: &[SceneEvidence],
         send: impl FnOnce() -> Result<(), KnowledgeError>,
     ) -> Result<(), KnowledgeError> {
@@ -235,7 +268,11 @@ impl JournalState {
             }
             None => "an earlier update of this run failed".to_string(),
         };
-        if let Err(e) = self.journal.append(url, scenes) {
+        let url = endpoint.url();
+        if let Err(e) = self
+            .journal
+            .append_for(url, Some(endpoint.learned_graph()), scenes)
+        {
             return Err(KnowledgeError::Endpoint {
                 url: url.to_string(),
                 message: format!(

@@ -59,6 +59,7 @@
 //! the second adds its evidence to what the first saved: see
 //! [`crate::learned_file`].
 
+use crate::endpoint::SparqlEndpoint;
 use crate::error::{KnowledgeError, Location};
 use crate::learned_file::{self, LearnedGraph};
 pub use crate::learned_file::{write_atomic, Saved};
@@ -271,11 +272,10 @@ impl Increments {
     /// The old count is read by an aggregate, not `OPTIONAL`: Virtuoso 7.2
     /// gives an update whose WHERE is a lone `OPTIONAL` no solution, so it
     /// inserted nothing.
-    fn update(&self) -> Option<String> {
+    fn update(&self, g: &str) -> Option<String> {
         if self.by_node.is_empty() {
             return None;
         }
-        let g = LEARNED_GRAPH;
         let ops: Vec<String> = self
             .by_node
             .iter()
@@ -308,11 +308,39 @@ pub fn scene_update(
 /// One SPARQL UPDATE for several scenes, as if each were recorded in turn
 /// (counters are sums). A bad class name in any scene records nothing.
 pub fn scenes_update(scenes: &[SceneEvidence]) -> Result<Option<String>, KnowledgeError> {
+    scenes_update_into(scenes, LEARNED_GRAPH)
+}
+
+/// [`scenes_update`] into the named graph `graph` (a robot's graph,
+/// [`robot_graph`]).
+pub fn scenes_update_into(
+    scenes: &[SceneEvidence],
+    graph: &str,
+) -> Result<Option<String>, KnowledgeError> {
     let mut inc = Increments::default();
     for (objects, zone) in scenes {
         inc.scene(objects, zone.as_deref())?;
     }
-    Ok(inc.update())
+    Ok(inc.update(graph))
+}
+
+/// The learned graph of robot `robot` on a shared server:
+/// `<https://geosem.dev/graph/learned/ROBOT>`. Each robot writes only its
+/// own graph, so robots learning at once never update one counter (no
+/// update is lost between them); the blend queries read the sum over every
+/// learned graph. A robot id is 1 to 64 letters, digits, `.`, `_` or `-`.
+pub fn robot_graph(robot: &str) -> Result<String, KnowledgeError> {
+    let ok = !robot.is_empty()
+        && robot.len() <= 64
+        && robot
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-'));
+    if !ok {
+        return Err(KnowledgeError::Name {
+            name: robot.to_string(),
+        });
+    }
+    Ok(format!("{LEARNED_GRAPH}/{robot}"))
 }
 
 /// One scene for [`scenes_update`]: (class, confidence) seen, believed zone.
@@ -445,19 +473,36 @@ SELECT ?relation ?subject ?object ?probability ?source WHERE {{
     ))
 }
 
+/// [`BLEND_QUERY`] with `values` (a `VALUES` block) first in its outer
+/// `WHERE`: Virtuoso 7.2 ignores a `VALUES` block after the query (it
+/// answered every key, relabelled with the bound one).
+pub fn blend_query_with(values: &str) -> String {
+    match BLEND_QUERY.find("WHERE {") {
+        Some(at) => {
+            let at = at + "WHERE {".len();
+            format!("{}\n  {values}{}", &BLEND_QUERY[..at], &BLEND_QUERY[at..])
+        }
+        None => format!("{BLEND_QUERY}\n{values}\n"),
+    }
+}
+
 /// The SPARQL for the blends between two classes, both directions.
 pub fn explain_blend_query(a: &str, b: &str) -> Result<String, KnowledgeError> {
     check_class_name(a)?;
     check_class_name(b)?;
     Ok(format!(
-        "{BLEND_QUERY}\nVALUES (?subject ?object) {{ (<{ga}> <{gb}>) (<{gb}> <{ga}>) }}\n",
-        ga = gs(a),
-        gb = gs(b)
+        "{}",
+        blend_query_with(&format!(
+            "VALUES (?subject ?object) {{ (<{ga}> <{gb}>) (<{gb}> <{ga}>) }}",
+            ga = gs(a),
+            gb = gs(b)
+        ))
     ))
 }
 
 /// The SPARQL for the number of scenes processed.
-pub const SCENES_QUERY: &str = "SELECT ?scenes WHERE { GRAPH <https://geosem.dev/graph/learned> { <https://geosem.dev/learned/scenes> <https://geosem.dev/ontology#count> ?scenes } }";
+/// (Summed over the learned graphs: every robot's on a server.)
+pub const SCENES_QUERY: &str = "SELECT (SUM(?c) AS ?scenes) WHERE { GRAPH ?g { <https://geosem.dev/learned/scenes> <https://geosem.dev/ontology#count> ?c } FILTER(?g = <https://geosem.dev/graph/learned> || STRSTARTS(STR(?g), \"https://geosem.dev/graph/learned/\")) }";
 
 /// Build an explanation from the three result tables.
 pub fn explanation_from(priors: &Table, blends: &Table, scenes: &Table) -> Explanation {
@@ -565,12 +610,15 @@ impl Knowledge {
         &mut self,
         scenes: &[SceneEvidence],
     ) -> Result<(), KnowledgeError> {
-        let Some(update) = scenes_update(scenes)? else {
+        let graph = self
+            .endpoint()
+            .map_or(LEARNED_GRAPH, SparqlEndpoint::learned_graph);
+        let Some(update) = scenes_update_into(scenes, graph)? else {
             return Ok(());
         };
         match (self.endpoint(), self.journal_state()) {
             (Some(endpoint), Some(journal)) => {
-                journal.send_or_keep(endpoint.url(), scenes, || endpoint.update(&update))
+                journal.send_or_keep(endpoint, scenes, || endpoint.update(&update))
             }
             _ => self.update(Path::new("<updateRelations>"), &update),
         }
@@ -583,14 +631,11 @@ impl Knowledge {
         subject: &str,
         object: &str,
     ) -> Result<Blend, KnowledgeError> {
-        let q = format!(
-            "{BLEND_QUERY}{}",
-            values_clause(&[
-                ("relation", relation.local_name()),
-                ("subject", subject),
-                ("object", object)
-            ])?
-        );
+        let q = blend_query_with(&values_clause(&[
+            ("relation", relation.local_name()),
+            ("subject", subject),
+            ("object", object),
+        ])?);
         let t = self.select(Path::new("knowledge/queries/blended_relations.rq"), &q)?;
         Ok(blends_from_table(&t).into_iter().next().unwrap_or(Blend {
             relation,
@@ -616,7 +661,7 @@ impl Knowledge {
     /// Drop everything learned (the prior stays).
     pub fn reset_learned(&mut self) -> Result<(), KnowledgeError> {
         if let Some(endpoint) = self.endpoint() {
-            return endpoint.update(&format!("DROP SILENT GRAPH <{LEARNED_GRAPH}>"));
+            return endpoint.reset_learned();
         }
         self.write(|s| s.clear_graph(NamedNodeRef::new_unchecked(LEARNED_GRAPH)))
     }

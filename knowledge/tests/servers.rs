@@ -132,3 +132,66 @@ fn the_policy_queries_on_each_real_server_give_the_embedded_rows() {
         }
     }
 }
+
+/// Four robots learning at once on one server, each into its own graph:
+/// every robot's graph holds all its scenes, and the blended probability is
+/// the blend of the prior with the sum over the robots.
+#[test]
+fn four_concurrent_learners_lose_nothing_and_the_blend_reads_their_sum() {
+    use geosem_knowledge::learning::{blend, robot_graph};
+    use geosem_knowledge::{Backend, Relation};
+    const SCENES: usize = 20;
+    for server in servers::all() {
+        let endpoint = SparqlEndpoint::new(&server.url).unwrap();
+        endpoint
+            .push_prior(&Knowledge::embedded().unwrap())
+            .unwrap();
+        let before = Backend::Remote(endpoint.clone())
+            .blended(Relation::LocatedAt, "Cup", "Kitchen")
+            .unwrap();
+        std::thread::scope(|s| {
+            for r in 0..4 {
+                let url = server.url.clone();
+                s.spawn(move || {
+                    let mut k = Knowledge::remote(
+                        SparqlEndpoint::new(&url)
+                            .unwrap()
+                            .with_robot(&format!("robot-{r}"))
+                            .unwrap(),
+                    )
+                    .unwrap();
+                    for _ in 0..SCENES {
+                        k.update_relations(&[("Cup".to_string(), 0.5)], Some("Kitchen"))
+                            .unwrap();
+                    }
+                });
+            }
+        });
+        for r in 0..4 {
+            let g = robot_graph(&format!("robot-{r}")).unwrap();
+            let t = endpoint
+                .select_precise(
+                    &format!("SELECT ?n WHERE {{ GRAPH <{g}> {{ <https://geosem.dev/learned/LocatedAt/Cup/Kitchen> <https://geosem.dev/ontology#count> ?n }} }}"),
+                    &["n".to_string()],
+                )
+                .unwrap();
+            assert_eq!(
+                t.get(0, "n").and_then(Value::as_f64),
+                Some(0.5 * SCENES as f64),
+                "{}: robot-{r}",
+                server.name
+            );
+        }
+        let after = Backend::Remote(endpoint.clone())
+            .blended(Relation::LocatedAt, "Cup", "Kitchen")
+            .unwrap();
+        let k = 4.0 * 0.5 * SCENES as f64;
+        assert_eq!(after.count, k, "{}", server.name);
+        assert!(
+            (after.probability - blend(before.prior, k, k)).abs() < 1e-12,
+            "{}: {after:?} (prior {})",
+            server.name,
+            before.prior
+        );
+    }
+}

@@ -30,6 +30,9 @@ pub struct KnowledgeArgs {
     /// Give up a request to the --knowledge endpoint after SECS [default: 5]
     #[arg(long, value_name = "SECS")]
     pub knowledge_timeout: Option<f64>,
+    /// With --knowledge: the robot whose learned graph is written (and dropped by `reset`) [default: the host name]
+    #[arg(long, value_name = "ID", requires = "knowledge")]
+    pub robot_id: Option<String>,
 }
 
 impl KnowledgeArgs {
@@ -47,7 +50,13 @@ impl KnowledgeArgs {
                 })?;
             endpoint = endpoint.with_timeout(t);
         }
-        Ok(endpoint)
+        let robot = self
+            .robot_id
+            .clone()
+            .unwrap_or_else(super::run::default_robot_id);
+        endpoint
+            .with_robot(&robot)
+            .with_context(|| format!("--robot-id {robot}"))
     }
 
     pub fn learned_path(&self) -> PathBuf {

@@ -58,6 +58,9 @@ pub struct RunArgs {
     /// With --knowledge: keep learning updates the endpoint does not take in FILE, and send what FILE holds for this endpoint before the episode [default: endpoint-journal.jsonl beside the default learned file: $GEOSEM_LEARNED's directory, else .geosem/]
     #[arg(long, value_name = "FILE", requires = "knowledge")]
     pub journal: Option<PathBuf>,
+    /// With --knowledge: this robot's name; its learning goes into its own graph <https://geosem.dev/graph/learned/ID> on the server, and the policy reads the sum over every robot's graph [default: the host name]
+    #[arg(long, value_name = "ID", requires = "knowledge")]
+    pub robot_id: Option<String>,
     /// SPARQL query directory (default: the embedded rules/queries)
     #[arg(long)]
     pub queries: Option<PathBuf>,
@@ -90,6 +93,7 @@ impl Default for RunArgs {
             allow_remote_knowledge: false,
             knowledge_timeout: 5.0,
             journal: None,
+            robot_id: None,
             queries: None,
             quiet: false,
             no_floor_grid: false,
@@ -411,6 +415,31 @@ impl LearnedFile {
     }
 }
 
+/// The default `--robot-id`: the host name (characters a robot id cannot
+/// hold become `-`), else `robot`.
+pub(crate) fn default_robot_id() -> String {
+    let name = std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .or_else(|_| std::fs::read_to_string("/etc/hostname"))
+        .unwrap_or_default();
+    let id: String = name
+        .trim()
+        .chars()
+        .take(64)
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-') {
+                c
+            } else {
+                '-'
+            }
+        })
+        .collect();
+    if id.is_empty() {
+        "robot".into()
+    } else {
+        id
+    }
+}
+
 /// Which hosts `--knowledge` may name.
 pub(crate) fn reach(allow_remote: bool) -> geosem_knowledge::Reach {
     if allow_remote {
@@ -435,9 +464,12 @@ fn open_knowledge(args: &RunArgs) -> Result<(Knowledge, Option<LearnedFile>)> {
                     args.knowledge_timeout
                 )
             })?;
+        let robot = args.robot_id.clone().unwrap_or_else(default_robot_id);
         let endpoint =
             geosem_knowledge::SparqlEndpoint::with_reach(url, reach(args.allow_remote_knowledge))?
-                .with_timeout(timeout);
+                .with_timeout(timeout)
+                .with_robot(&robot)
+                .with_context(|| format!("--robot-id {robot}"))?;
         let journal = geosem_knowledge::Journal::new(
             args.journal
                 .clone()
