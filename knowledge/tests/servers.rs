@@ -112,7 +112,9 @@ fn the_policy_queries_on_each_real_server_give_the_embedded_rows() {
                     let started = std::time::Instant::now();
                     let r = rows(&remote, q, target);
                     let took = started.elapsed();
+                    let started = std::time::Instant::now();
                     let l = rows(&local, q, target);
+                    let embedded = started.elapsed();
                     assert_eq!(
                         r,
                         l,
@@ -120,12 +122,14 @@ fn the_policy_queries_on_each_real_server_give_the_embedded_rows() {
                         server.name,
                         q.path.display()
                     );
+                    // For BENCHMARKS.md: latency per query and server.
                     eprintln!(
-                        "{}: {} ({target}): {} rows in {:.1} ms",
+                        "latency {} | {} | {target} | learned {learned} | {} rows | {:.1} ms | embedded {:.1} ms",
                         server.name,
                         q.name,
                         r.len(),
-                        took.as_secs_f64() * 1e3
+                        took.as_secs_f64() * 1e3,
+                        embedded.as_secs_f64() * 1e3
                     );
                 }
             }
