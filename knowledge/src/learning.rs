@@ -490,14 +490,11 @@ pub fn blend_query_with(values: &str) -> String {
 pub fn explain_blend_query(a: &str, b: &str) -> Result<String, KnowledgeError> {
     check_class_name(a)?;
     check_class_name(b)?;
-    Ok(format!(
-        "{}",
-        blend_query_with(&format!(
-            "VALUES (?subject ?object) {{ (<{ga}> <{gb}>) (<{gb}> <{ga}>) }}",
-            ga = gs(a),
-            gb = gs(b)
-        ))
-    ))
+    Ok(blend_query_with(&format!(
+        "VALUES (?subject ?object) {{ (<{ga}> <{gb}>) (<{gb}> <{ga}>) }}",
+        ga = gs(a),
+        gb = gs(b)
+    )))
 }
 
 /// The SPARQL for the number of scenes processed.
