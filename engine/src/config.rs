@@ -44,13 +44,20 @@ pub struct EngineConfig {
     /// floor grid's paths.
     pub turn_s: f64,
     pub move_s: f64,
-    /// Apparent size per object class, metres: `[width, height]` as a
-    /// camera sees the object. A detection's distance (`det_distance`) is
-    /// focal length x size / box size: the larger side of each, or the
-    /// width alone when the box is cut at the top or bottom of the image
-    /// (the height alone when cut at a side). Classes not listed get no
-    /// estimate.
-    pub object_size_m: BTreeMap<String, [f64; 2]>,
+    /// The apparent size a camera sees of an object of typical dimensions
+    /// (the knowledge's `object_size`, rules/queries/object_size.rq): seen
+    /// at an angle a box shows more than its side (up to its diagonal), and
+    /// a camera above it sees its top as well. Across: `apparent_across` x
+    /// the larger of width and depth; up: `apparent_up` x the height, or
+    /// for a flat object (a plate, a book lying flat) `apparent_top` x the
+    /// larger of width and depth when that is more (its top, foreshortened).
+    /// A detection's distance (`det_distance`) is focal length x apparent
+    /// size / box size: the larger side of each, or the width alone when the
+    /// box is cut at the top or bottom of the image (the height alone when
+    /// cut at a side).
+    pub apparent_across: f64,
+    pub apparent_up: f64,
+    pub apparent_top: f64,
     /// Values the rules read as `param(name, value)`.
     pub params: BTreeMap<String, f64>,
 }
@@ -60,7 +67,6 @@ impl Default for EngineConfig {
         let params = [
             ("found_confidence", 0.5),
             ("glimpse_confidence", 0.3),
-            ("found_distance", 0.9),
             // Metres: a target estimated this near (box size) is found; one
             // this near is found when the way to it is blocked.
             ("found_estimate", 1.2),
@@ -111,35 +117,12 @@ impl Default for EngineConfig {
             floor_blind_m: 0.73,
             turn_s: 0.5,
             move_s: 0.5,
-            object_size_m: default_object_sizes(),
+            apparent_across: 1.3,
+            apparent_up: 1.15,
+            apparent_top: 0.22,
             params,
         }
     }
-}
-
-/// The apparent size `[width, height]` (metres) of the small objects the
-/// robot is asked to find: seen at an angle a box shows more than its side
-/// (up to its diagonal), and a camera above it sees its top as well; about
-/// 1.3 x the footprint's side across and 1.15 x the height up.
-fn default_object_sizes() -> BTreeMap<String, [f64; 2]> {
-    [
-        ("Cup", [0.105, 0.14]),
-        ("Mug", [0.118, 0.12]),
-        ("WineGlass", [0.10, 0.18]),
-        ("Bottle", [0.09, 0.28]),
-        ("Apple", [0.105, 0.092]),
-        ("Orange", [0.105, 0.092]),
-        ("Banana", [0.22, 0.06]),
-        ("Bowl", [0.28, 0.10]),
-        ("Plate", [0.30, 0.05]),
-        ("Book", [0.32, 0.10]),
-        ("Laptop", [0.40, 0.25]),
-        ("RemoteControl", [0.19, 0.04]),
-        ("Vase", [0.19, 0.35]),
-    ]
-    .into_iter()
-    .map(|(k, v)| (k.to_string(), v))
-    .collect()
 }
 
 /// A configuration file could not be used.
@@ -163,6 +146,16 @@ pub enum ConfigError {
 }
 
 impl EngineConfig {
+    /// The apparent `[across, up]` size (metres) of an object of typical
+    /// `width`, `height` and `depth` (see `apparent_across`).
+    pub fn apparent_size(&self, width: f64, height: f64, depth: f64) -> [f64; 2] {
+        let side = width.max(depth);
+        [
+            self.apparent_across * side,
+            (self.apparent_up * height).max(self.apparent_top * side),
+        ]
+    }
+
     /// Headings in a full turn.
     pub fn headings(&self) -> u8 {
         (360 / self.rotation_deg.max(1)) as u8
@@ -211,6 +204,15 @@ impl EngineConfig {
                 "layout.areas",
                 "needs an area named `middle` (the way ahead)",
             ));
+        }
+        for (field, v) in [
+            ("apparent_across", self.apparent_across),
+            ("apparent_up", self.apparent_up),
+            ("apparent_top", self.apparent_top),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(bad(field, "must be a number >= 0"));
+            }
         }
         for (k, v) in &self.params {
             if !v.is_finite() {

@@ -145,6 +145,26 @@ fn box_distance(
     (px > 0.0).then(|| focal * s / px)
 }
 
+/// The apparent size of every class with a typical size in the knowledge
+/// rows (`object_size(class, width, height, depth)`); rows that are not
+/// three positive finite numbers are left out (the class gets no distance).
+fn apparent_sizes(config: &EngineConfig, rows: &KnowledgeRows) -> HashMap<String, [f64; 2]> {
+    rows.get("object_size")
+        .into_iter()
+        .flatten()
+        .filter_map(|r| {
+            let class = r.first()?.as_str()?;
+            let dim = |i: usize| {
+                r.get(i)
+                    .and_then(|v| v.as_f64())
+                    .filter(|x| x.is_finite() && *x > 0.0)
+            };
+            let size = config.apparent_size(dim(1)?, dim(2)?, dim(3)?);
+            Some((class.to_string(), size))
+        })
+        .collect()
+}
+
 /// The objects seen from one location: one scene for updateRelations.
 struct Scene {
     at: (i32, i32),
@@ -179,6 +199,9 @@ pub struct Engine {
     queries: QuerySet,
     target: String,
     rows: KnowledgeRows,
+    /// The apparent size `[across, up]` (metres) of every class of the
+    /// knowledge's `object_size` rows ([`EngineConfig::apparent_size`]).
+    sizes: HashMap<String, [f64; 2]>,
     /// RP per class, read back from the rules for explanations.
     map: GeoSemMap,
     /// Free floor seen so far, from the per-column floor boundary.
@@ -266,6 +289,7 @@ impl Engine {
             .into_iter()
             .filter(|c| !structure.contains(c))
             .collect();
+        let sizes = apparent_sizes(&config, &rows);
         let map = GeoSemMap::new(config.headings(), config.step_m);
         let grid = FloorGrid::new(config.headings(), config.step_m, config.robot_radius_m);
         let window = DetectionWindow::new(config.window_s);
@@ -275,6 +299,7 @@ impl Engine {
             queries,
             target: target.to_string(),
             rows,
+            sizes,
             map,
             grid,
             explore: None,
@@ -388,15 +413,22 @@ impl Engine {
     /// Re-run the knowledge queries (after the store changed).
     pub fn refresh_knowledge(&mut self) -> Result<(), EngineError> {
         self.rows = self.queries.rows_for(&self.knowledge, &self.target)?;
+        self.sizes = apparent_sizes(&self.config, &self.rows);
         Ok(())
     }
 
     /// Override the knowledge rows directly (no-knowledge ablations).
     pub fn set_knowledge_rows(&mut self, rows: KnowledgeRows) {
+        self.sizes = apparent_sizes(&self.config, &rows);
         self.rows = rows;
     }
     pub fn knowledge_rows(&self) -> &KnowledgeRows {
         &self.rows
+    }
+    /// The apparent `[across, up]` size (metres) a detection of `class` is
+    /// measured against; `None`: the knowledge has no size for it.
+    pub fn apparent_size(&self, class: &str) -> Option<[f64; 2]> {
+        self.sizes.get(class).copied()
     }
 
     /// The classes that count as the target (its `target_class` rows: the
@@ -494,8 +526,7 @@ impl Engine {
                 let x = (d.bbox.center().0 / obs.image_size.0.max(1) as f32) as f64;
                 let bearing = (0.5 - x) * self.config.hfov_deg.to_radians();
                 let distance = self
-                    .config
-                    .object_size_m
+                    .sizes
                     .get(&d.class)
                     .and_then(|size| box_distance(&d.bbox, obs.image_size, *size, focal));
                 Some((
@@ -986,7 +1017,7 @@ impl Engine {
                 continue;
             }
             let cut_v = b.y0 <= 0.5 || b.y1 >= ih - 0.5;
-            if let Some(size) = self.config.object_size_m.get(&d.class) {
+            if let Some(size) = self.sizes.get(&d.class) {
                 let (w, h) = (b.width() as f64, b.height() as f64);
                 if !cut_v && h > 0.0 && size[1] > 0.0 {
                     let shape = (w / h) / (size[0] / size[1]);

@@ -14,6 +14,10 @@ const EMBEDDED: &[(&str, &str)] = &[
         include_str!("../../rules/queries/located_at.rq"),
     ),
     (
+        "rules/queries/object_size.rq",
+        include_str!("../../rules/queries/object_size.rq"),
+    ),
+    (
         "rules/queries/obstacle_class.rq",
         include_str!("../../rules/queries/obstacle_class.rq"),
     ),

@@ -33,7 +33,7 @@ cases:
   - name: wrong on purpose
     facts:
       target: Orange
-      detections: [{class: Orange, confidence: 0.9, area: middle}]
+      detections: [{class: Orange, confidence: 0.9, area: middle, distance: 0.5}]
       free: {middle: 0.5}
     expect:
       action: forward

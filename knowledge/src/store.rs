@@ -78,6 +78,10 @@ const EMBEDDED: &[(&str, &str)] = &[
         "ontology/procthor.ttl",
         include_str!("../../ontology/procthor.ttl"),
     ),
+    (
+        "ontology/sizes.ttl",
+        include_str!("../../ontology/sizes.ttl"),
+    ),
 ];
 
 impl Knowledge {

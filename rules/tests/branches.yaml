@@ -25,7 +25,7 @@ cases:
   - name: a Mug counts as a Cup (class hierarchy)
     facts:
       target: Cup
-      detections: [{class: Mug, confidence: 0.9, area: middle}]
+      detections: [{class: Mug, confidence: 0.9, area: middle, distance: 0.8}]
       free: {middle: 0.8}
     expect:
       action: stop_found

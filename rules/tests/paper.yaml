@@ -4,8 +4,8 @@ cases:
     facts:
       target: Orange
       detections:
-        - {class: Orange, confidence: 0.9, area: middle}
-        - {class: Bowl, confidence: 0.8, area: middle}
+        - {class: Orange, confidence: 0.9, area: middle, distance: 0.9}
+        - {class: Bowl, confidence: 0.8, area: middle, distance: 1.0}
       free: {left: 2.0, middle: 0.9, right: 2.0}
     expect:
       action: stop_found
