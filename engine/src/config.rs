@@ -21,7 +21,8 @@ pub struct EngineConfig {
     pub layout: SceneLayout,
     /// A location scanned within this many metres makes a new scan unneeded.
     pub scan_radius_m: f64,
-    /// Event-time window of recent detections, seconds.
+    /// Event-time window of recent detections and target sightings,
+    /// seconds (the stop's confirmation counts frames within it).
     pub window_s: f64,
     /// How many decisions a glimpse of the target is remembered.
     pub target_memory_steps: u32,
@@ -71,6 +72,12 @@ impl Default for EngineConfig {
             // this near is found when the way to it is blocked.
             ("found_estimate", 1.2),
             ("found_blocked", 1.4),
+            // The stop is confirmed over the stream: the target's track seen
+            // in confirm_k of the last confirm_n frames (within window_s
+            // seconds) from confirm_poses poses (cell and heading) at least.
+            ("confirm_k", 3.0),
+            ("confirm_n", 5.0),
+            ("confirm_poses", 2.0),
             // Rotations on the spot after which turning toward things stops.
             ("max_spins", 12.0),
             ("obstacle_near", 0.45),

@@ -537,6 +537,7 @@ impl Engine {
                         x: Some(x),
                         novelty: Some(self.map.novelty(bearing, self.config.novelty_range_m)),
                         distance,
+                        track: None,
                     },
                     d.bbox,
                 ))
@@ -566,8 +567,11 @@ impl Engine {
         let free_ahead = free.get("middle").copied().unwrap_or(0.0);
         self.map.record_view(&objects, 0.0, free_ahead);
 
-        // 3. The snapshot.
-        self.fuse_sightings(&mut detections, &boxes, obs.image_size);
+        // 3. The snapshot, with the stream window: this frame's target
+        // sightings joined to their tracks.
+        let tracks = self.fuse_sightings(&mut detections, &boxes, obs.image_size);
+        self.window
+            .push_frame(obs.time, (pose.x, pose.y, pose.heading), &tracks);
         let mut snap = self.snapshot(detections, free, outcome);
         snap.lost_above = lost_above.map(|(_, d)| d);
         *self
@@ -795,6 +799,12 @@ impl Engine {
                     .unwrap_or(0)
             },
             lost_above: None,
+            sightings: self
+                .window
+                .recent_sightings()
+                .into_iter()
+                .map(|s| (s.frames_ago, s.track, s.pose))
+                .collect(),
             explore: self
                 .explore
                 .as_ref()
@@ -988,15 +998,17 @@ impl Engine {
     }
 
     /// Replace the box-size distance of each target detection by the
-    /// distance to the fix of all its sightings ([`crate::sightings`]).
-    /// Boxes cut at a side of the image (the centre is not the object's) and
-    /// boxes whose shape is not the class's (partly hidden) are left alone.
+    /// distance to the fix of all its sightings ([`crate::sightings`]), and
+    /// name its track. Boxes cut at a side of the image (the centre is not
+    /// the object's) and boxes whose shape is not the class's (partly
+    /// hidden) keep their distance and do not move the fix; they join the
+    /// track they fit. The tracks seen in this frame.
     fn fuse_sightings(
         &mut self,
         detections: &mut [AreaDetection],
         boxes: &[crate::types::BBox],
         image: (u32, u32),
-    ) {
+    ) -> Vec<u64> {
         let targets: Vec<String> = self
             .classes_in("target_class")
             .into_iter()
@@ -1006,30 +1018,40 @@ impl Engine {
         let from = self.map.metric((pose.x, pose.y));
         let hfov = self.config.hfov_deg.to_radians();
         let (iw, ih) = (image.0.max(1) as f32, image.1.max(1) as f32);
+        let mut seen = Vec::new();
         for (d, b) in detections.iter_mut().zip(boxes) {
-            let (Some(dist), Some(x)) = (d.distance, d.x) else {
-                continue;
-            };
+            let Some(x) = d.x else { continue };
             if !targets.contains(&d.class) {
                 continue;
             }
-            if b.x0 <= 0.5 || b.x1 >= iw - 0.5 {
-                continue;
-            }
-            let cut_v = b.y0 <= 0.5 || b.y1 >= ih - 0.5;
-            if let Some(size) = self.sizes.get(&d.class) {
-                let (w, h) = (b.width() as f64, b.height() as f64);
-                if !cut_v && h > 0.0 && size[1] > 0.0 {
-                    let shape = (w / h) / (size[0] / size[1]);
-                    if !(0.5..=2.0).contains(&shape) {
-                        continue;
-                    }
-                }
-            }
             let bearing = self.view_bearing(x);
-            let width = hfov * b.width() as f64 / iw as f64;
-            d.distance = Some(self.sightings.add(from, bearing, width, dist, cut_v));
+            let trusted = d.distance.filter(|_| {
+                if b.x0 <= 0.5 || b.x1 >= iw - 0.5 {
+                    return false;
+                }
+                let cut_v = b.y0 <= 0.5 || b.y1 >= ih - 0.5;
+                match self.sizes.get(&d.class) {
+                    Some(size) if !cut_v && b.height() > 0.0 && size[1] > 0.0 => {
+                        let shape = (b.width() as f64 / b.height() as f64) / (size[0] / size[1]);
+                        (0.5..=2.0).contains(&shape)
+                    }
+                    _ => true,
+                }
+            });
+            let track = match trusted {
+                Some(dist) => {
+                    let cut_v = b.y0 <= 0.5 || b.y1 >= ih - 0.5;
+                    let width = hfov * b.width() as f64 / iw as f64;
+                    let (track, fixed) = self.sightings.add(from, bearing, width, dist, cut_v);
+                    d.distance = Some(fixed);
+                    Some(track)
+                }
+                None => self.sightings.track_of(from, bearing, d.distance),
+            };
+            d.track = track.map(|t| t as i64);
+            seen.extend(track);
         }
+        seen
     }
 
     /// The state after `action` from `at`.

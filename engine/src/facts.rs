@@ -25,9 +25,13 @@ pub struct AreaDetection {
     #[serde(default)]
     pub novelty: Option<f64>,
     /// Estimated distance, metres, from the box size and the class's
-    /// typical size (none for a class of unknown size).
+    /// typical size (none for a box of no size).
     #[serde(default)]
     pub distance: Option<f64>,
+    /// The track of the target's sightings this detection belongs to
+    /// (engine/src/sightings.rs; target classes only).
+    #[serde(default)]
+    pub track: Option<i64>,
 }
 
 /// The facts of one decision, apart from knowledge.
@@ -69,6 +73,9 @@ pub struct Snapshot {
     /// The last step forward lost the target over the top edge of the view,
     /// where it was estimated this many metres away.
     pub lost_above: Option<f64>,
+    /// The stream window's target sightings: (frames ago, track, pose),
+    /// this frame's included (`frames ago` 0).
+    pub sightings: Vec<(i64, i64, i64)>,
 }
 
 impl Default for Snapshot {
@@ -101,6 +108,7 @@ impl Default for Snapshot {
             spins: 0,
             state_visits: 0,
             lost_above: None,
+            sightings: Vec::new(),
         }
     }
 }
@@ -175,6 +183,9 @@ pub fn evaluate(
         if let Some(dist) = d.distance {
             p.det_distance.push((i as i64, F(dist)));
         }
+        if let Some(t) = d.track {
+            p.det_track.push((i as i64, t));
+        }
     }
     for (i, (name, toward)) in snap.areas.iter().enumerate() {
         p.area.push((s(name), i as i64, s(toward)));
@@ -217,6 +228,9 @@ pub fn evaluate(
     p.state_visits.push((snap.state_visits,));
     if let Some(d) = snap.lost_above {
         p.lost_above.push((F(d),));
+    }
+    for &(age, track, pose) in &snap.sightings {
+        p.recent_sighting.push((age, track, pose));
     }
     if let Some((a, cost)) = &snap.explore {
         p.explore_step.push((s(a), F(*cost)));

@@ -22,6 +22,8 @@ struct Sighting {
 /// The sightings of one object and the fix of its place.
 #[derive(Debug, Clone, PartialEq)]
 struct Track {
+    /// Stable for the episode: the stream's windowed facts name tracks by it.
+    id: u64,
     sightings: Vec<Sighting>,
     at: (f64, f64),
 }
@@ -117,15 +119,41 @@ impl Track {
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Sightings {
     tracks: Vec<Track>,
+    next_id: u64,
 }
 
 impl Sightings {
+    /// The track a sighting from `from` along `bearing` would join, without
+    /// adding it (a box whose place is not trusted enough to move the fix:
+    /// cut at a side, partly hidden): the best fit within the gates, else,
+    /// with no distance or none fitting, the best on the bearing alone.
+    pub fn track_of(&self, from: (f64, f64), bearing: f64, distance: Option<f64>) -> Option<u64> {
+        let fit = |with_distance: bool| {
+            self.tracks
+                .iter()
+                .filter_map(|t| {
+                    let d = distance.unwrap_or(0.0);
+                    let m = t.misfit(from, bearing, d)?;
+                    match with_distance {
+                        true => (m.1 < 1.0).then_some((m.0 + m.1, t.id)),
+                        false => Some((m.0, t.id)),
+                    }
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .map(|(_, id)| id)
+        };
+        match distance {
+            Some(_) => fit(true).or_else(|| fit(false)),
+            None => fit(false),
+        }
+    }
+
     /// Add a sighting from `from` (metres) along `bearing` (radians) of a box
-    /// `width` radians wide, estimated `distance` metres away; the distance
-    /// from `from` to the fix of the object's place. A box `cut` at the top
-    /// or bottom of the image may show a sliver of the object only: when its
-    /// distance does not fit a track its bearing does, the bearing alone
-    /// joins that track.
+    /// `width` radians wide, estimated `distance` metres away; the track it
+    /// joined (or started) and the distance from `from` to the fix of the
+    /// object's place. A box `cut` at the top or bottom of the image may show
+    /// a sliver of the object only: when its distance does not fit a track
+    /// its bearing does, the bearing alone joins that track.
     pub fn add(
         &mut self,
         from: (f64, f64),
@@ -133,7 +161,7 @@ impl Sightings {
         width: f64,
         distance: f64,
         cut: bool,
-    ) -> f64 {
+    ) -> (u64, f64) {
         let mut s = Sighting {
             from,
             bearing,
@@ -163,16 +191,29 @@ impl Sightings {
         let i = match best {
             Some(i) => i,
             None => {
+                if self.tracks.len() >= MAX_TRACKS {
+                    // The track seen least (of those, the oldest) makes room:
+                    // a false detection's track has one sighting, the
+                    // target's many, however early it was started.
+                    let fewest = self
+                        .tracks
+                        .iter()
+                        .enumerate()
+                        .min_by_key(|(i, t)| (t.sightings.len(), *i))
+                        .map(|(i, _)| i);
+                    if let Some(i) = fewest {
+                        self.tracks.remove(i);
+                    }
+                }
+                self.next_id += 1;
                 self.tracks.push(Track {
+                    id: self.next_id,
                     sightings: Vec::new(),
                     at: (
                         from.0 + distance * bearing.cos(),
                         from.1 + distance * bearing.sin(),
                     ),
                 });
-                if self.tracks.len() > MAX_TRACKS {
-                    self.tracks.remove(0);
-                }
                 self.tracks.len() - 1
             }
         };
@@ -182,7 +223,7 @@ impl Sightings {
             t.sightings.remove(0);
         }
         t.solve();
-        (t.at.0 - from.0).hypot(t.at.1 - from.1)
+        (t.id, (t.at.0 - from.0).hypot(t.at.1 - from.1))
     }
 }
 
@@ -201,7 +242,7 @@ mod tests {
             let from = (k as f64 * 0.25, 0.0);
             let (dx, dy) = (target.0 - from.0, target.1 - from.1);
             let true_d = dx.hypot(dy);
-            last = s.add(from, dy.atan2(dx), 0.05, 0.8 * true_d, false);
+            last = s.add(from, dy.atan2(dx), 0.05, 0.8 * true_d, false).1;
             if k == 4 {
                 assert!((last - true_d).abs() < 0.05 * true_d, "{last} vs {true_d}");
             }
@@ -213,7 +254,7 @@ mod tests {
     #[test]
     fn one_sighting_is_its_estimate() {
         let mut s = Sightings::default();
-        let d = s.add((0.0, 0.0), 0.3, 0.05, 1.7, false);
+        let (_, d) = s.add((0.0, 0.0), 0.3, 0.05, 1.7, false);
         assert!((d - 1.7).abs() < 1e-6, "{d}");
     }
 
@@ -231,7 +272,7 @@ mod tests {
         }
         let from = (0.75, 0.0);
         let (dx, dy) = (target.0 - from.0, target.1 - from.1);
-        let d = s.add(from, dy.atan2(dx), 0.01, 8.0, true);
+        let (_, d) = s.add(from, dy.atan2(dx), 0.01, 8.0, true);
         assert!((d - dx.hypot(dy)).abs() < 0.05, "{d}");
         assert_eq!(s.tracks.len(), 1);
     }
@@ -240,9 +281,28 @@ mod tests {
     #[test]
     fn another_object_gets_another_track() {
         let mut s = Sightings::default();
-        s.add((0.0, 0.0), 0.0, 0.05, 2.0, false);
-        let d = s.add((0.0, 0.0), 1.0, 0.05, 3.0, false);
+        let (a, _) = s.add((0.0, 0.0), 0.0, 0.05, 2.0, false);
+        let (b, d) = s.add((0.0, 0.0), 1.0, 0.05, 3.0, false);
         assert!((d - 3.0).abs() < 1e-6, "{d}");
         assert_eq!(s.tracks.len(), 2);
+        assert_ne!(a, b);
+        // Seen again from elsewhere: the first object's track, by its id.
+        let (a2, _) = s.add((0.5, 0.0), (-0.0f64).atan2(1.5), 0.05, 1.5, false);
+        assert_eq!(a2, a);
+        assert_eq!(s.track_of((0.0, 0.0), 1.0, None), Some(b));
+    }
+
+    /// False detections scattered around do not push the target's track
+    /// out: the track seen least makes room.
+    #[test]
+    fn one_off_tracks_make_room_before_the_target_track() {
+        let mut s = Sightings::default();
+        let (target, _) = s.add((0.0, 0.0), 0.0, 0.05, 2.0, false);
+        s.add((0.25, 0.0), 0.0, 0.05, 1.75, false);
+        for k in 0..10 {
+            s.add((0.0, 0.0), 0.5 + 0.3 * k as f64, 0.05, 3.0, false);
+        }
+        assert!(s.tracks.len() <= MAX_TRACKS);
+        assert!(s.tracks.iter().any(|t| t.id == target));
     }
 }

@@ -1,7 +1,11 @@
 //! Stream state between frames: the frame filter (newest frame wins,
 //! frames that arrive while a decision runs are dropped and counted) and an
-//! event-time window of recent detections. The rules see one consistent
-//! snapshot per decision; what accumulates over time lives here and in the
+//! event-time window of recent detections and of the frames in which the
+//! target was seen (with the pose they were seen from and the track of
+//! [`crate::sightings`] each sighting joined). The rules see one consistent
+//! snapshot per decision, the window as `recent_sighting` facts (how many
+//! frames ago, which track, from which pose), and confirm a target over the
+//! stream from them; what accumulates over time lives here and in the
 //! GeoSem map.
 
 use crate::types::Detection;
@@ -83,13 +87,35 @@ impl<T> FrameFilter<T> {
 }
 
 const MAX_ITEMS: usize = 4096;
+const MAX_FRAMES: usize = 256;
 
-/// Detections of the last `length` seconds of event time (at most 4096).
+/// One frame of the window: when, from where (map cell and heading), and
+/// the target tracks seen in it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WindowFrame {
+    pub time: f64,
+    pub pose: (i32, i32, u8),
+    pub tracks: Vec<u64>,
+}
+
+/// A sighting of the window as the rules see it: `frames_ago` (0: this
+/// frame), the track, and the pose as a small number (the same number for
+/// the same cell and heading within one snapshot).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RecentSighting {
+    pub frames_ago: i64,
+    pub track: i64,
+    pub pose: i64,
+}
+
+/// Detections and frames of the last `length` seconds of event time (at
+/// most 4096 detections and 256 frames).
 #[derive(Debug, Clone)]
 pub struct DetectionWindow {
     length: f64,
     newest: f64,
     items: VecDeque<(f64, Detection)>,
+    frames: VecDeque<WindowFrame>,
 }
 
 impl DetectionWindow {
@@ -98,6 +124,68 @@ impl DetectionWindow {
             length,
             newest: f64::NEG_INFINITY,
             items: VecDeque::new(),
+            frames: VecDeque::new(),
+        }
+    }
+
+    /// Add a frame seen from `pose` at event time `t` in which the target
+    /// tracks `tracks` were seen (none: the frame counts, the target was not
+    /// in it). Frames that fell out of the window are dropped.
+    pub fn push_frame(&mut self, t: f64, pose: (i32, i32, u8), tracks: &[u64]) {
+        self.newest = self.newest.max(t);
+        let mut tracks = tracks.to_vec();
+        tracks.sort_unstable();
+        tracks.dedup();
+        self.frames.push_back(WindowFrame {
+            time: t,
+            pose,
+            tracks,
+        });
+        self.expire();
+    }
+
+    /// The frames of the window, newest first.
+    pub fn frames(&self) -> impl Iterator<Item = &WindowFrame> {
+        self.frames.iter().rev()
+    }
+
+    /// Every sighting of the window, newest frame first.
+    pub fn recent_sightings(&self) -> Vec<RecentSighting> {
+        let mut poses: Vec<(i32, i32, u8)> = Vec::new();
+        let mut out = Vec::new();
+        for (age, f) in self.frames().enumerate() {
+            if f.tracks.is_empty() {
+                continue;
+            }
+            let pose = match poses.iter().position(|p| *p == f.pose) {
+                Some(i) => i,
+                None => {
+                    poses.push(f.pose);
+                    poses.len() - 1
+                }
+            };
+            for &t in &f.tracks {
+                out.push(RecentSighting {
+                    frames_ago: age as i64,
+                    track: t as i64,
+                    pose: pose as i64,
+                });
+            }
+        }
+        out
+    }
+
+    fn expire(&mut self) {
+        let newest = self.newest;
+        let length = self.length;
+        self.items.retain(|(ti, _)| newest - ti <= length);
+        self.frames.retain(|f| newest - f.time <= length);
+        // A stalled clock must not grow the window without bound.
+        while self.items.len() > MAX_ITEMS {
+            self.items.pop_front();
+        }
+        while self.frames.len() > MAX_FRAMES {
+            self.frames.pop_front();
         }
     }
 
@@ -110,12 +198,7 @@ impl DetectionWindow {
         }
         // An empty frame advances event time too.
         self.newest = self.newest.max(t);
-        let newest = self.newest;
-        self.items.retain(|(ti, _)| newest - ti <= self.length);
-        // A stalled clock must not grow the window without bound.
-        while self.items.len() > MAX_ITEMS {
-            self.items.pop_front();
-        }
+        self.expire();
     }
 
     pub fn iter(&self) -> impl Iterator<Item = &(f64, Detection)> {
@@ -166,6 +249,27 @@ mod tests {
                 processed: 2
             }
         );
+    }
+
+    #[test]
+    fn frames_expire_by_event_time_and_poses_are_numbered_per_snapshot() {
+        let mut w = DetectionWindow::new(2.0);
+        w.push_frame(0.0, (0, 0, 0), &[7]);
+        w.push_frame(0.5, (0, 0, 1), &[]);
+        w.push_frame(1.0, (1, 0, 1), &[7, 7, 9]);
+        w.push_frame(1.5, (0, 0, 0), &[7]);
+        let r = w.recent_sightings();
+        let rows: Vec<(i64, i64, i64)> =
+            r.iter().map(|s| (s.frames_ago, s.track, s.pose)).collect();
+        // Newest first; the pose of 1.5 s and of 0 s is one pose.
+        assert_eq!(rows, vec![(0, 7, 0), (1, 7, 1), (1, 9, 1), (3, 7, 0)]);
+        w.push_frame(2.6, (2, 0, 1), &[]);
+        let r = w.recent_sightings();
+        assert!(
+            r.iter().all(|s| s.frames_ago <= 2),
+            "the frames of 0 and 0.5 s fell out: {r:?}"
+        );
+        assert_eq!(w.frames().count(), 3);
     }
 
     #[test]

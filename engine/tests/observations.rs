@@ -8,7 +8,7 @@
 #[path = "../../tests/support/mutate.rs"]
 mod mutate;
 
-use geosem_engine::{Action, BBox, Detection, Engine, FreeSpace, Observation, Outcome, StopReason};
+use geosem_engine::{Action, BBox, Detection, Engine, FreeSpace, Observation, Outcome};
 use mutate::Mutator;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
@@ -90,7 +90,9 @@ fn nonsense_frames_give_a_decision_or_an_error_never_a_panic() {
         outcome = [Outcome::Moved, Outcome::Blocked][m.below(2)];
     }
     assert!(decided > 150, "only {decided} of 300 frames decided");
-    // A good frame after all that: the cup right ahead is found.
+    // A good frame after all that: the cup right ahead is taken for the
+    // target (approached; a stop needs it confirmed over frames from two
+    // poses, which one still picture cannot give).
     let good = Observation {
         time: 1000.0,
         image_size: (320, 240),
@@ -104,5 +106,8 @@ fn nonsense_frames_give_a_decision_or_an_error_never_a_panic() {
         },
     };
     let d = engine.decide(&good, Outcome::Moved).unwrap();
-    assert_eq!(d.action, Action::Stop(StopReason::Found), "{d}");
+    assert!(
+        d.rule == "target_found" || d.rule.starts_with("approach_target"),
+        "{d}"
+    );
 }

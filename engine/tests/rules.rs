@@ -33,8 +33,9 @@ cases:
   - name: wrong on purpose
     facts:
       target: Orange
-      detections: [{class: Orange, confidence: 0.9, area: middle, distance: 0.5}]
+      detections: [{class: Orange, confidence: 0.9, area: middle, distance: 0.5, track: 1}]
       free: {middle: 0.5}
+      sightings: [[0, 1, 0], [1, 1, 1], [2, 1, 2]]
     expect:
       action: forward
       relations:

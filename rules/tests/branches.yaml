@@ -25,8 +25,9 @@ cases:
   - name: a Mug counts as a Cup (class hierarchy)
     facts:
       target: Cup
-      detections: [{class: Mug, confidence: 0.9, area: middle, distance: 0.8}]
+      detections: [{class: Mug, confidence: 0.9, area: middle, distance: 0.8, track: 1}]
       free: {middle: 0.8}
+      sightings: [[0, 1, 0], [1, 1, 1], [2, 1, 2]]
     expect:
       action: stop_found
       contains:

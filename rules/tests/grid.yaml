@@ -5,8 +5,9 @@ cases:
   - name: target glimpsed with low confidence but estimated near -> stop found
     facts:
       target: Cup
-      detections: [{class: Cup, confidence: 0.4, area: middle, distance: 1.0}]
+      detections: [{class: Cup, confidence: 0.4, area: middle, distance: 1.0, track: 1}]
       free: {left: 3.0, middle: 3.0, right: 3.0}
+      sightings: [[0, 1, 0], [1, 1, 1], [2, 1, 2]]
     expect:
       action: stop_found
       rule: target_found
@@ -127,7 +128,8 @@ cases:
   - name: backed up to where the target left the top of the view, 1.3 m away -> stop found
     facts:
       target: Cup
-      detections: [{class: Cup, confidence: 0.45, area: middle, x: 0.5, distance: 1.3}]
+      detections: [{class: Cup, confidence: 0.45, area: middle, x: 0.5, distance: 1.3, track: 1}]
+      sightings: [[0, 1, 0], [1, 1, 1], [2, 1, 2]]
       last: [backward, moved]
       last_rule: back_to_view
     expect:

@@ -1,12 +1,13 @@
 # The paper's two scenes (section V).
 cases:
-  - name: first scene, target visible at once and close -> stop found
+  - name: first scene, target close and seen in the last frames from three poses -> stop found
     facts:
       target: Orange
       detections:
-        - {class: Orange, confidence: 0.9, area: middle, distance: 0.9}
+        - {class: Orange, confidence: 0.9, area: middle, distance: 0.9, track: 1}
         - {class: Bowl, confidence: 0.8, area: middle, distance: 1.0}
       free: {left: 2.0, middle: 0.9, right: 2.0}
+      sightings: [[0, 1, 0], [1, 1, 1], [2, 1, 2]]
     expect:
       action: stop_found
       rule: target_found

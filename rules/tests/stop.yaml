@@ -1,6 +1,6 @@
 # The stop: a distance estimated from the class's typical size
 # (ontology/sizes.ttl through object_size.rq; det_distance) is the only
-# distance a stop reads.
+# distance a stop reads, and the target is confirmed over the stream first.
 cases:
   - name: a keyboard 2.34 m away behind a door post, the step toward it blocked -> no stop
     facts:
@@ -29,7 +29,8 @@ cases:
   - name: blocked toward a target estimated within found_blocked -> stop, its estimate is the distance
     facts:
       target: Cup
-      detections: [{class: Cup, confidence: 0.9, area: middle, x: 0.5, distance: 1.3}]
+      detections: [{class: Cup, confidence: 0.9, area: middle, x: 0.5, distance: 1.3, track: 1}]
+      sightings: [[0, 1, 0], [1, 1, 0], [2, 1, 1]]
       free: {left: 3.0, middle: 0.2, right: 3.0}
       last: [forward, blocked]
     expect:
@@ -44,3 +45,87 @@ cases:
     expect:
       contains:
         object_size: [[Cup, 0.081, 0.122, 0.081], [Mug, 0.091, 0.104, 0.091], [Keyboard, 0.44, 0.03, 0.14], [Towel, "*", "*", "*"]]
+
+  # ---- the stop is confirmed over the stream (recent_sighting, det_track;
+  # params confirm_k 3 of confirm_n 5 frames, confirm_poses 2)
+  - name: a single-frame sighting of the target, close, does not stop -> approach it
+    facts:
+      target: Cup
+      detections: [{class: Cup, confidence: 0.9, area: middle, x: 0.5, distance: 0.8, track: 4}]
+      sightings: [[0, 4, 0]]
+    expect:
+      action: forward
+      rule: approach_target
+      relations:
+        target_close: [[0, middle, 0.8]]
+        confirmed: []
+        track_hits: [[4, 1]]
+
+  - name: a confused detection (another object called a cup) once in five frames -> no stop
+    facts:
+      target: Cup
+      detections: [{class: Cup, confidence: 0.9, area: middle, x: 0.5, distance: 0.3, track: 9}]
+      sightings: [[0, 9, 0], [1, 2, 1], [2, 2, 2], [3, 2, 3]]
+    expect:
+      relations:
+        confirmed: []
+      absent:
+        candidate: [["*", stop_found, "*", "*", "*"]]
+
+  - name: seen in 3 of the last 5 frames from 3 poses, one track -> confirmed, stop found
+    facts:
+      target: Cup
+      detections: [{class: Cup, confidence: 0.9, area: middle, x: 0.5, distance: 0.8, track: 4}]
+      sightings: [[0, 4, 0], [2, 4, 1], [4, 4, 2]]
+    expect:
+      action: stop_found
+      rule: target_found
+      relations:
+        confirmed: [[0]]
+        track_hits: [[4, 3]]
+        track_poses: [[4, 3]]
+
+  - name: seen in 3 frames but all from one pose (the robot did not move) -> not confirmed
+    facts:
+      target: Cup
+      detections: [{class: Cup, confidence: 0.9, area: middle, x: 0.5, distance: 0.8, track: 4}]
+      sightings: [[0, 4, 0], [1, 4, 0], [2, 4, 0]]
+      last: [forward, blocked]
+    expect:
+      relations:
+        confirmed: []
+        track_poses: [[4, 1]]
+      absent:
+        candidate: [["*", stop_found, "*", "*", "*"]]
+
+  - name: the same poses with confirm_poses 1 -> confirmed (the parameter decides)
+    facts:
+      target: Cup
+      detections: [{class: Cup, confidence: 0.9, area: middle, x: 0.5, distance: 0.8, track: 4}]
+      sightings: [[0, 4, 0], [1, 4, 0], [2, 4, 0]]
+      last: [forward, blocked]
+    params: {confirm_poses: 1}
+    expect:
+      action: stop_found
+      relations:
+        confirmed: [[0]]
+
+  - name: three sightings but the older two are beyond the last confirm_n frames -> not confirmed
+    facts:
+      target: Cup
+      detections: [{class: Cup, confidence: 0.9, area: middle, x: 0.5, distance: 0.8, track: 4}]
+      sightings: [[0, 4, 0], [5, 4, 1], [6, 4, 2]]
+    expect:
+      relations:
+        confirmed: []
+        track_hits: [[4, 1]]
+
+  - name: sightings of another track do not confirm this one (a consistent position is one track)
+    facts:
+      target: Cup
+      detections: [{class: Cup, confidence: 0.9, area: middle, x: 0.5, distance: 0.8, track: 4}]
+      sightings: [[0, 4, 0], [1, 5, 1], [2, 5, 2], [3, 5, 3]]
+    expect:
+      relations:
+        confirmed: []
+        track_hits: [[4, 1]]
