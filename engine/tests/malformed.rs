@@ -89,11 +89,11 @@ const HEAD: &str = "cases:\n  - name: c\n    facts:\n      target: Cup\n";
 #[test]
 fn a_misspelt_parameter_is_an_error_naming_the_nearest_parameter() {
     let text =
-        format!("{HEAD}    params: {{found_distanse: 1.2}}\n    expect: {{action: forward}}\n");
+        format!("{HEAD}    params: {{found_estimat: 1.2}}\n    expect: {{action: forward}}\n");
     let (msg, column) = located_error(&text, 5);
     assert_eq!(column, 14, "points at the key: {msg}");
     assert!(
-        msg.contains("params.found_distanse") && msg.contains("did you mean found_distance?"),
+        msg.contains("params.found_estimat") && msg.contains("did you mean found_estimate?"),
         "{msg}"
     );
 }
