@@ -934,6 +934,7 @@ impl Engine {
         }
         let low_zone = !eval.program.zone_low.is_empty();
         let passages = self.classes_in("passage_class");
+        let obstacles = self.classes_in("obstacle_class");
         let targets = self.classes_in("target_class");
         let rp: HashMap<&str, f64> = eval.program.rp.iter().map(|(c, r)| (*c, r.0)).collect();
         let worth_of = |class: &str| -> f64 {
@@ -958,9 +959,17 @@ impl Engine {
                 continue;
             };
             let col = ((x * floor.len() as f64) as usize).min(floor.len() - 1);
-            let r = d
-                .distance
-                .or_else(|| Some(floor[col] as f64).filter(|r| r.is_finite() && *r > 0.0));
+            let on_floor = Some(floor[col] as f64).filter(|r| r.is_finite() && *r > 0.0);
+            // Furniture and doors stand on the floor: the floor boundary of
+            // their column is where they are (their boxes are cut and
+            // hidden too often for a size to say); objects on them are
+            // placed by their size.
+            let r = if obstacles.contains(&d.class.as_str()) || passages.contains(&d.class.as_str())
+            {
+                on_floor.or(d.distance)
+            } else {
+                d.distance.or(on_floor)
+            };
             let Some(r) = r.filter(|r| r.is_finite() && *r <= WORTH_RANGE_M) else {
                 continue;
             };
