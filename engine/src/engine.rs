@@ -188,6 +188,9 @@ impl Drop for Engine {
 const WORTH_CELL_M: f64 = 0.5;
 const MAX_WORTH_MARKS: usize = 2000;
 const WORTH_RANGE_M: f64 = 6.0;
+/// How far behind the floor boundary of its column a thing seen above it is
+/// marked at most (metres): the depth of a table or a shelf.
+const WORTH_BEHIND_M: f64 = 1.0;
 /// Unseen floor within this distance (metres) of a mark shares its worth,
 /// the more the nearer.
 const WORTH_REACH_M: f64 = 3.0;
@@ -961,14 +964,20 @@ impl Engine {
             let col = ((x * floor.len() as f64) as usize).min(floor.len() - 1);
             let on_floor = Some(floor[col] as f64).filter(|r| r.is_finite() && *r > 0.0);
             // Furniture and doors stand on the floor: the floor boundary of
-            // their column is where they are (their boxes are cut and
-            // hidden too often for a size to say); objects on them are
-            // placed by their size.
+            // their column is where they are, and with the floor hidden
+            // nothing says (their boxes are cut by the view and hidden by
+            // what stands in front too often for a size to). Anything else seen above
+            // the floor boundary is held by what ends the floor there (a
+            // table, a shelf, a wall): at its size's distance, but not
+            // nearer than that boundary nor far behind it.
             let r = if obstacles.contains(&d.class.as_str()) || passages.contains(&d.class.as_str())
             {
-                on_floor.or(d.distance)
+                on_floor
             } else {
-                d.distance.or(on_floor)
+                match (d.distance, on_floor) {
+                    (Some(s), Some(f)) => Some(s.clamp(f, f + WORTH_BEHIND_M)),
+                    (s, f) => s.or(f),
+                }
             };
             let Some(r) = r.filter(|r| r.is_finite() && *r <= WORTH_RANGE_M) else {
                 continue;
@@ -1010,8 +1019,8 @@ impl Engine {
     /// distance to the fix of all its sightings ([`crate::sightings`]), and
     /// name its track. Boxes cut at a side of the image (the centre is not
     /// the object's) and boxes whose shape is not the class's (partly
-    /// hidden) keep their distance and do not move the fix; they join the
-    /// track they fit. The tracks seen in this frame.
+    /// hidden) do not move the fix; they join the track they fit and read
+    /// its distance (none without a track). The tracks seen in this frame.
     fn fuse_sightings(
         &mut self,
         detections: &mut [AreaDetection],
@@ -1055,7 +1064,14 @@ impl Engine {
                     d.distance = Some(fixed);
                     Some(track)
                 }
-                None => self.sightings.track_of(from, bearing, d.distance),
+                None => {
+                    // Its own distance is not trusted (a flat book cut at the
+                    // side of the view reads its height alone: 2 m as 0.9 m);
+                    // the fix of the track it joins stands in, else none.
+                    let track = self.sightings.track_of(from, bearing, d.distance);
+                    d.distance = track.and_then(|t| self.sightings.fix_distance(t, from));
+                    track
+                }
             };
             d.track = track.map(|t| t as i64);
             seen.extend(track);

@@ -148,6 +148,16 @@ impl Sightings {
         }
     }
 
+    /// The distance from `from` to the fix of track `id`, when the fix rests
+    /// on a distance (a track of bearings alone has no place yet).
+    pub fn fix_distance(&self, id: u64, from: (f64, f64)) -> Option<f64> {
+        let t = self.tracks.iter().find(|t| t.id == id)?;
+        t.sightings
+            .iter()
+            .any(|s| s.distance.is_some())
+            .then(|| (t.at.0 - from.0).hypot(t.at.1 - from.1))
+    }
+
     /// Add a sighting from `from` (metres) along `bearing` (radians) of a box
     /// `width` radians wide, estimated `distance` metres away; the track it
     /// joined (or started) and the distance from `from` to the fix of the

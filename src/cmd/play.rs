@@ -51,7 +51,7 @@ pub struct PlayArgs {
 }
 
 /// `X,Y,YAW` in metres and degrees.
-fn parse_start(s: &str) -> Result<StartPose> {
+pub(crate) fn parse_start(s: &str) -> Result<StartPose> {
     let v: Vec<f32> = s
         .split(',')
         .map(|p| p.trim().parse::<f32>())

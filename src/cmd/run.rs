@@ -20,6 +20,9 @@ pub struct RunArgs {
     /// The class to find (default: the world's target)
     #[arg(long)]
     pub target: Option<String>,
+    /// Start pose `X,Y,YAW` (metres, degrees) instead of the world's (a bench episode's start_x, start_y, start_yaw)
+    #[arg(long, value_name = "X,Y,YAW")]
+    pub start: Option<String>,
     /// Seed of the simulated detector's noise (`--noise`, or the world file's `noise:`)
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -80,6 +83,7 @@ impl Default for RunArgs {
         RunArgs {
             world: "paper-office".into(),
             target: None,
+            start: None,
             seed: 0,
             noise: None,
             actuation: ActuationArgs::default(),
@@ -195,6 +199,9 @@ pub fn run(args: RunArgs) -> Result<()> {
 pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Result<bool> {
     let mut world = load_world(&args.world)?;
     world.actuation = args.actuation.resolve(world.actuation)?;
+    if let Some(s) = args.start.as_deref() {
+        world.robot.start = super::play::parse_start(s)?;
+    }
     let target = args.target.clone().unwrap_or_else(|| world.target.clone());
     let (knowledge, learned) = open_knowledge(&args)?;
     // A handle on the store (and the endpoint's journal) the engine takes.
