@@ -129,3 +129,27 @@ cases:
       relations:
         confirmed: []
         track_hits: [[4, 1]]
+
+  - name: blocked at the furniture, close and seen in 3 frames from one pose only -> a step back for another view, no stop
+    facts:
+      target: Mug
+      detections: [{class: Mug, confidence: 0.7, area: middle, x: 0.5, distance: 1.3, track: 1}]
+      sightings: [[0, 1, 0], [1, 1, 0], [4, 1, 0]]
+      free: {left: 3.0, middle: 0.2, right: 3.0}
+      last: [forward, blocked]
+    expect:
+      action: backward
+      rule: confirm_from_another_pose
+      absent:
+        candidate: [["*", stop_found, "*", "*", "*"]]
+
+  - name: seen from one pose only and the step back was blocked -> no second step back
+    facts:
+      target: Mug
+      detections: [{class: Mug, confidence: 0.7, area: middle, x: 0.5, distance: 1.1, track: 1}]
+      sightings: [[0, 1, 0], [1, 1, 0], [2, 1, 0]]
+      free: {left: 3.0, middle: 1.0, right: 3.0}
+      last: [backward, blocked]
+    expect:
+      absent:
+        candidate: [["*", backward, confirm_from_another_pose, "*", "*"], ["*", stop_found, "*", "*", "*"]]
