@@ -44,9 +44,9 @@ fn rules_test_refuses_each_fixture_outside_the_vocabulary_with_one_located_line(
     };
     let repros = [
         (
-            format!("{head}    params: {{found_distanse: 1.2}}\n    expect: {{}}\n"),
+            format!("{head}    params: {{found_estimat: 1.2}}\n    expect: {{}}\n"),
             "5:14:",
-            "did you mean found_distance?",
+            "did you mean found_estimate?",
         ),
         (
             format!(

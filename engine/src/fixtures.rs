@@ -13,7 +13,7 @@
 //!     knowledge:                 # optional: more Turtle, or rows replaced
 //!       turtle: "..."
 //!       rows: {zone_low: []}
-//!     params: {found_distance: 1.2}
+//!     params: {found_estimate: 1.2}
 //!     expect:
 //!       action: stop_found
 //!       rule: target_found
