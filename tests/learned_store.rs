@@ -211,7 +211,8 @@ fn geosem_knowledge_store() -> oxigraph::store::Store {
 }
 
 fn server_scenes(store: &oxigraph::store::Store) -> f64 {
-    let q = "SELECT ?n WHERE { GRAPH <https://geosem.dev/graph/learned> { <https://geosem.dev/learned/scenes> <https://geosem.dev/ontology#count> ?n } }";
+    // Every robot learns into a graph of its own (--robot-id): the sum over them.
+    let q = "SELECT (SUM(?k) AS ?n) WHERE { GRAPH ?g { <https://geosem.dev/learned/scenes> <https://geosem.dev/ontology#count> ?k } FILTER(STRSTARTS(STR(?g), \"https://geosem.dev/graph/learned\")) }";
     match oxigraph::sparql::SparqlEvaluator::new()
         .parse_query(q)
         .unwrap()

@@ -15,10 +15,10 @@
 //! | `random` | a random walk |
 //! | `oracle` | the shortest lattice path to the nearest success pose (ground truth) |
 //!
-//! `frontier` and `random` stop the way geosem's rules do: when the target
-//! is detected with confidence >= `found_confidence` (0.5) and the floor free
-//! space toward it is at most `found_distance` (or the move toward it is
-//! blocked); a glimpse of it (>= `glimpse_confidence`) makes them turn to it
+//! `frontier` and `random` stop the way geosem's rules did before the stop
+//! was confirmed over the stream: when the target is detected with
+//! confidence >= `found_confidence` (0.5) and the floor free space toward it
+//! is at most 0.9 m (or the move toward it is blocked); a glimpse of it (>= `glimpse_confidence`) makes them turn to it
 //! and drive toward it first.
 
 use geosem_engine::grid::{FloorGrid, State};
@@ -303,6 +303,12 @@ fn ego_perception(world: &World, seed: u64) -> (ColourKeyDetector, FloorFreeSpac
 
 // -------------------------------------------------------- target approach
 
+/// The baselines stop on the target seen with the floor under it this near
+/// (metres): the engine's former `found_distance`. The engine now stops on a
+/// size-based distance confirmed over the stream (issue 11); the baselines
+/// keep the simple rule they were measured with.
+const FOUND_FLOOR_M: f32 = 0.9;
+
 /// Turn to a glimpsed target, drive to it, stop when it is seen and near:
 /// the stopping rule of rules/policy.dl, in Rust, for the baselines.
 struct Approach {
@@ -326,7 +332,7 @@ impl Approach {
             counts: world.kinds.get(target).cloned().unwrap_or_default(),
             found_confidence: p("found_confidence", 0.5),
             glimpse_confidence: p("glimpse_confidence", 0.3),
-            found_distance: p("found_distance", 1.2),
+            found_distance: FOUND_FLOOR_M,
             turn_threshold: half_turn.min(0.45),
             layout: config.layout,
         }
