@@ -113,7 +113,7 @@ pub struct ActuationArgs {
     /// Wheel slip: mean fraction of each step lost (each step draws U[0, 2 SLIP]); shorthand for `--actuation slip=SLIP`
     #[arg(long, value_name = "FRACTION")]
     pub slip: Option<f32>,
-    /// Actuation noise, e.g. `slip=0.05,angle=2,stall=0.01` (keys: slip, distance, angle [degrees], stall, odometry; `none` for none). Replaces the world file's `actuation:`
+    /// Actuation noise, e.g. `slip=0.05,angle=2,stall=0.01` (keys: slip, distance, angle (degrees), stall, odometry; `none` for none). Replaces the world file's `actuation:`
     #[arg(long, value_name = "SPEC")]
     pub actuation: Option<geosem_sim::Actuation>,
     /// Drive each step by time, not closed on odometry (slip and stalls then go unnoticed)
