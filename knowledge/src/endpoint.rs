@@ -213,42 +213,7 @@ impl SparqlEndpoint {
         sparql: &str,
         variables: &[String],
     ) -> Result<Table, KnowledgeError> {
-        let Some(at) = select_keyword(sparql) else {
-            return self.select(sparql);
-        };
-        let (prologue, body) = sparql.split_at(at);
-        let mut head = String::new();
-        for v in variables {
-            head.push_str(&format!(" ?{v} (STR(?{v}) AS ?{v}{TEXT_SUFFIX})"));
-        }
-        let wrapped = format!("{prologue}SELECT{head} WHERE {{\n{{\n{body}\n}}\n}}");
-        let table = self.select(&wrapped)?;
-        let col = |name: &str| table.variables.iter().position(|t| t == name);
-        let columns: Vec<(Option<usize>, Option<usize>)> = variables
-            .iter()
-            .map(|v| (col(v), col(&format!("{v}{TEXT_SUFFIX}"))))
-            .collect();
-        let rows = table
-            .rows
-            .iter()
-            .map(|r| {
-                columns
-                    .iter()
-                    .map(|(c, t)| {
-                        let v = c.and_then(|c| r.get(c).cloned()).unwrap_or(Value::Unbound);
-                        let text = t.and_then(|t| r.get(t)).and_then(Value::as_str);
-                        match (v, text.and_then(|t| t.parse::<f64>().ok())) {
-                            (Value::Number(_), Some(n)) => Value::Number(n),
-                            (v, _) => v,
-                        }
-                    })
-                    .collect()
-            })
-            .collect();
-        Ok(Table {
-            variables: variables.to_vec(),
-            rows,
-        })
+        select_precise_with(sparql, variables, |q| self.select(q))
     }
 
     /// Run a SPARQL UPDATE.
@@ -400,6 +365,52 @@ fn json_term(t: &serde_json::Value) -> Value {
     }
 }
 
+/// [`SparqlEndpoint::select_precise`] and [`Backend::select_precise`]: the
+/// query wrapped to project `STR(?v)` beside every column, run by `select`,
+/// and each number read from its text.
+fn select_precise_with(
+    sparql: &str,
+    variables: &[String],
+    select: impl Fn(&str) -> Result<Table, KnowledgeError>,
+) -> Result<Table, KnowledgeError> {
+    let Some(at) = select_keyword(sparql) else {
+        return select(sparql);
+    };
+    let (prologue, body) = sparql.split_at(at);
+    let mut head = String::new();
+    for v in variables {
+        head.push_str(&format!(" ?{v} (STR(?{v}) AS ?{v}{TEXT_SUFFIX})"));
+    }
+    let wrapped = format!("{prologue}SELECT{head} WHERE {{\n{{\n{body}\n}}\n}}");
+    let table = select(&wrapped)?;
+    let col = |name: &str| table.variables.iter().position(|t| t == name);
+    let columns: Vec<(Option<usize>, Option<usize>)> = variables
+        .iter()
+        .map(|v| (col(v), col(&format!("{v}{TEXT_SUFFIX}"))))
+        .collect();
+    let rows = table
+        .rows
+        .iter()
+        .map(|r| {
+            columns
+                .iter()
+                .map(|(c, t)| {
+                    let v = c.and_then(|c| r.get(c).cloned()).unwrap_or(Value::Unbound);
+                    let text = t.and_then(|t| r.get(t)).and_then(Value::as_str);
+                    match (v, text.and_then(|t| t.parse::<f64>().ok())) {
+                        (Value::Number(_), Some(n)) => Value::Number(n),
+                        (v, _) => v,
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    Ok(Table {
+        variables: variables.to_vec(),
+        rows,
+    })
+}
+
 /// Where the knowledge lives: the embedded store or an endpoint.
 #[derive(Clone)]
 pub enum Backend {
@@ -426,42 +437,7 @@ impl Backend {
         sparql: &str,
         variables: &[String],
     ) -> Result<Table, KnowledgeError> {
-        let Some(at) = select_keyword(sparql) else {
-            return self.select(sparql);
-        };
-        let (prologue, body) = sparql.split_at(at);
-        let mut head = String::new();
-        for v in variables {
-            head.push_str(&format!(" ?{v} (STR(?{v}) AS ?{v}{TEXT_SUFFIX})"));
-        }
-        let wrapped = format!("{prologue}SELECT{head} WHERE {{\n{{\n{body}\n}}\n}}");
-        let table = self.select(&wrapped)?;
-        let col = |name: &str| table.variables.iter().position(|t| t == name);
-        let columns: Vec<(Option<usize>, Option<usize>)> = variables
-            .iter()
-            .map(|v| (col(v), col(&format!("{v}{TEXT_SUFFIX}"))))
-            .collect();
-        let rows = table
-            .rows
-            .iter()
-            .map(|r| {
-                columns
-                    .iter()
-                    .map(|(c, t)| {
-                        let v = c.and_then(|c| r.get(c).cloned()).unwrap_or(Value::Unbound);
-                        let text = t.and_then(|t| r.get(t)).and_then(Value::as_str);
-                        match (v, text.and_then(|t| t.parse::<f64>().ok())) {
-                            (Value::Number(_), Some(n)) => Value::Number(n),
-                            (v, _) => v,
-                        }
-                    })
-                    .collect()
-            })
-            .collect();
-        Ok(Table {
-            variables: variables.to_vec(),
-            rows,
-        })
+        select_precise_with(sparql, variables, |q| self.select(q))
     }
 
     /// Run a SPARQL UPDATE.
