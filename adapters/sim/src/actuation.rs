@@ -153,27 +153,21 @@ impl FromStr for Actuation {
         if s.trim() == "none" {
             return Ok(a);
         }
-        for (k, raw) in s.split(',').enumerate() {
-            let item = k + 1;
-            let text = raw.trim();
-            if text.is_empty() {
-                continue;
-            }
-            let Some((key, value)) = text.split_once('=') else {
-                return Err(ActuationError::NotKeyValue {
-                    item,
-                    text: text.into(),
-                });
-            };
-            let key = key.trim();
-            let v: f32 = value
-                .trim()
-                .parse()
-                .map_err(|_| ActuationError::NotANumber {
-                    item,
-                    text: text.into(),
-                    key: key.into(),
-                })?;
+        for it in crate::noise::spec_items(s) {
+            let crate::noise::SpecItem {
+                item,
+                text,
+                key,
+                value,
+            } = it.map_err(|(item, text)| ActuationError::NotKeyValue {
+                item,
+                text: text.into(),
+            })?;
+            let v: f32 = value.parse().map_err(|_| ActuationError::NotANumber {
+                item,
+                text: text.into(),
+                key: key.into(),
+            })?;
             match key {
                 "slip" => a.slip = v,
                 "distance" => a.distance = v,

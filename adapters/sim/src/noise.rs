@@ -194,6 +194,35 @@ impl fmt::Display for Noise {
     }
 }
 
+/// One `key=value` item of a command-line spec (`--noise`, `--actuation`):
+/// its 1-based position, its text, and its key and value, trimmed.
+pub(crate) struct SpecItem<'a> {
+    pub item: usize,
+    pub text: &'a str,
+    pub key: &'a str,
+    pub value: &'a str,
+}
+
+/// The items of a comma-separated spec, empty ones skipped; an item without
+/// `=` is `Err((item, text))`.
+pub(crate) fn spec_items(s: &str) -> impl Iterator<Item = Result<SpecItem<'_>, (usize, &str)>> {
+    s.split(',').enumerate().filter_map(|(k, raw)| {
+        let text = raw.trim();
+        if text.is_empty() {
+            return None;
+        }
+        Some(match text.split_once('=') {
+            Some((key, value)) => Ok(SpecItem {
+                item: k + 1,
+                text,
+                key: key.trim(),
+                value: value.trim(),
+            }),
+            None => Err((k + 1, text)),
+        })
+    })
+}
+
 impl FromStr for Noise {
     type Err = NoiseError;
 
@@ -205,19 +234,16 @@ impl FromStr for Noise {
             return Ok(noise);
         }
         let mut seen: Vec<&str> = Vec::new();
-        for (k, raw) in s.split(',').enumerate() {
-            let item = k + 1;
-            let text = raw.trim();
-            if text.is_empty() {
-                continue;
-            }
-            let Some((key, value)) = text.split_once('=') else {
-                return Err(NoiseError::NotKeyValue {
-                    item,
-                    text: text.into(),
-                });
-            };
-            let key = key.trim();
+        for it in spec_items(s) {
+            let SpecItem {
+                item,
+                text,
+                key,
+                value,
+            } = it.map_err(|(item, text)| NoiseError::NotKeyValue {
+                item,
+                text: text.into(),
+            })?;
             let Some(&known) = NOISE_KEYS.iter().find(|k| **k == key) else {
                 return Err(NoiseError::UnknownKey {
                     item,
@@ -233,7 +259,7 @@ impl FromStr for Noise {
                 });
             }
             seen.push(known);
-            let v: f32 = value.trim().parse().map_err(|_| NoiseError::NotANumber {
+            let v: f32 = value.parse().map_err(|_| NoiseError::NotANumber {
                 item,
                 text: text.into(),
                 key: key.into(),
