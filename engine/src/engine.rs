@@ -215,11 +215,17 @@ pub struct Engine {
     /// Where the target was estimated to be (metres, start frame) and the
     /// decision that saw it; the next step toward a view of it.
     target_at: Option<((f64, f64), u64)>,
+    /// The track `target_at` is the belief of (none: a glimpse without a
+    /// place of its own fixed yet).
+    target_track: Option<u64>,
+    /// Tracks a step nearer lost over the top of the view, and the
+    /// distance each was estimated at then: they are not seen from nearer.
+    hidden: HashMap<u64, f64>,
     /// Views of the target's place reached without seeing it.
     view_misses: std::collections::HashSet<State>,
     /// The state of the last decision when the target's box touched the top
     /// of the view there, and its estimated distance.
-    top_glimpse: Option<(State, f64)>,
+    top_glimpse: Option<(State, f64, Option<u64>)>,
     /// States the robot backed up to because the target left the top of the
     /// view one step forward from them (once each).
     backed_to: std::collections::HashSet<State>,
@@ -307,6 +313,8 @@ impl Engine {
             grid,
             explore: None,
             target_at: None,
+            target_track: None,
+            hidden: HashMap::new(),
             view_misses: Default::default(),
             top_glimpse: None,
             backed_to: Default::default(),
@@ -474,10 +482,14 @@ impl Engine {
         let before = self.map.pose();
         // A step forward from where the target touched the top of the view.
         let lost_above = match (self.top_glimpse.take(), self.last_action, outcome) {
-            (Some((at, d)), Some(Action::Forward), Outcome::Moved)
-                if at == (before.x, before.y, before.heading) && !self.backed_to.contains(&at) =>
+            (Some((at, d, track)), Some(Action::Forward), Outcome::Moved)
+                if at == (before.x, before.y, before.heading) =>
             {
-                Some((at, d))
+                if let Some(t) = track {
+                    let h = self.hidden.entry(t).or_insert(d);
+                    *h = h.min(d);
+                }
+                (!self.backed_to.contains(&at)).then_some((at, d))
             }
             _ => None,
         };
@@ -541,12 +553,16 @@ impl Engine {
                         novelty: Some(self.map.novelty(bearing, self.config.novelty_range_m)),
                         distance,
                         track: None,
+                        at_top: false,
                     },
                     d.bbox,
                 ))
             })
             .unzip();
         let at_top: Vec<bool> = boxes.iter().map(|b| b.y0 <= 0.5).collect();
+        for (d, top) in detections.iter_mut().zip(&at_top) {
+            d.at_top = *top;
+        }
         let free: std::collections::BTreeMap<String, f64> = layout
             .areas
             .iter()
@@ -614,13 +630,23 @@ impl Engine {
             .iter()
             .filter_map(|(id, _, c)| {
                 let d = snap.detections.get(*id as usize)?;
-                Some((c.0, d.x?, d.distance?))
+                Some((c.0, d.x?, d.distance?, d.track))
             })
             .max_by(|a, b| a.0.total_cmp(&b.0));
-        if let Some((_, x, d)) = best {
-            let (px, py) = self.map.metric(here);
-            let a = self.view_bearing(x);
-            self.target_at = Some(((px + d * a.cos(), py + d * a.sin()), self.steps));
+        if let Some((_, x, d, track)) = best {
+            // The belief in its track's place, fused from every sighting
+            // (kept when it leaves the view); else this view's estimate.
+            let belief = track.and_then(|t| self.sightings.belief(t as u64));
+            let at = match belief {
+                Some(b) => (b.mean.x, b.mean.y),
+                None => {
+                    let (px, py) = self.map.metric(here);
+                    let a = self.view_bearing(x);
+                    (px + d * a.cos(), py + d * a.sin())
+                }
+            };
+            self.target_at = Some((at, self.steps));
+            self.target_track = track.map(|t| t as u64);
             self.view_misses.clear();
         }
 
@@ -664,9 +690,12 @@ impl Engine {
                 .target_glimpse
                 .iter()
                 .filter(|(id, _, _)| at_top.get(*id as usize).copied().unwrap_or(false))
-                .filter_map(|(id, _, _)| snap.detections.get(*id as usize)?.distance)
-                .min_by(f64::total_cmp)
-                .map(|d| ((pose.x, pose.y, pose.heading), d));
+                .filter_map(|(id, _, _)| {
+                    let d = snap.detections.get(*id as usize)?;
+                    Some((d.distance?, d.track.map(|t| t as u64)))
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .map(|(d, track)| ((pose.x, pose.y, pose.heading), d, track));
         }
         // Following the way to unseen floor: its next step is taken.
         let follows = self
@@ -802,6 +831,7 @@ impl Engine {
                     .unwrap_or(0)
             },
             lost_above: None,
+            hidden_nearer: self.hidden.iter().map(|(&t, &d)| (t as i64, d)).collect(),
             sightings: self
                 .window
                 .recent_sightings()
@@ -889,19 +919,22 @@ impl Engine {
                 .plan_weighed(pose, self.config.turn_s, self.config.move_s, worth, horizon)
                 .map(|p| (p, here));
         }
-        // A target seen before: the way to a view of it from near.
-        let reach = self
-            .config
-            .params
-            .get("found_estimate")
-            .copied()
-            .unwrap_or(1.2)
-            * 0.95;
-        // Facing its place from near and it is not in view: hidden from
+        // A target seen before: the way to a view of it from near, no
+        // nearer than where a step nearer lost it over the top (and then as
+        // far as a stop there allows).
+        let param = |name: &str| self.config.params.get(name).copied().unwrap_or(0.0);
+        let range = match self.target_track.and_then(|t| self.hidden.get(&t)) {
+            Some(&lost) => (
+                (lost - 0.05).min(param("found_blocked") * 0.9),
+                param("found_blocked") * 0.95,
+            ),
+            None => (0.0, param("found_estimate") * 0.95),
+        };
+        // Facing its place from there and it is not in view: hidden from
         // here (or not there); another view of it, a few at most.
         if self
             .target_at
-            .is_some_and(|(at, _)| self.grid.faces(pose, at, reach))
+            .is_some_and(|(at, _)| self.grid.faces_within(pose, at, range))
             && self.view_misses.insert(here)
             && self.view_misses.len() >= MAX_VIEW_MISSES
         {
@@ -911,7 +944,7 @@ impl Engine {
             self.grid.plan_to_view(
                 pose,
                 at,
-                reach,
+                range,
                 &self.view_misses,
                 self.config.turn_s,
                 self.config.move_s,
@@ -919,6 +952,7 @@ impl Engine {
         });
         if self.approach.is_none() {
             self.target_at = None;
+            self.target_track = None;
         }
     }
 
@@ -1009,10 +1043,22 @@ impl Engine {
     /// The bearing (radians, start frame) of a point at `x` (0..1, left to
     /// right) across the image, from the robot's heading.
     fn view_bearing(&self, x: f64) -> f64 {
+        self.camera().rotation.angle() + self.bearing_in_view(x)
+    }
+
+    /// The bearing (radians, left of the view's axis) of image column `x`
+    /// (0 left, 1 right).
+    fn bearing_in_view(&self, x: f64) -> f64 {
         let f = 0.5 / (self.config.hfov_deg.to_radians() * 0.5).tan();
-        let yaw =
-            self.map.pose().heading as f64 * std::f64::consts::TAU / self.config.headings() as f64;
-        yaw + ((0.5 - x) / f).atan()
+        ((0.5 - x) / f).atan()
+    }
+
+    /// The camera's pose (metres and radians, start frame).
+    fn camera(&self) -> nalgebra::Isometry2<f64> {
+        let pose = self.map.pose();
+        let (x, y) = self.map.metric((pose.x, pose.y));
+        let yaw = pose.heading as f64 * std::f64::consts::TAU / self.config.headings() as f64;
+        nalgebra::Isometry2::new(nalgebra::Vector2::new(x, y), yaw)
     }
 
     /// Replace the box-size distance of each target detection by the
@@ -1032,8 +1078,8 @@ impl Engine {
             .into_iter()
             .map(str::to_string)
             .collect();
-        let pose = self.map.pose();
-        let from = self.map.metric((pose.x, pose.y));
+        let camera = self.camera();
+        let from = nalgebra::Point2::from(camera.translation.vector);
         let hfov = self.config.hfov_deg.to_radians();
         let (iw, ih) = (image.0.max(1) as f32, image.1.max(1) as f32);
         let mut seen = Vec::new();
@@ -1042,25 +1088,26 @@ impl Engine {
             if !targets.contains(&d.class) {
                 continue;
             }
-            let bearing = self.view_bearing(x);
-            let trusted = d.distance.filter(|_| {
-                if b.x0 <= 0.5 || b.x1 >= iw - 0.5 {
-                    return false;
+            let bearing = self.bearing_in_view(x);
+            // A box cut at a side of the view is not centred on the object
+            // and reads one side of it alone; a box of another shape than
+            // its class's (partly hidden, seen steeply from above) reads its
+            // distance loosely.
+            let side_cut = b.x0 <= 0.5 || b.x1 >= iw - 0.5;
+            let cut_v = b.y0 <= 0.5 || b.y1 >= ih - 0.5;
+            let loose = match self.sizes.get(&d.class) {
+                Some(size) if !cut_v && b.height() > 0.0 && size[1] > 0.0 => {
+                    let shape = (b.width() as f64 / b.height() as f64) / (size[0] / size[1]);
+                    !(0.5..=2.0).contains(&shape)
                 }
-                let cut_v = b.y0 <= 0.5 || b.y1 >= ih - 0.5;
-                match self.sizes.get(&d.class) {
-                    Some(size) if !cut_v && b.height() > 0.0 && size[1] > 0.0 => {
-                        let shape = (b.width() as f64 / b.height() as f64) / (size[0] / size[1]);
-                        (0.5..=2.0).contains(&shape)
-                    }
-                    _ => true,
-                }
-            });
-            let track = match trusted {
+                _ => false,
+            };
+            let track = match d.distance.filter(|_| !side_cut) {
                 Some(dist) => {
-                    let cut_v = b.y0 <= 0.5 || b.y1 >= ih - 0.5;
                     let width = hfov * b.width() as f64 / iw as f64;
-                    let (track, fixed) = self.sightings.add(from, bearing, width, dist, cut_v);
+                    let (track, fixed) = self
+                        .sightings
+                        .add(&camera, bearing, width, dist, cut_v, loose);
                     d.distance = Some(fixed);
                     Some(track)
                 }
@@ -1068,7 +1115,7 @@ impl Engine {
                     // Its own distance is not trusted (a flat book cut at the
                     // side of the view reads its height alone: 2 m as 0.9 m);
                     // the fix of the track it joins stands in, else none.
-                    let track = self.sightings.track_of(from, bearing, d.distance);
+                    let track = self.sightings.track_of(&camera, bearing, d.distance);
                     d.distance = track.and_then(|t| self.sightings.fix_distance(t, from));
                     track
                 }

@@ -32,6 +32,9 @@ pub struct AreaDetection {
     /// (engine/src/sightings.rs; target classes only).
     #[serde(default)]
     pub track: Option<i64>,
+    /// The box touches the top of the image.
+    #[serde(default)]
+    pub at_top: bool,
 }
 
 /// The facts of one decision, apart from knowledge.
@@ -76,6 +79,9 @@ pub struct Snapshot {
     /// The stream window's target sightings: (frames ago, track, pose),
     /// this frame's included (`frames ago` 0).
     pub sightings: Vec<(i64, i64, i64)>,
+    /// Target tracks a step nearer lost over the top of the view, and the
+    /// distance (metres) each was estimated at when lost.
+    pub hidden_nearer: Vec<(i64, f64)>,
 }
 
 impl Default for Snapshot {
@@ -109,6 +115,7 @@ impl Default for Snapshot {
             state_visits: 0,
             lost_above: None,
             sightings: Vec::new(),
+            hidden_nearer: Vec::new(),
         }
     }
 }
@@ -186,6 +193,9 @@ pub fn evaluate(
         if let Some(t) = d.track {
             p.det_track.push((i as i64, t));
         }
+        if d.at_top {
+            p.det_at_top.push((i as i64,));
+        }
     }
     for (i, (name, toward)) in snap.areas.iter().enumerate() {
         p.area.push((s(name), i as i64, s(toward)));
@@ -228,6 +238,9 @@ pub fn evaluate(
     p.state_visits.push((snap.state_visits,));
     if let Some(d) = snap.lost_above {
         p.lost_above.push((F(d),));
+    }
+    for &(track, d) in &snap.hidden_nearer {
+        p.hidden_nearer.push((track, F(d)));
     }
     for &(age, track, pose) in &snap.sightings {
         p.recent_sighting.push((age, track, pose));

@@ -357,17 +357,17 @@ impl FloorGrid {
         &self,
         pose: Pose,
         at: (f64, f64),
-        reach_m: f64,
+        range_m: (f64, f64),
         tried: &HashSet<State>,
         turn_s: f64,
         move_s: f64,
     ) -> Option<ExplorePlan> {
         let here = (pose.x, pose.y, pose.heading);
-        if self.faces(pose, at, reach_m) && !tried.contains(&here) {
+        if self.faces_within(pose, at, range_m) && !tried.contains(&here) {
             return None;
         }
         let faces = |st: State| {
-            !tried.contains(&st) && self.faces((st.0, st.1, st.2).into_pose(), at, reach_m)
+            !tried.contains(&st) && self.faces_within((st.0, st.1, st.2).into_pose(), at, range_m)
         };
         let nearest = Choice::nearest();
         self.search(pose, self.radius, turn_s, move_s, faces, nearest)
@@ -384,10 +384,17 @@ impl FloorGrid {
     /// `pose` is within `reach_m` of `at` and faces it (within half a
     /// rotation step).
     pub fn faces(&self, pose: Pose, at: (f64, f64), reach_m: f64) -> bool {
+        self.faces_within(pose, at, (0.0, reach_m))
+    }
+
+    /// `pose` is `range_m.0` to `range_m.1` metres from `at` and faces it
+    /// (within half a rotation step).
+    pub fn faces_within(&self, pose: Pose, at: (f64, f64), range_m: (f64, f64)) -> bool {
         let turn = std::f64::consts::TAU / self.headings as f64;
         let (x, y) = self.node_xy((pose.x, pose.y));
         let (dx, dy) = (at.0 - x, at.1 - y);
-        if (dx * dx + dy * dy).sqrt() > reach_m {
+        let r = (dx * dx + dy * dy).sqrt();
+        if r > range_m.1 || r < range_m.0 {
             return false;
         }
         let off = (dy.atan2(dx) - pose.heading as f64 * turn).rem_euclid(std::f64::consts::TAU);
@@ -685,13 +692,13 @@ mod tests {
         let g = scanned();
         let at = (1.5, 0.0);
         let p = g
-            .plan_to_view(pose(0, 0, 4), at, 1.0, &HashSet::new(), 0.5, 0.5)
+            .plan_to_view(pose(0, 0, 4), at, (0.0, 1.0), &HashSet::new(), 0.5, 0.5)
             .expect("a way to a view");
         let goal = p.goal;
         assert!(g.faces(pose(goal.0, goal.1, goal.2), at, 1.0));
         // Already facing it from near: no way needed.
         assert!(g
-            .plan_to_view(pose(3, 0, 0), at, 1.0, &HashSet::new(), 0.5, 0.5)
+            .plan_to_view(pose(3, 0, 0), at, (0.0, 1.0), &HashSet::new(), 0.5, 0.5)
             .is_none());
     }
 }

@@ -153,3 +153,70 @@ cases:
     expect:
       absent:
         candidate: [["*", backward, confirm_from_another_pose, "*", "*"], ["*", stop_found, "*", "*", "*"]]
+
+  # ---- seen from one place only: a step nearer loses it (its box at the top
+  # of the view, or its track lost over the top before, hidden_nearer)
+  - name: close, in 1 of the last 5 frames, the box at the top of the view -> a step back, not forward
+    facts:
+      target: Mug
+      detections: [{class: Mug, confidence: 0.4, area: middle, x: 0.5, distance: 0.95, track: 3, at_top: true}]
+      sightings: [[0, 3, 0]]
+    expect:
+      action: backward
+      rule: confirm_from_farther
+      relations:
+        nearer_loses: [[0]]
+
+  - name: close, in 1 of the last 5 frames, the box inside the view -> approach it, no step back
+    facts:
+      target: Mug
+      detections: [{class: Mug, confidence: 0.4, area: middle, x: 0.5, distance: 0.95, track: 3}]
+      sightings: [[0, 3, 0]]
+    expect:
+      action: forward
+      rule: approach_target
+      relations:
+        nearer_loses: []
+
+  - name: close and confirmed, the box at the top of the view -> stop, no step back
+    facts:
+      target: Mug
+      detections: [{class: Mug, confidence: 0.4, area: middle, x: 0.5, distance: 0.95, track: 3, at_top: true}]
+      sightings: [[0, 3, 0], [1, 3, 1], [2, 3, 2]]
+    expect:
+      action: stop_found
+      rule: target_found
+
+  - name: a track lost over the top from nearer, now 1.35 m away and confirmed -> close, stop
+    facts:
+      target: Apple
+      detections: [{class: Apple, confidence: 0.45, area: middle, x: 0.6, distance: 1.35, track: 2}]
+      sightings: [[0, 2, 0], [1, 2, 1], [2, 2, 0]]
+      hidden_nearer: [[2, 1.1]]
+    expect:
+      action: stop_found
+      rule: target_found
+      relations:
+        target_close: [[0, middle, 1.35]]
+
+  - name: 1.35 m away and confirmed, never lost from nearer -> not close, approach it
+    facts:
+      target: Apple
+      detections: [{class: Apple, confidence: 0.45, area: middle, x: 0.6, distance: 1.35, track: 2}]
+      sightings: [[0, 2, 0], [1, 2, 1], [2, 2, 0]]
+    expect:
+      action: forward
+      rule: approach_target
+      relations:
+        target_close: []
+
+  - name: blocked toward a small target seen with low confidence (a remote, 0.46) -> close, stop when confirmed
+    facts:
+      target: RemoteControl
+      detections: [{class: RemoteControl, confidence: 0.46, area: middle, x: 0.6, distance: 1.3, track: 5}]
+      sightings: [[0, 5, 0], [1, 5, 1], [2, 5, 1]]
+      free: {left: 3.0, middle: 0.2, right: 3.0}
+      last: [forward, blocked]
+    expect:
+      action: stop_found
+      rule: target_found
