@@ -134,6 +134,18 @@ impl Sim {
             .render(&self.scene, &self.colours, &self.palette, self.pose())
     }
 
+    /// Whether the next [`Sim::execute`] draws a stall (see
+    /// [`crate::actuation`]), without drawing it: the draw is made again,
+    /// the same, when the step is executed. For a base that must stand
+    /// still while a stalled step is commanded (the ROS sim bridge), before
+    /// the step ends as blocked.
+    pub fn next_step_stalls(&self) -> bool {
+        match self.actuation {
+            Some(a) if a.stall > 0.0 => StepDraw::draw(&a, &mut self.rng.clone()).stalled,
+            _ => false,
+        }
+    }
+
     /// Carries out one action. Translations that would collide anywhere
     /// along the way do not happen and return [`Outcome::Blocked`] (no time
     /// passes); rotations always succeed; a stop does nothing.

@@ -121,6 +121,39 @@ fn a_stalled_step_is_blocked_closed_loop_and_unnoticed_open_loop() {
 }
 
 #[test]
+fn next_step_stalls_foretells_each_stalled_step_without_drawing_it() {
+    let noisy = Actuation {
+        stall: 0.3,
+        slip: 0.1,
+        odometry: 0.05,
+        ..Actuation::default()
+    };
+    let mut sim = sim_with(noisy, 3);
+    let mut reference = sim_with(noisy, 3);
+    let mut stalls = 0;
+    for a in DRIVE.iter().cycle().take(40) {
+        let foretold = sim.next_step_stalls();
+        assert_eq!(
+            foretold,
+            sim.next_step_stalls(),
+            "asking twice draws nothing"
+        );
+        let before = sim.lattice_pose();
+        let o = sim.execute(*a);
+        // Asking changed nothing: the same seed without asking moves alike.
+        assert_eq!(o, reference.execute(*a));
+        assert_eq!(sim.pose(), reference.pose());
+        if foretold {
+            stalls += 1;
+            assert_eq!(o, Outcome::Blocked, "{a}");
+            assert_eq!(sim.lattice_pose(), before, "{a}");
+        }
+    }
+    assert!(stalls > 0, "no stall in 40 steps at 30 %");
+    assert!(!sim_of(&[]).next_step_stalls());
+}
+
+#[test]
 fn an_actuation_out_of_range_in_a_world_file_is_named_with_its_line() {
     let e = World::from_yaml_str(
         "target: Cup\nrobot: { start: { x: 0, y: 0, yaw: 0 } }\nactuation: { slip: 0.9 }\n",
