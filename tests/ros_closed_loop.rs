@@ -6,8 +6,11 @@
 //! (`geosem run --world paper-cup`): the bridge executes exactly one
 //! discrete action per step. The node ends each step on the bridge's
 //! odometry (`/odom`); with 5 % wheel slip the base is slower, the steps
-//! last longer, and the decisions are still the direct run's. All of them
-//! run inside this test's own network namespace, which has only loopback.
+//! last longer, and the decisions are still the direct run's. With stalls
+//! (`--actuation stall=0.1`) the bridge's base stands still for a stalled
+//! step, the node ends it as blocked when the odometry shows no progress,
+//! and the decisions are again the direct run's. All of them run inside
+//! this test's own network namespace, which has only loopback.
 #![cfg(feature = "ros")]
 
 use geosem_ros::netns::{isolate, Isolation};
@@ -192,4 +195,23 @@ fn with_five_percent_slip_steps_closed_on_odometry_still_find_the_cup() {
     }
     let stats = find_the_cup(&["--slip", "0.05"], &["--slip", "0.05"]);
     assert_eq!(stats["steps_no_progress"], 0, "{stats}");
+}
+
+#[test]
+fn with_stalls_the_odometry_shows_no_progress_and_the_cup_is_still_found() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner());
+    if isolate("with_stalls_the_odometry_shows_no_progress_and_the_cup_is_still_found")
+        == Isolation::RanInChild
+    {
+        return;
+    }
+    // The bridge's simulator draws the stalls of `geosem run --actuation`
+    // (same seed, one draw per step): the same steps stall in both runs.
+    let spec = ["--actuation", "stall=0.1"];
+    let stats = find_the_cup(&spec, &spec);
+    // Each stall ended on the odometry's silence, not on a report.
+    assert!(
+        stats["steps_no_progress"].as_u64().is_some_and(|n| n >= 1),
+        "{stats}"
+    );
 }

@@ -7,11 +7,14 @@
 //! ```
 //!
 //! Parameters come from a ROS 2 parameter file (sections `geosem` and
-//! `geosem_sim_bridge`); `ROS_DOMAIN_ID` is honoured.
+//! `geosem_sim_bridge`); `ROS_DOMAIN_ID` is honoured. The node is
+//! geosem-ros's; its brains (colour-key or ONNX), its browser viewer and the
+//! sim bridge come from geosem-ros-sim.
 
 use anyhow::{bail, Context as _, Result};
 use clap::{Args as ClapArgs, Subcommand};
-use geosem_ros::{brain, client, params, BridgeParams, GeosemNode, Network, NodeParams};
+use geosem_ros::{client, params, BridgeParams, GeosemNode, Network, NodeParams};
+use geosem_ros_sim::{brain, SimBridge, WebViewer};
 use std::ops::ControlFlow;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -42,6 +45,9 @@ enum RosCmd {
         /// Wheel slip: the base moves this fraction slower than commanded (replaces the file's `slip`)
         #[arg(long, value_name = "FRACTION")]
         slip: Option<f64>,
+        /// Actuation noise as in `geosem run --actuation`, e.g. `stall=0.05,odometry=0.02` (replaces the file's `actuation`)
+        #[arg(long, value_name = "SPEC")]
+        actuation: Option<String>,
     },
     /// Send a find_object goal, print its feedback and result
     Find {
@@ -75,7 +81,12 @@ pub fn run(args: Args) -> Result<()> {
                 p.target = t;
             }
             let brains = brain::factory(&p).context("cannot set up the detector")?;
-            let node = GeosemNode::new(p, brains).context("cannot start the geosem node")?;
+            let mut node =
+                GeosemNode::new(p.clone(), brains).context("cannot start the geosem node")?;
+            // The browser viewer of the goals (`serve_port`).
+            if let Some(v) = WebViewer::start(&p)? {
+                node = node.with_observer(Box::new(v));
+            }
             let stats = node.run(geosem_ros::process::shutdown_signal()?)?;
             eprintln!("geosem node stopped: {}", serde_json::to_string(&stats)?);
             Ok(())
@@ -84,15 +95,18 @@ pub fn run(args: Args) -> Result<()> {
             world,
             params: file,
             slip,
+            actuation,
         }) => {
             let mut p: BridgeParams = load(&file, "geosem_sim_bridge")?;
             p.world = world;
             if let Some(s) = slip {
                 p.slip = s;
             }
+            if let Some(a) = actuation {
+                p.actuation = a;
+            }
             let network = Network::from_env(p.loopback_only)?;
-            let bridge = geosem_ros::bridge::SimBridge::new(p, network)
-                .context("cannot start the sim bridge")?;
+            let bridge = SimBridge::new(p, network).context("cannot start the sim bridge")?;
             let status = bridge.run(geosem_ros::process::shutdown_signal()?)?;
             // The final state, for scripts and tests: one JSON line on stdout.
             say!("{status}");

@@ -10,7 +10,7 @@
 //! `cargo bench -p geosem-ros --bench latency [--features onnx]`
 
 use geosem_engine::Action;
-use geosem_ros::brain::{factory, Brain, BrainFactory, ScriptedBrain};
+use geosem_ros::brain::{Brain, BrainFactory, EngineBrain, ScriptedBrain};
 use geosem_ros::msg::{self, Header, Image, Twist};
 use geosem_ros::netns::{isolate, Isolation};
 use geosem_ros::{dds, GeosemNode, Network, NodeParams};
@@ -144,14 +144,29 @@ fn main() {
             |_t: &str| Ok(Box::new(ScriptedBrain::forever(Action::Forward)) as Box<dyn Brain>),
         );
     run("scripted brain (node + DDS)", scripted, &frame);
-    let p = NodeParams {
-        sim_world: "paper-cup".into(),
-        ..NodeParams::default()
-    };
-    let engine = factory(&p).unwrap();
-    run("engine brain (colour-key + rules)", engine, &frame);
+    run(
+        "engine brain (colour-key + rules)",
+        colour_key(world),
+        &frame,
+    );
     #[cfg(feature = "onnx")]
     onnx();
+}
+
+/// The node's colour-key brain for `world` (geosem-ros-sim's, for
+/// `sim_world`): the simulator's detector and floor free space, the world's
+/// lattice and camera.
+fn colour_key(world: geosem_sim::World) -> BrainFactory {
+    Box::new(move |target: &str| {
+        let sim = geosem_sim::Sim::new(&world, 0)
+            .map_err(|e| geosem_ros::BrainError::Setup(e.to_string()))?;
+        Ok(Box::new(EngineBrain::with_config(
+            geosem_sim::engine_config_for(&world),
+            target,
+            Box::new(sim.detector(geosem_sim::ColourKeyOptions::default())),
+            Box::new(sim.free_space_estimator()),
+        )?) as Box<dyn Brain>)
+    })
 }
 
 /// The engine with YOLOX-nano (one ONNX Runtime thread) on the shared
@@ -186,7 +201,7 @@ fn onnx() {
         onnx_model: model.display().to_string(),
         ..NodeParams::default()
     };
-    let engine = factory(&p).unwrap();
+    let engine = geosem_ros::brain::factory(&p).unwrap();
     run(
         "engine brain (YOLOX-nano + rules, coffee.png)",
         engine,

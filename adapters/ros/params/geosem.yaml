@@ -51,4 +51,5 @@ geosem_sim_bridge:
     odom_frame: odom
     base_frame: base_link
     slip: 0.0                       # the base moves this fraction slower than commanded
+    actuation: ""                   # actuation noise as `geosem run --actuation` (stall=0.05,odometry=0.02); "": the world's
     loopback_only: true

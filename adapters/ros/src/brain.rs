@@ -1,6 +1,7 @@
 //! The node's "brain": a frame in, a discrete action and its explanation
 //! out. [`EngineBrain`] is the geosem engine with a detector (colour-key in
-//! simulation, ONNX on a robot); [`ScriptedBrain`] plays a fixed list of
+//! simulation, from geosem-ros-sim; ONNX on a robot) and a free-space
+//! estimator ([`FreeSpaceFactory`]); [`ScriptedBrain`] plays a fixed list of
 //! actions, for tests and for checking a base's wiring.
 
 use geosem_engine::{Action, Outcome, RgbImage, StopReason};
@@ -386,90 +387,74 @@ impl geosem_engine::FreeSpaceEstimator for UnknownFreeSpace {
     }
 }
 
-/// The brain factory the `detector` parameter asks for: the simulator's
-/// colour-key detector and floor free-space estimator (`colour-key`, with the
-/// camera of `sim_world`), or the ONNX detector (`onnx`).
+/// Makes the free-space estimator of each goal's brain. The seam where an
+/// image-based estimator for a real camera (a floor estimator from the
+/// camera's geometry) plugs in; [`unknown_free_space`] until then.
+pub type FreeSpaceFactory =
+    Box<dyn FnMut() -> Result<Box<dyn geosem_engine::FreeSpaceEstimator>, BrainError> + Send>;
+
+/// [`UnknownFreeSpace`] for every goal: what the ONNX brain uses.
+pub fn unknown_free_space() -> FreeSpaceFactory {
+    Box::new(|| Ok(Box::new(UnknownFreeSpace) as Box<dyn geosem_engine::FreeSpaceEstimator>))
+}
+
+/// The brain factory the `detector` parameter asks for, without the
+/// simulator: the ONNX detector (`onnx`) with [`unknown_free_space`].
+/// `detector: colour-key` and `sim_world` need the simulator: they are
+/// geosem-ros-sim's (its `brain::factory`, which the `geosem` binary uses).
 pub fn factory(params: &crate::params::NodeParams) -> Result<BrainFactory, BrainError> {
     use crate::params::DetectorKind;
-    let config = engine_config(params)?;
+    if !params.sim_world.is_empty() {
+        return Err(BrainError::Setup(format!(
+            "sim_world {} needs the simulator: geosem-ros-sim's brain factory reads it",
+            params.sim_world
+        )));
+    }
     match params.detector {
-        DetectorKind::ColourKey => {
-            let camera = if params.sim_world.is_empty() {
-                geosem_sim::CameraSpec {
-                    hfov: params.camera_hfov_deg as f32,
-                    ..geosem_sim::CameraSpec::default()
-                }
-            } else {
-                sim_world(params)?.camera
-            };
-            Ok(Box::new(move |target: &str| {
-                let palette = geosem_sim::Palette::default();
-                let free = geosem_sim::FloorFreeSpace::new(camera, palette.floor);
-                let det = geosem_sim::ColourKeyDetector::new(
-                    palette,
-                    geosem_sim::ColourKeyOptions::default(),
-                );
-                Ok(Box::new(EngineBrain::with_config(
-                    config.clone(),
-                    target,
-                    Box::new(det),
-                    Box::new(free),
-                )?) as Box<dyn Brain>)
-            }))
-        }
-        DetectorKind::Onnx => onnx_factory(params, config),
+        DetectorKind::ColourKey => Err(BrainError::Setup(
+            "detector: colour-key is the simulator's detector: geosem-ros-sim's brain factory makes it".into(),
+        )),
+        DetectorKind::Onnx => onnx_factory(params, engine_config(params)?, unknown_free_space()),
     }
 }
 
-fn sim_world(params: &crate::params::NodeParams) -> Result<geosem_sim::World, BrainError> {
-    geosem_sim::World::embedded(&params.sim_world)
-        .map_err(|e| BrainError::Setup(format!("sim_world {}: {e}", params.sim_world)))
-}
-
 /// The engine configuration for the node's robot: the GeoSem lattice is the
-/// motion's step sizes, the field of view the camera's (`sim_world`'s camera
-/// when set). A mismatch between the parameters and `sim_world` is an error.
+/// motion's step sizes, the field of view the camera's. (`sim_world`, the
+/// simulator's camera and lattice, is geosem-ros-sim's `engine_config`.)
 pub fn engine_config(
     params: &crate::params::NodeParams,
 ) -> Result<geosem_engine::EngineConfig, BrainError> {
     let rotation_deg = params.rotation_step.to_degrees().round() as u32;
-    let mut config = geosem_engine::EngineConfig {
+    Ok(geosem_engine::EngineConfig {
         step_m: params.step_m,
         rotation_deg,
         hfov_deg: params.camera_hfov_deg,
         ..geosem_engine::EngineConfig::default()
-    };
-    if !params.sim_world.is_empty() {
-        let world = sim_world(params)?;
-        let sim = geosem_sim::engine_config_for(&world);
-        if (sim.step_m - config.step_m).abs() > 1e-6 || sim.rotation_deg != config.rotation_deg {
-            return Err(BrainError::Setup(format!(
-                "step_m {} / rotation_step {} deg do not match sim_world {} ({} m / {} deg)",
-                config.step_m, config.rotation_deg, params.sim_world, sim.step_m, sim.rotation_deg
-            )));
-        }
-        config = sim;
-    }
-    Ok(config)
+    })
 }
 
+/// The ONNX detector's brains (`detector: onnx`) with `config` and the free
+/// space of `free_space`: an error without the Cargo feature `onnx`.
 #[cfg(not(feature = "onnx"))]
-fn onnx_factory(
+pub fn onnx_factory(
     _params: &crate::params::NodeParams,
     _config: geosem_engine::EngineConfig,
+    _free_space: FreeSpaceFactory,
 ) -> Result<BrainFactory, BrainError> {
     Err(BrainError::Setup(
         "detector: onnx needs geosem-ros built with its `onnx` feature (the `geosem` binary's default `ros` feature turns it on)".into(),
     ))
 }
 
-/// The ONNX detector: loaded once here, so a missing model or runtime fails
-/// at start-up; the first goal gets that detector, later goals a fresh one
-/// (each brain owns its detector's buffers).
+/// The ONNX detector's brains (`detector: onnx`) with `config` and the free
+/// space of `free_space`. The detector is loaded once here, so a missing
+/// model or runtime fails at start-up; the first goal gets that detector,
+/// later goals a fresh one (each brain owns its detector's buffers).
 #[cfg(feature = "onnx")]
-fn onnx_factory(
+pub fn onnx_factory(
     params: &crate::params::NodeParams,
     config: geosem_engine::EngineConfig,
+    mut free_space: FreeSpaceFactory,
 ) -> Result<BrainFactory, BrainError> {
     let settings = crate::onnx::OnnxSettings::from_params(params)?;
     let mut first = Some(crate::onnx::detector(&settings)?);
@@ -482,7 +467,7 @@ fn onnx_factory(
             config.clone(),
             target,
             det,
-            Box::new(UnknownFreeSpace),
+            free_space()?,
         )?) as Box<dyn Brain>)
     }))
 }

@@ -1,5 +1,6 @@
-//! The DDS side shared by the node, the sim bridge and the goal client: the
-//! context (domain id, loopback-only), QoS presets and the error type.
+//! The DDS side shared by the node, the sim bridge (geosem-ros-sim) and the
+//! goal client: the context (domain id, loopback-only), QoS presets and the
+//! error type.
 
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{Context, Name, QosProfile};
@@ -26,7 +27,8 @@ pub enum RosError {
     Other(String),
 }
 
-pub(crate) fn dds_err(e: impl std::fmt::Debug) -> RosError {
+/// A ros2-client / RustDDS error as a [`RosError::Dds`].
+pub fn dds_err(e: impl std::fmt::Debug) -> RosError {
     RosError::Dds(format!("{e:?}"))
 }
 

@@ -4,19 +4,21 @@
 //! - [`node::GeosemNode`]: camera (`sensor_msgs/Image`) in, `cmd_vel`
 //!   (`geometry_msgs/Twist`) out, a `find_object` action server, the GeoSem
 //!   map as `visualization_msgs/MarkerArray` and a JSON status topic.
-//! - [`bridge::SimBridge`]: the simulator as a ROS robot (ego view out,
-//!   `cmd_vel` in), for closed-loop tests through ROS alone.
 //! - [`client`]: a `find_object` goal client.
 //! - `onnx` (Cargo feature `onnx`): the YOLOX / YOLOv8 detector on real
 //!   cameras (`detector: onnx`).
+//! - [`observer::GoalObserver`]: what watches the goals from outside ROS
+//!   (the browser viewer).
 //! - [`netns`]: run DDS tests inside a private network namespace that has
 //!   only loopback.
 //!
 //! The adapter knows nothing of rules: the brain ([`brain::Brain`]) is the
-//! geosem engine with a detector, or a scripted stand-in for tests.
+//! geosem engine with a detector, or a scripted stand-in for tests. Nor does
+//! it know the simulator: the sim bridge (the simulator as a ROS robot),
+//! the colour-key brain and the browser viewer are in geosem-ros-sim, and
+//! the `geosem` binary wires them in.
 
 pub mod brain;
-pub mod bridge;
 pub mod client;
 pub mod dds;
 pub mod image;
@@ -25,16 +27,19 @@ pub mod motion;
 pub mod msg;
 pub mod netns;
 pub mod node;
+pub mod observer;
 /// The ONNX detector (`detector: onnx`), with the Cargo feature `onnx`.
 #[cfg(feature = "onnx")]
 pub mod onnx;
 pub mod params;
 pub mod stats;
-pub mod viewer;
 
-pub use brain::{Brain, BrainDecision, BrainError, BrainFactory, MapView, ScriptedBrain};
+pub use brain::{
+    Brain, BrainDecision, BrainError, BrainFactory, FreeSpaceFactory, MapView, ScriptedBrain,
+};
 pub use dds::{Network, RosError};
 pub use node::GeosemNode;
+pub use observer::GoalObserver;
 pub use params::{BridgeParams, NodeParams};
 pub use stats::{NodeStats, StatsSnapshot};
 

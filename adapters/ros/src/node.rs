@@ -35,6 +35,7 @@ use crate::msg::{
     self, DiagnosticArray, DiagnosticStatus, FindObjectFeedback, FindObjectGoal, FindObjectResult,
     Image, KeyValue, MarkerArray, Odometry, StringMsg, TFMessage, TransformStamped, Twist,
 };
+use crate::observer::GoalObserver;
 use crate::params::{NodeParams, Reliability};
 use crate::stats::{NodeStats, StatsSnapshot};
 use futures::stream::{FuturesUnordered, StreamExt};
@@ -58,6 +59,8 @@ pub struct GeosemNode {
     profile: MotionProfile,
     stats: Arc<NodeStats>,
     brains: BrainFactory,
+    /// [`GeosemNode::with_observer`]: the browser viewer, for example.
+    observer: Option<Box<dyn GoalObserver>>,
     // ROS entities; dropped in this order after the spinner stops.
     pubs: Pubs,
     image_sub: Subscription<Image>,
@@ -203,6 +206,7 @@ impl GeosemNode {
             profile,
             stats: Arc::new(NodeStats::default()),
             brains,
+            observer: None,
             pubs: Pubs {
                 cmd_vel,
                 tf,
@@ -219,6 +223,14 @@ impl GeosemNode {
         })
     }
 
+    /// Tell `observer` about every goal: its start, each decision (with the
+    /// frame), its end. The browser viewer of `serve_port` is one
+    /// (geosem-ros-sim's `WebViewer`); without one the node serves nothing.
+    pub fn with_observer(mut self, observer: Box<dyn GoalObserver>) -> GeosemNode {
+        self.observer = Some(observer);
+        self
+    }
+
     /// The node's counters (live; keep the `Arc` to read them after `run`).
     pub fn stats(&self) -> Arc<NodeStats> {
         Arc::clone(&self.stats)
@@ -232,6 +244,7 @@ impl GeosemNode {
             profile,
             stats,
             brains,
+            observer,
             pubs,
             image_sub,
             outcome_sub,
@@ -259,7 +272,12 @@ impl GeosemNode {
             shared.start(0, params.target.clone());
         }
         let (tx, rx) = smol::channel::unbounded::<GoalEvent>();
-        let viewer = crate::viewer::Viewer::start(&params)?;
+        if params.serve_port != 0 && observer.is_none() {
+            warn!(
+                "serve_port {} is set, but this node has no viewer to serve (the geosem binary wires one)",
+                params.serve_port
+            );
+        }
         let control = {
             let shared = Arc::clone(&shared);
             let stats = Arc::clone(&stats);
@@ -278,7 +296,7 @@ impl GeosemNode {
                         pubs,
                         events: tx,
                         goal: None,
-                        viewer,
+                        observer,
                     };
                     c.run();
                     c.pubs
@@ -613,8 +631,8 @@ struct Control {
     pubs: Pubs,
     events: smol::channel::Sender<GoalEvent>,
     goal: Option<Goal>,
-    /// The browser viewer (`serve_port`).
-    viewer: Option<crate::viewer::Viewer>,
+    /// [`GeosemNode::with_observer`].
+    observer: Option<Box<dyn GoalObserver>>,
     /// What is wrong now (no camera frames), for the status.
     warning: Option<String>,
     latency: Latency,
@@ -864,7 +882,7 @@ impl Control {
     fn begin(&mut self, seq: u64, target: String) {
         match (self.brains)(&target) {
             Ok(brain) => {
-                if let Some(v) = &self.viewer {
+                if let Some(v) = &mut self.observer {
                     v.begin(&target, self.params.max_steps);
                 }
                 self.goal = Some(Goal {
@@ -930,7 +948,7 @@ impl Control {
         NodeStats::inc(&self.stats.decisions);
         debug!("decision: {}", decision.explanation);
         let map = goal.brain.map();
-        if let Some(v) = &self.viewer {
+        if let Some(v) = &mut self.observer {
             v.step(goal.steps + 1, &decision, goal.brain.as_ref(), image, time);
         }
         goal.last = Some(decision.clone());
@@ -1199,7 +1217,7 @@ impl Control {
             GoalEndStatus::Canceled => "canceled",
         };
         self.publish_status_of(state, Some(&goal), Some(&result));
-        if let Some(v) = &self.viewer {
+        if let Some(v) = &mut self.observer {
             v.finish(found, result.steps, result.time_s, &result.reason);
         }
         let _ = self.events.send_blocking(GoalEvent::Done {

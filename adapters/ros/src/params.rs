@@ -131,7 +131,9 @@ pub struct NodeParams {
     /// Horizontal field of view of the camera, degrees.
     pub camera_hfov_deg: f64,
     /// `detector: colour-key`: the simulator world whose camera geometry the
-    /// floor free-space estimator uses (empty: the default camera).
+    /// floor free-space estimator uses (empty: the default camera), and
+    /// whose lattice the engine takes. Read by geosem-ros-sim's brain
+    /// factory; geosem-ros's own refuses it.
     pub sim_world: String,
     /// The frame of the GeoSem map (markers, poses in feedback and
     /// result): the robot's pose at the goal's start; the node publishes
@@ -141,7 +143,8 @@ pub struct NodeParams {
     /// false to reach other hosts (RViz on a laptop).
     pub loopback_only: bool,
     /// Serve the browser viewer of the node's episodes (the page of
-    /// `geosem watch`) on this port; 0: off.
+    /// `geosem watch`; geosem-ros-sim's `WebViewer`, which the `geosem`
+    /// binary gives the node) on this port; 0: off.
     pub serve_port: u16,
     /// The viewer's address: loopback unless another is named.
     pub serve_bind: String,
@@ -189,7 +192,8 @@ impl Default for NodeParams {
     }
 }
 
-/// Parameters of the `geosem_sim_bridge` node.
+/// Parameters of the `geosem_sim_bridge` node (geosem-ros-sim's
+/// `SimBridge`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct BridgeParams {
@@ -207,8 +211,14 @@ pub struct BridgeParams {
     pub odom_frame: String,
     pub base_frame: String,
     /// Wheel slip: the base moves this fraction slower than commanded (and
-    /// the simulator's steps are closed-loop with this slip).
+    /// the simulator's steps are closed-loop with this slip). Replaces the
+    /// `slip` of `actuation`.
     pub slip: f64,
+    /// The base's actuation noise, the spec of `geosem run --actuation`
+    /// (`stall=0.05,odometry=0.02`; `none` or empty: the world file's). A
+    /// stalled step does not move the base: the node sees no progress on
+    /// the odometry and ends the step as blocked.
+    pub actuation: String,
     pub loopback_only: bool,
 }
 
@@ -226,6 +236,7 @@ impl Default for BridgeParams {
             odom_frame: "odom".into(),
             base_frame: "base_link".into(),
             slip: 0.0,
+            actuation: String::new(),
             loopback_only: true,
         }
     }

@@ -7,7 +7,8 @@ use geosem_ros::client::find_object;
 use geosem_ros::msg::{self, Image, Twist};
 use geosem_ros::netns::{isolate, Isolation};
 use geosem_ros::{
-    dds, Brain, BrainFactory, GeosemNode, Network, NodeParams, ScriptedBrain, StatsSnapshot,
+    dds, Brain, BrainDecision, BrainFactory, GeosemNode, GoalObserver, Network, NodeParams,
+    ScriptedBrain, StatsSnapshot,
 };
 use ros2_client::{NodeName, NodeOptions};
 use std::ops::ControlFlow;
@@ -125,7 +126,19 @@ fn start_node(
     p: NodeParams,
     brains: BrainFactory,
 ) -> (smol::channel::Sender<()>, JoinHandle<StatsSnapshot>) {
-    let node = GeosemNode::with_network(p, NET, brains).unwrap();
+    start_observed_node(p, brains, None)
+}
+
+/// [`start_node`], with `observer` told of the goals.
+fn start_observed_node(
+    p: NodeParams,
+    brains: BrainFactory,
+    observer: Option<Box<dyn GoalObserver>>,
+) -> (smol::channel::Sender<()>, JoinHandle<StatsSnapshot>) {
+    let mut node = GeosemNode::with_network(p, NET, brains).unwrap();
+    if let Some(o) = observer {
+        node = node.with_observer(o);
+    }
     let (tx, rx) = smol::channel::bounded::<()>(1);
     let h = std::thread::spawn(move || {
         node.run(async move {
@@ -360,4 +373,67 @@ fn a_timed_out_client_cancels_its_goal_and_the_next_goal_is_taken() {
     node.join().unwrap();
     assert_eq!(out.status, "canceled", "{out:?}");
     assert!(!poses.is_empty());
+}
+
+/// Writes down what it is told, one line per call.
+struct Told(Arc<Mutex<Vec<String>>>);
+
+impl GoalObserver for Told {
+    fn begin(&mut self, target: &str, max_steps: u32) {
+        self.0
+            .lock()
+            .unwrap()
+            .push(format!("begin {target} {max_steps}"));
+    }
+    fn step(
+        &mut self,
+        step: u32,
+        decision: &BrainDecision,
+        brain: &dyn Brain,
+        image: &geosem_engine::RgbImage,
+        _time: f64,
+    ) {
+        let cells = brain.map().map_or(0, |m| m.cells.len());
+        self.0.lock().unwrap().push(format!(
+            "step {step} {} {}x{} cells {cells}",
+            decision.action.name(),
+            image.width(),
+            image.height()
+        ));
+    }
+    fn finish(&mut self, found: bool, steps: u32, _time: f64, reason: &str) {
+        self.0
+            .lock()
+            .unwrap()
+            .push(format!("finish {found} {steps} {reason}"));
+    }
+}
+
+#[test]
+fn an_observer_is_told_each_goal_its_decisions_and_its_end() {
+    if isolate("an_observer_is_told_each_goal_its_decisions_and_its_end") == Isolation::RanInChild {
+        return;
+    }
+    let told = Arc::new(Mutex::new(Vec::new()));
+    let (stop, node) = start_observed_node(
+        params(),
+        scripted(vec![Action::Forward, Action::RotateLeft]),
+        Some(Box::new(Told(Arc::clone(&told)))),
+    );
+    let robot = Robot::start(None);
+    let out = find_object(NET, "/find_object", "Cup", Duration::from_secs(60), |_| {
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    robot.stop();
+    stop.send_blocking(()).unwrap();
+    node.join().unwrap();
+    assert_eq!(out.status, "succeeded", "{out:?}");
+    let told = told.lock().unwrap().clone();
+    assert_eq!(told.len(), 5, "{told:?}");
+    assert_eq!(told[0], "begin Cup 500");
+    assert_eq!(told[1], "step 1 forward 64x48 cells 2");
+    assert_eq!(told[2], "step 2 rotate_left 64x48 cells 2");
+    assert_eq!(told[3], "step 3 stop_found 64x48 cells 2");
+    assert!(told[4].starts_with("finish true 2 "), "{told:?}");
 }

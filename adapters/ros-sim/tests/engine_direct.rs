@@ -3,8 +3,9 @@
 //! DDS: it decides on every frame without errors and keeps a map.
 
 use geosem_engine::{Action, Outcome, StopReason};
-use geosem_ros::brain::{factory, Brain};
+use geosem_ros::brain::Brain;
 use geosem_ros::NodeParams;
+use geosem_ros_sim::brain::factory;
 
 #[test]
 fn engine_brain_drives_the_simulator_without_ros() {

@@ -1,24 +1,25 @@
 //! The node's episodes in the browser (`serve_port`): each goal is an
 //! episode of geosem-web's viewer, the page `geosem watch` serves, so a
 //! robot can be watched without RViz. Off by default; on loopback unless
-//! `serve_bind` names another address.
+//! `serve_bind` names another address. The node is told of it with
+//! [`geosem_ros::GeosemNode::with_observer`].
 
-use crate::brain::{Brain, BrainDecision};
-use crate::dds::RosError;
-use crate::params::NodeParams;
 use geosem_engine::RgbImage;
+use geosem_ros::brain::{Brain, BrainDecision};
+use geosem_ros::params::NodeParams;
+use geosem_ros::{GoalObserver, RosError};
 use geosem_web::view::{EpisodeEnd, EpisodeHeader, Hub, ViewStep};
 
 /// The viewer's hub and its server, alive as long as the node.
-pub struct Viewer {
+pub struct WebViewer {
     hub: Hub,
     server: geosem_web::Running,
     rotation_step: f64,
 }
 
-impl Viewer {
+impl WebViewer {
     /// The viewer of `params`, or `None` when `serve_port` is 0.
-    pub fn start(params: &NodeParams) -> Result<Option<Viewer>, RosError> {
+    pub fn start(params: &NodeParams) -> Result<Option<WebViewer>, RosError> {
         if params.serve_port == 0 {
             return Ok(None);
         }
@@ -36,7 +37,7 @@ impl Viewer {
             log::warn!("the viewer on {addr} is reachable from that network");
         }
         log::info!("viewer: {}", server.url());
-        Ok(Some(Viewer {
+        Ok(Some(WebViewer {
             hub,
             server,
             rotation_step: params.rotation_step,
@@ -47,9 +48,11 @@ impl Viewer {
     pub fn url(&self) -> String {
         self.server.url()
     }
+}
 
+impl GoalObserver for WebViewer {
     /// A goal starts a new episode.
-    pub fn begin(&self, target: &str, max_steps: u32) {
+    fn begin(&mut self, target: &str, max_steps: u32) {
         self.hub.begin(
             EpisodeHeader {
                 source: "ros".into(),
@@ -67,8 +70,8 @@ impl Viewer {
 
     /// One decision: the engine's explanation when the brain has one, the
     /// pose from the brain's map (metres from the start, by dead reckoning).
-    pub fn step(
-        &self,
+    fn step(
+        &mut self,
         step: u32,
         decision: &BrainDecision,
         brain: &dyn Brain,
@@ -112,7 +115,7 @@ impl Viewer {
     }
 
     /// The goal's end.
-    pub fn finish(&self, found: bool, steps: u32, time: f64, reason: &str) {
+    fn finish(&mut self, found: bool, steps: u32, time: f64, reason: &str) {
         self.hub.finish(EpisodeEnd {
             declared_found: found,
             success: None,

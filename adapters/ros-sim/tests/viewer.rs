@@ -7,6 +7,7 @@ use geosem_ros::client::find_object;
 use geosem_ros::msg::{self, Image};
 use geosem_ros::netns::{isolate, Isolation};
 use geosem_ros::{dds, Brain, BrainFactory, GeosemNode, Network, NodeParams, ScriptedBrain};
+use geosem_ros_sim::WebViewer;
 use ros2_client::{NodeName, NodeOptions};
 use std::io::{Read, Write};
 use std::ops::ControlFlow;
@@ -79,7 +80,12 @@ fn the_node_serves_its_goal_to_the_browser_viewer() {
             true,
         )) as Box<dyn Brain>)
     });
-    let node = GeosemNode::with_network(params, NET, brains).unwrap();
+    let viewer = WebViewer::start(&params)
+        .unwrap()
+        .expect("serve_port is set");
+    let node = GeosemNode::with_network(params, NET, brains)
+        .unwrap()
+        .with_observer(Box::new(viewer));
     let (stop_node, rx) = smol::channel::bounded::<()>(1);
     let node = std::thread::spawn(move || {
         node.run(async move {

@@ -8,9 +8,22 @@
 //! `sim_status_topic`. It publishes the odometry (`nav_msgs/Odometry` on
 //! `odom_topic`, and `odom_frame -> base_frame` on `tf_topic`) every tick:
 //! the simulator's odometry pose from the start, plus the part of a running
-//! command not yet executed as an action. With `slip`, the base moves that
-//! fraction slower than commanded and the simulator's steps are
-//! closed-loop with that slip (they take longer).
+//! command not yet executed as an action.
+//!
+//! Actuation noise is the simulator's ([`geosem_sim::Actuation`], the spec
+//! of `geosem run --actuation`, in the `actuation` parameter; `slip` sets
+//! its slip): with slip, the base moves that fraction slower than commanded
+//! and the simulator's steps are closed-loop with that slip (they take
+//! longer). A stall is drawn by the simulator for each step when its
+//! command starts ([`geosem_sim::Sim::next_step_stalls`]): the base then
+//! does not move at all while the command lasts, its odometry shows no
+//! progress, and when the command ends (the node gave up on the step) the
+//! step is executed as the simulator's stalled step, blocked. A command
+//! held for several steps draws a stall for its first step only. The
+//! `odometry` error is the simulator's closed-loop one: it moves the real
+//! pose (and the rendered view) off the lattice while the odometry reads
+//! the commanded step; `distance` and `angle` act in open loop only, and
+//! the bridge's steps are closed on its odometry.
 //!
 //! Commands are integrated on the publisher's clock (the DDS source
 //! timestamp), so how long a command lasted does not depend on how late it
@@ -18,15 +31,16 @@
 //! from ours (another host, not synchronised) falls back to the reception
 //! time.
 
-use crate::dds::{self, dds_err, Network, RosError};
-use crate::image::from_rgb;
-use crate::motion::Planar;
-use crate::motion::TwistIntegrator;
-use crate::msg::{self, Header, Image, Odometry, StringMsg, TFMessage, TransformStamped, Twist};
-use crate::params::BridgeParams;
 use futures::{FutureExt, StreamExt};
 use geosem_engine::{Action, Outcome};
-use geosem_sim::{Sim, World};
+use geosem_ros::dds::{self, dds_err, Network, RosError};
+use geosem_ros::image::from_rgb;
+use geosem_ros::motion::{Planar, TwistIntegrator};
+use geosem_ros::msg::{
+    self, Header, Image, Odometry, StringMsg, TFMessage, TransformStamped, Twist,
+};
+use geosem_ros::params::BridgeParams;
+use geosem_sim::{Actuation, Sim, World};
 use log::{info, warn};
 use ros2_client::{Context, Node, NodeName, NodeOptions, Publisher, Subscription};
 use std::future::Future;
@@ -80,8 +94,13 @@ struct Core {
     status_pub: Publisher<StringMsg>,
     odom_pub: Publisher<Odometry>,
     tf_pub: Publisher<TFMessage>,
-    /// The commanded velocity as the base executes it (after slip).
+    /// The fraction of each command the base loses to slip.
+    slip: f64,
+    /// The commanded velocity as the base executes it (after slip; zero
+    /// while stalled).
     twist: Twist,
+    /// The step whose command is running while the base is stalled.
+    stalled: Option<Action>,
     /// Every action executed, in order.
     history: Vec<Action>,
 }
@@ -91,18 +110,8 @@ impl SimBridge {
     pub fn new(params: BridgeParams, network: Network) -> Result<SimBridge, RosError> {
         let mut world = World::embedded(&params.world)
             .map_err(|e| RosError::Other(format!("world {}: {e}", params.world)))?;
-        if !(params.slip.is_finite() && (0.0..=0.5).contains(&params.slip)) {
-            return Err(RosError::Other(format!(
-                "slip must be in [0, 0.5] (got {})",
-                params.slip
-            )));
-        }
-        if params.slip > 0.0 {
-            world.actuation = Some(geosem_sim::Actuation {
-                slip: params.slip as f32,
-                ..Default::default()
-            });
-        }
+        world.actuation = actuation(&params, world.actuation)?;
+        let slip = world.actuation.map_or(0.0, |a| a.slip as f64);
         let sim = Sim::new(&world, 0)
             .map_err(|e| RosError::Other(format!("world {}: {e}", params.world)))?;
         if !(params.camera_rate_hz.is_finite() && params.camera_rate_hz > 0.0) {
@@ -179,12 +188,17 @@ impl SimBridge {
         let step_m = world.robot.step as f64;
         let rotation_step = (world.robot.rotation_step as f64).to_radians();
         info!(
-            "sim bridge: world {}, target {}, step {step_m} m / {:.0} deg, camera {} at {} Hz",
+            "sim bridge: world {}, target {}, step {step_m} m / {:.0} deg, camera {} at {} Hz{}",
             params.world,
             world.target,
             world.robot.rotation_step,
             params.camera_topic,
-            params.camera_rate_hz
+            params.camera_rate_hz,
+            world
+                .actuation
+                .filter(Actuation::is_noisy)
+                .map(|a| format!(", actuation {a}"))
+                .unwrap_or_default()
         );
         Ok(SimBridge {
             core: Core {
@@ -198,7 +212,9 @@ impl SimBridge {
                 status_pub,
                 odom_pub,
                 tf_pub,
+                slip,
                 twist: Twist::ZERO,
+                stalled: None,
                 history: Vec::new(),
             },
             cmd_sub,
@@ -245,9 +261,8 @@ impl SimBridge {
                     _ = shutdown => break,
                     c = cmds.select_next_some() => match c {
                         Ok((twist, info)) => {
-                            let twist = core.slipped(twist);
-                            let fired = integrator.command(twist, command_time(&info, unix_now()));
-                            last = core.execute(fired).or(last);
+                            let time = command_time(&info, unix_now());
+                            last = core.command(&mut integrator, twist, time).or(last);
                         }
                         Err(e) => warn!("dropped cmd_vel sample: {e:?}"),
                     },
@@ -269,6 +284,58 @@ impl SimBridge {
         drop(node);
         drop(context);
         Ok(status)
+    }
+}
+
+/// The parameters' actuation noise over the world file's: `actuation` (a
+/// `geosem run --actuation` spec) replaces the world's when set, `slip`
+/// replaces its slip when > 0.
+fn actuation(
+    params: &BridgeParams,
+    world: Option<Actuation>,
+) -> Result<Option<Actuation>, RosError> {
+    if !(params.slip.is_finite() && (0.0..=0.5).contains(&params.slip)) {
+        return Err(RosError::Other(format!(
+            "slip must be in [0, 0.5] (got {})",
+            params.slip
+        )));
+    }
+    let mut a = if params.actuation.trim().is_empty() {
+        world
+    } else {
+        let spec: Actuation = params
+            .actuation
+            .parse()
+            .map_err(|e| RosError::Other(format!("actuation {:?}: {e}", params.actuation)))?;
+        Some(spec)
+    };
+    if params.slip > 0.0 {
+        a = Some(Actuation {
+            slip: params.slip as f32,
+            ..a.unwrap_or_default()
+        });
+    }
+    Ok(a)
+}
+
+/// The step a command drives: forward or backward on `linear.x`, else a
+/// turn on `angular.z`; `None` for zero.
+fn step_of(twist: &Twist) -> Option<Action> {
+    let (v, w) = (twist.linear.x, twist.angular.z);
+    if v.is_finite() && v != 0.0 {
+        Some(if v > 0.0 {
+            Action::Forward
+        } else {
+            Action::Backward
+        })
+    } else if w.is_finite() && w != 0.0 {
+        Some(if w > 0.0 {
+            Action::RotateLeft
+        } else {
+            Action::RotateRight
+        })
+    } else {
+        None
     }
 }
 
@@ -294,12 +361,39 @@ impl Core {
         }
     }
 
-    /// What the base does with a command: slip makes it slower.
-    fn slipped(&mut self, twist: Twist) -> Twist {
-        let k = 1.0 - self.params.slip;
+    /// What the base does with a command at `time`: nothing while a
+    /// stalled step's command lasts, the stalled step when it ends, and
+    /// otherwise the command, slower by the slip. The last outcome of the
+    /// steps it executed.
+    fn command(
+        &mut self,
+        integrator: &mut TwistIntegrator,
+        twist: Twist,
+        time: f64,
+    ) -> Option<Outcome> {
+        let wanted = step_of(&twist);
+        let mut last = None;
+        if let Some(a) = self.stalled {
+            if wanted == Some(a) {
+                // The node sends its command again: still stalled.
+                return None;
+            }
+            self.stalled = None;
+            // The simulator draws the stall again: a blocked step.
+            last = self.execute(vec![a]);
+        }
+        if let Some(a) = wanted {
+            if !integrator.is_moving() && self.sim.next_step_stalls() {
+                info!("{a}: the base stalls");
+                self.stalled = Some(a);
+                self.twist = Twist::ZERO;
+                return last;
+            }
+        }
+        let k = 1.0 - self.slip;
         let t = Twist::planar(twist.linear.x * k, twist.angular.z * k);
         self.twist = t;
-        t
+        self.execute(integrator.command(t, time)).or(last)
     }
 
     /// The odometry from the start pose: the simulator's odometry pose and
@@ -319,7 +413,7 @@ impl Core {
         });
         p.x += pending.0 * p.yaw.cos();
         p.y += pending.0 * p.yaw.sin();
-        p.yaw = crate::motion::wrap_angle(p.yaw + pending.1);
+        p.yaw = geosem_ros::motion::wrap_angle(p.yaw + pending.1);
         p
     }
 
