@@ -180,6 +180,12 @@ impl Track {
     fn has_distance(&self) -> bool {
         self.sightings.iter().any(|s| s.distance.is_some())
     }
+
+    fn has_trusted_distance(&self) -> bool {
+        self.sightings
+            .iter()
+            .any(|s| s.distance.is_some() && s.distance_sd <= DISTANCE_SD)
+    }
 }
 
 /// Where the camera is and the bearing of a box centre from it: the start
@@ -315,6 +321,15 @@ impl Sightings {
         let best = match best {
             None if cut => bearing_only().inspect(|_| s.distance = None),
             b => b,
+        };
+        // A loose distance only stands in while the track has no trusted one:
+        // beside trusted views it would pull the fix off (a partly hidden box).
+        let best = match best.or_else(|| loose.then(bearing_only).flatten()) {
+            Some(i) if loose && self.tracks[i].has_trusted_distance() => {
+                s.distance = None;
+                Some(i)
+            }
+            b => b.filter(|&i| !loose || fits(&self.tracks[i]).is_some_and(|m| m.1 < 1.0)),
         };
         let i = match best {
             Some(i) => i,
