@@ -7,7 +7,7 @@ use clap::{Parser, Subcommand};
 mod cmd;
 
 /// The exit codes, for `--help` (README.md lists the same).
-const EXIT_CODES: &str = "Exit codes:\n  0  success (`run`: the target was found)\n  1  error (bad input, a failed save; `bench`: an episode failed with an error)\n  2  usage error (unknown option, missing argument)\n  3  `run`: the episode ended without finding the target\n  130  `run` interrupted (Ctrl-C), learning saved";
+const EXIT_CODES: &str = "Exit codes:\n  0  success (`run`: the target was found)\n  1  error (bad input, a failed save; `bench`: an episode failed with an error)\n  2  usage error (unknown option, missing argument)\n  3  `run`: the episode ended without finding the target\n  4  `run`: ran degraded: the --knowledge server did not answer; decisions used the rows last read from it, learning kept in the journal\n  130  `run` interrupted (Ctrl-C), learning saved";
 
 #[derive(Parser)]
 #[command(
@@ -68,6 +68,10 @@ fn main() -> std::process::ExitCode {
         // The summary said so already; the code tells a script.
         Err(e) if e.downcast_ref::<cmd::run::NotFound>().is_some() => {
             std::process::ExitCode::from(cmd::run::NOT_FOUND_EXIT)
+        }
+        Err(e) if e.downcast_ref::<cmd::run::Degraded>().is_some() => {
+            eprintln!("geosem: degraded: {e}");
+            std::process::ExitCode::from(cmd::run::DEGRADED_EXIT)
         }
         Err(e) => {
             // The chain of causes, no backtrace: every error names its place.

@@ -147,12 +147,24 @@ impl SparqlEndpoint {
         }
     }
 
+    /// The server is down or too slow: [`KnowledgeError::Unreachable`].
+    fn unreachable(&self, message: impl Into<String>) -> KnowledgeError {
+        KnowledgeError::Unreachable {
+            url: self.url.clone(),
+            message: message.into(),
+        }
+    }
+
     fn request_error(&self, url: &str, e: ureq::Error) -> KnowledgeError {
         match e {
-            ureq::Error::Timeout(_) => self.error(format!(
+            ureq::Error::Timeout(_) => self.unreachable(format!(
                 "POST {url}: no answer within {:.1} s (the request timeout)",
                 self.timeout.as_secs_f64()
             )),
+            e @ (ureq::Error::Io(_)
+            | ureq::Error::ConnectionFailed
+            | ureq::Error::HostNotFound
+            | ureq::Error::Protocol(_)) => self.unreachable(format!("POST {url}: {e}")),
             e => self.error(format!("POST {url}: {e}")),
         }
     }
@@ -185,7 +197,12 @@ impl SparqlEndpoint {
         }
         if !status.is_success() {
             let excerpt: String = text.chars().take(500).collect();
-            return Err(self.error(format!("POST {url}: HTTP {status}: {excerpt}")));
+            let message = format!("POST {url}: HTTP {status}: {excerpt}");
+            // A gateway in front of a server that is down or overloaded.
+            if matches!(status.as_u16(), 502..=504) {
+                return Err(self.unreachable(message));
+            }
+            return Err(self.error(message));
         }
         Ok(text)
     }
@@ -479,17 +496,7 @@ impl Backend {
             ("subject", subject),
             ("object", object),
         ])?);
-        let columns: Vec<String> = [
-            "relation",
-            "subject",
-            "object",
-            "probability",
-            "prior",
-            "count",
-            "trials",
-        ]
-        .map(String::from)
-        .to_vec();
+        let columns: Vec<String> = crate::learning::BLEND_COLUMNS.map(String::from).to_vec();
         let table = match self {
             Backend::Remote(e) => e.select_precise(&q, &columns)?,
             Backend::Local(_) => self.select(&q)?,

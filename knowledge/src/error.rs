@@ -29,6 +29,14 @@ impl Location {
     }
 }
 
+impl KnowledgeError {
+    /// The endpoint could not be reached or did not answer in time
+    /// ([`KnowledgeError::Unreachable`]), as opposed to answering wrongly.
+    pub fn is_unreachable(&self) -> bool {
+        matches!(self, KnowledgeError::Unreachable { .. })
+    }
+}
+
 impl fmt::Display for Location {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}", self.file.display())?;
@@ -92,6 +100,12 @@ pub enum KnowledgeError {
     /// A SPARQL 1.1 Protocol endpoint that failed or answered something unexpected.
     #[error("SPARQL endpoint {url}: {message}")]
     Endpoint { url: String, message: String },
+    /// A SPARQL endpoint that could not be reached or did not answer in
+    /// time: connection refused or cut, no answer within the request
+    /// timeout, or a gateway's 502/503/504. A run with a journal then runs
+    /// degraded ([`crate::journal`]) instead of failing.
+    #[error("SPARQL endpoint {url}: {message}")]
+    Unreachable { url: String, message: String },
     /// An endpoint URL refused before anything was sent (not loopback, not http://).
     #[error(transparent)]
     Reach(#[from] crate::reach::ReachError),

@@ -21,6 +21,22 @@
 //! An update that timed out may still have been applied by the server:
 //! replaying it then counts those scenes twice. SPARQL 1.1 updates carry no
 //! request id to tell; the journal errs on the side of not losing evidence.
+//!
+//! # Degraded mode
+//!
+//! The journal's knowledge also keeps the last rows it read: every query
+//! the server answers is remembered in `NAME.rows.json` beside the journal
+//! ([`Journal::rows_path`]; per endpoint URL and query text, the latest
+//! answer only). When the server cannot be reached or does not answer
+//! within the request timeout ([`KnowledgeError::Unreachable`]), the
+//! knowledge is *degraded* for the rest of the run: a query is answered
+//! from those rows at once, without trying the server again (so a decision
+//! waits on a dead server at most one timeout, once), and the learning goes
+//! to the journal, as above. [`crate::Knowledge::degraded`] says since when
+//! and why; `geosem run` says so once and exits with its own code. A query
+//! never answered before has no rows to fall back on: an error, at once.
+//! The server is not tried again within the run; the next run replays the
+//! journal.
 
 use crate::endpoint::SparqlEndpoint;
 use crate::error::{KnowledgeError, Location};
@@ -28,7 +44,9 @@ use crate::learned_file::{lock, write_atomic};
 use crate::learning::{
     default_learned_path, scenes_update, scenes_update_into, SceneEvidence, LEARNED_GRAPH,
 };
+use crate::query::Row;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -47,6 +65,9 @@ struct Entry {
     graph: Option<String>,
     scenes: Vec<SceneEvidence>,
 }
+
+/// Endpoint URL -> query text -> its last rows.
+type RowCache = BTreeMap<String, BTreeMap<String, Vec<Row>>>;
 
 /// A journal file (it need not exist yet).
 #[derive(Debug, Clone, PartialEq)]
@@ -80,6 +101,52 @@ impl Journal {
 
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// Where the last rows read from each endpoint are kept: the journal's
+    /// path with the extension `rows.json` (`endpoint-journal.rows.json`).
+    pub fn rows_path(&self) -> PathBuf {
+        self.path.with_extension("rows.json")
+    }
+
+    /// Every endpoint's remembered rows (no file: none).
+    fn read_rows(&self) -> Result<RowCache, KnowledgeError> {
+        let path = self.rows_path();
+        let text = match std::fs::read_to_string(&path) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(RowCache::new()),
+            Err(source) => {
+                return Err(KnowledgeError::Io {
+                    location: Location::file(&path),
+                    source,
+                })
+            }
+        };
+        serde_json::from_str(&text).map_err(|e| KnowledgeError::Json {
+            location: Location::at(&path, e.line() as u64, e.column() as u64),
+            message: format!("{e} (the rows kept for a degraded run; delete the file, the next run against a live server writes it again)"),
+        })
+    }
+
+    /// Remember `rows` as the answer of `endpoint` to `query` (under the
+    /// journal's lock; written atomically). A damaged file is replaced.
+    fn remember_rows(
+        &self,
+        endpoint: &str,
+        query: &str,
+        rows: &[Row],
+    ) -> Result<(), KnowledgeError> {
+        let path = self.rows_path();
+        let _lock = lock(&path)?;
+        let mut cache = self.read_rows().unwrap_or_default();
+        let slot = cache.entry(endpoint.to_string()).or_default();
+        if slot.get(query).is_some_and(|old| old == rows) {
+            return Ok(());
+        }
+        slot.insert(query.to_string(), rows.to_vec());
+        let text = serde_json::to_string(&cache)
+            .map_err(|e| KnowledgeError::Store(format!("rows kept for a degraded run: {e}")))?;
+        write_atomic(&path, text.as_bytes())
     }
 
     fn write_error(&self, source: std::io::Error) -> KnowledgeError {
@@ -218,17 +285,41 @@ impl Journal {
     }
 }
 
+/// A run that went on without its server: why, and what it did instead.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct Degraded {
+    /// The endpoint's first failure in this run.
+    pub cause: String,
+    /// Queries answered from the rows kept from an earlier answer.
+    pub cached_reads: usize,
+    /// Scenes this run kept in the journal.
+    pub journaled: usize,
+    /// Scenes neither sent nor journaled (the journal could not be written).
+    pub lost: usize,
+    pub journal: PathBuf,
+    pub rows: PathBuf,
+}
+
 /// A remote [`crate::Knowledge`]'s journal and what this run put in it (shared by
 /// clones, like the store).
 #[derive(Debug)]
 pub(crate) struct JournalState {
     journal: Journal,
     /// The endpoint failed once in this run: later updates go straight to
-    /// the journal (no waiting for a timeout per scene).
+    /// the journal (no waiting for a timeout per scene), and after a failure
+    /// to reach it ([`KnowledgeError::Unreachable`]) queries are answered
+    /// from the kept rows.
     down: AtomicBool,
+    /// The server could not be reached (not only an update refused).
+    unreachable: AtomicBool,
     scenes: AtomicUsize,
+    lost: AtomicUsize,
+    cached_reads: AtomicUsize,
     /// The endpoint's first error in this run.
     cause: std::sync::Mutex<Option<String>>,
+    /// The kept rows of this endpoint, read once when first needed.
+    rows: std::sync::Mutex<Option<BTreeMap<String, Vec<Row>>>>,
 }
 
 impl JournalState {
@@ -236,8 +327,80 @@ impl JournalState {
         Arc::new(JournalState {
             journal,
             down: AtomicBool::new(false),
+            unreachable: AtomicBool::new(false),
             scenes: AtomicUsize::new(0),
+            lost: AtomicUsize::new(0),
+            cached_reads: AtomicUsize::new(0),
             cause: Default::default(),
+            rows: Default::default(),
+        })
+    }
+
+    /// Note that the endpoint could not be reached (`e`): degraded from now
+    /// on. `false` (nothing noted) for any other error.
+    pub(crate) fn note_unreachable(&self, e: &KnowledgeError) -> bool {
+        if !e.is_unreachable() {
+            return false;
+        }
+        self.first_cause().get_or_insert_with(|| e.to_string());
+        self.unreachable.store(true, Ordering::Release);
+        self.down.store(true, Ordering::Release);
+        true
+    }
+
+    /// Run the query `text` (columns `variables`) on the endpoint and keep
+    /// its rows; once the endpoint is unreachable, answer from the kept rows
+    /// without trying it (see the module docs).
+    pub(crate) fn read(
+        &self,
+        endpoint: &SparqlEndpoint,
+        text: &str,
+        variables: &[String],
+    ) -> Result<Vec<Row>, KnowledgeError> {
+        if !self.unreachable.load(Ordering::Acquire) {
+            match endpoint.select_precise(text, variables) {
+                Ok(t) => {
+                    self.journal.remember_rows(endpoint.url(), text, &t.rows)?;
+                    return Ok(t.rows);
+                }
+                Err(e) if self.note_unreachable(&e) => {}
+                Err(e) => return Err(e),
+            }
+        }
+        let mut kept = self
+            .rows
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        if kept.is_none() {
+            let mut all = self.journal.read_rows()?;
+            *kept = Some(all.remove(endpoint.url()).unwrap_or_default());
+        }
+        match kept.as_ref().and_then(|k| k.get(text)) {
+            Some(rows) => {
+                self.cached_reads.fetch_add(1, Ordering::AcqRel);
+                Ok(rows.clone())
+            }
+            None => Err(KnowledgeError::Unreachable {
+                url: endpoint.url().to_string(),
+                message: format!(
+                    "{}; and no earlier answer to this query kept in {} to fall back on",
+                    self.first_cause().clone().unwrap_or_default(),
+                    self.journal.rows_path().display()
+                ),
+            }),
+        }
+    }
+
+    /// Since when and why the run is degraded; `None` while the endpoint
+    /// takes every request.
+    pub(crate) fn degraded(&self) -> Option<Degraded> {
+        self.down.load(Ordering::Acquire).then(|| Degraded {
+            cause: self.first_cause().clone().unwrap_or_default(),
+            cached_reads: self.cached_reads.load(Ordering::Acquire),
+            journaled: self.scenes.load(Ordering::Acquire),
+            lost: self.lost.load(Ordering::Acquire),
+            journal: self.journal.path.clone(),
+            rows: self.journal.rows_path(),
         })
     }
 
@@ -256,6 +419,7 @@ impl JournalState {
                 Ok(()) => return Ok(()),
                 Err(e) => {
                     self.down.store(true, Ordering::Release);
+                    self.note_unreachable(&e);
                     Some(e)
                 }
             }
@@ -273,6 +437,7 @@ impl JournalState {
             .journal
             .append_for(url, Some(endpoint.learned_graph()), scenes)
         {
+            self.lost.fetch_add(scenes.len(), Ordering::AcqRel);
             return Err(KnowledgeError::Endpoint {
                 url: url.to_string(),
                 message: format!(

@@ -83,6 +83,17 @@ pub const PRIOR_WEIGHT: f64 = 10.0;
 /// ?count ?trials`; bind any of the first three.
 pub const BLEND_QUERY: &str = include_str!("../queries/blended_relations.rq");
 
+/// The columns of [`BLEND_QUERY`].
+pub(crate) const BLEND_COLUMNS: [&str; 7] = [
+    "relation",
+    "subject",
+    "object",
+    "probability",
+    "prior",
+    "count",
+    "trials",
+];
+
 /// A SELECT result: column names and rows of plain values.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Table {
@@ -633,7 +644,15 @@ impl Knowledge {
             ("subject", subject),
             ("object", object),
         ])?);
-        let t = self.select(Path::new("knowledge/queries/blended_relations.rq"), &q)?;
+        let t = match self.endpoint() {
+            // Full precision on every server; from the kept rows when degraded.
+            Some(endpoint) => {
+                let variables: Vec<String> = BLEND_COLUMNS.map(String::from).to_vec();
+                let rows = self.read_remote(endpoint, &q, &variables)?;
+                Table { variables, rows }
+            }
+            None => self.select(Path::new("knowledge/queries/blended_relations.rq"), &q)?,
+        };
         Ok(blends_from_table(&t).into_iter().next().unwrap_or(Blend {
             relation,
             subject: subject.to_string(),

@@ -22,7 +22,7 @@ pub mod visual_genome;
 
 pub use endpoint::{Backend, SparqlEndpoint};
 pub use error::{KnowledgeError, Location};
-pub use journal::{Journal, Journaled};
+pub use journal::{Degraded, Journal, Journaled};
 pub use learning::{Blend, Explanation, Table, LEARNED_GRAPH};
 pub use query::{QueryFile, Row, Value};
 pub use reach::{Reach, ReachError};

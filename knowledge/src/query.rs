@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 /// A value of a result row: IRIs in the geosem namespace become their local
 /// name (`Cup`), numbers stay numbers.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Value {
     Name(String),
     Number(f64),
@@ -118,7 +118,20 @@ impl QueryFile {
         bind: &[(&str, &str)],
     ) -> Result<Vec<Row>, KnowledgeError> {
         if let Some(endpoint) = knowledge.endpoint() {
-            return self.run_remote(endpoint, bind);
+            let text = self.remote_text(bind)?;
+            return knowledge
+                .read_remote(endpoint, &text, &self.variables)
+                .map_err(|e| match e {
+                    // Still "unreachable": a run with a journal runs degraded.
+                    KnowledgeError::Unreachable { url, message } => KnowledgeError::Unreachable {
+                        url,
+                        message: format!("{}: {message}", self.path.display()),
+                    },
+                    e => KnowledgeError::Evaluation {
+                        location: Location::file(&self.path),
+                        message: e.to_string(),
+                    },
+                });
         }
         // oxigraph substitutes only projected variables; `?target` is used
         // inside the pattern, so bind it with a VALUES block in the algebra.
@@ -202,23 +215,6 @@ impl QueryFile {
             text = substitute_variable(&text, var, &format!("<{}>", crate::gs(local)));
         }
         Ok(text)
-    }
-
-    /// Send the bound query to the endpoint; columns in the order of
-    /// [`QueryFile::variables`].
-    fn run_remote(
-        &self,
-        endpoint: &crate::SparqlEndpoint,
-        bind: &[(&str, &str)],
-    ) -> Result<Vec<Row>, KnowledgeError> {
-        let text = self.remote_text(bind)?;
-        let table = endpoint
-            .select_precise(&text, &self.variables)
-            .map_err(|e| KnowledgeError::Evaluation {
-                location: Location::file(&self.path),
-                message: e.to_string(),
-            })?;
-        Ok(table.rows)
     }
 }
 

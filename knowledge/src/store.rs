@@ -18,7 +18,7 @@
 
 use crate::endpoint::SparqlEndpoint;
 use crate::error::{KnowledgeError, Location};
-use crate::journal::{Journal, JournalState, Journaled};
+use crate::journal::{Degraded, Journal, JournalState, Journaled};
 use crate::learned_file::LearnedGraph;
 use crate::query::QueryFile;
 use oxigraph::io::{RdfFormat, RdfParser};
@@ -124,6 +124,36 @@ impl Knowledge {
 
     pub(crate) fn journal_state(&self) -> Option<&JournalState> {
         self.journal.as_deref()
+    }
+
+    /// Why and since when this run goes on without its server (see
+    /// [`crate::journal`]'s degraded mode); `None` while the endpoint takes
+    /// every request, and always for the embedded store.
+    pub fn degraded(&self) -> Option<Degraded> {
+        self.journal.as_ref().and_then(|j| j.degraded())
+    }
+
+    /// Note that the endpoint could not be reached (`e`, e.g. from
+    /// [`SparqlEndpoint::check_ontology`] or [`Journal::replay`]): with a
+    /// journal the knowledge is degraded from now on and `true` is returned;
+    /// `false` for any other error or without a journal (the caller fails).
+    pub fn note_unreachable(&self, e: &KnowledgeError) -> bool {
+        self.journal.as_ref().is_some_and(|j| j.note_unreachable(e))
+    }
+
+    /// Run the query `text` (columns `variables`, numbers at full precision)
+    /// on `endpoint`; with a journal the rows are kept and, once the server
+    /// is unreachable, answered from what was kept.
+    pub(crate) fn read_remote(
+        &self,
+        endpoint: &SparqlEndpoint,
+        text: &str,
+        variables: &[String],
+    ) -> Result<Vec<crate::Row>, KnowledgeError> {
+        match self.journal_state() {
+            Some(state) => state.read(endpoint, text, variables),
+            None => endpoint.select_precise(text, variables).map(|t| t.rows),
+        }
     }
 
     /// The endpoint, for a knowledge built with [`Knowledge::remote`].

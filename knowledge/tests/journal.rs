@@ -69,6 +69,9 @@ fn updates_an_endpoint_refuses_mid_run_are_journaled_and_sent_by_the_next_run() 
     for (objects, zone) in SCENES {
         local.update_relations(&scene(objects), Some(zone)).unwrap();
     }
+    // Read as the next run does: `remote` ran degraded after the 502.
+    assert!(remote.degraded().is_some());
+    let remote = Knowledge::remote(endpoint.clone()).unwrap();
     for (rel, s, o) in [
         (Relation::CoLocatedWith, "Cup", "Bottle"),
         (Relation::CoLocatedWith, "Cup", "Laptop"),

@@ -141,6 +141,32 @@ pub enum KnowledgeCmd {
         /// Give up a request after SECS [default: 5]
         #[arg(long, value_name = "SECS")]
         knowledge_timeout: Option<f64>,
+        /// Push this learned file instead of the ontology: its evidence replaces the graph of --robot-id on the server (<https://geosem.dev/graph/learned/ID>; pushing twice counts once), to move a fleet from files to a server
+        #[arg(long, value_name = "FILE", conflicts_with = "ontology")]
+        learned: Option<PathBuf>,
+        /// With --learned: the robot whose graph the file becomes [default: the host name]
+        #[arg(long, value_name = "ID", requires = "learned")]
+        robot_id: Option<String>,
+    },
+    /// Write what a server learned (the sum over every robot's graph, as the
+    /// policy reads it) into a learned file, to move a fleet from a server
+    /// back to files (`geosem run --learned FILE`)
+    Pull {
+        /// The server
+        #[arg(long, value_name = "URL")]
+        knowledge: String,
+        /// The learned file to write
+        #[arg(long, value_name = "FILE")]
+        learned: PathBuf,
+        /// Replace FILE if it exists (without it an existing file is refused: its evidence may not be on the server)
+        #[arg(long)]
+        force: bool,
+        /// Let --knowledge name a server on another host
+        #[arg(long)]
+        allow_remote_knowledge: bool,
+        /// Give up a request after SECS [default: 5]
+        #[arg(long, value_name = "SECS")]
+        knowledge_timeout: Option<f64>,
     },
     /// Drop everything learned online (the prior stays)
     Reset {
@@ -181,9 +207,10 @@ pub fn run(cmd: KnowledgeCmd) -> Result<()> {
             knowledge,
         } => observe(&objects, zone.as_deref(), &knowledge),
         KnowledgeCmd::Reset { knowledge } => reset(&knowledge),
-        KnowledgeCmd::Push {
+        KnowledgeCmd::Pull {
             knowledge,
-            ontology,
+            learned,
+            force,
             allow_remote_knowledge,
             knowledge_timeout,
         } => {
@@ -193,7 +220,48 @@ pub fn run(cmd: KnowledgeCmd) -> Result<()> {
                 knowledge_timeout,
                 ..KnowledgeArgs::default()
             };
+            anyhow::ensure!(
+                force || !learned.exists(),
+                "{} exists: its evidence may not be on the server; push it first (`geosem knowledge push --knowledge {knowledge} --learned {}`) or give --force to replace it",
+                learned.display(),
+                learned.display()
+            );
+            let moved = args.endpoint()?.pull_learned(&learned)?;
+            eprintln!(
+                "pulled {} triples ({} scenes, summed over the robots) from {knowledge} into {}",
+                moved.triples,
+                moved.scenes,
+                learned.display()
+            );
+            Ok(())
+        }
+        KnowledgeCmd::Push {
+            knowledge,
+            ontology,
+            allow_remote_knowledge,
+            knowledge_timeout,
+            learned,
+            robot_id,
+        } => {
+            let args = KnowledgeArgs {
+                knowledge: Some(knowledge.clone()),
+                allow_remote_knowledge,
+                knowledge_timeout,
+                robot_id,
+                ..KnowledgeArgs::default()
+            };
             let endpoint = args.endpoint()?;
+            if let Some(file) = learned {
+                let moved = endpoint.push_learned(&file)?;
+                eprintln!(
+                    "pushed {} ({} triples, {} scenes) to {knowledge} (graph <{}>)",
+                    file.display(),
+                    moved.triples,
+                    moved.scenes,
+                    endpoint.learned_graph()
+                );
+                return Ok(());
+            }
             let prior = match &ontology {
                 Some(dir) => Knowledge::load_dir(dir)?,
                 None => Knowledge::embedded()?,

@@ -186,6 +186,42 @@ impl std::fmt::Display for NotFound {
 
 impl std::error::Error for NotFound {}
 
+/// The exit code of `geosem run` when the run went on without its
+/// knowledge server (unreachable, or no answer within
+/// `--knowledge-timeout`): the decisions used the rows last read from it,
+/// the learning went to the journal. Whether the target was found, the
+/// summary says.
+pub const DEGRADED_EXIT: u8 = 4;
+
+/// The run ran degraded ([`DEGRADED_EXIT`]): nothing learned is lost, it
+/// waits in the journal.
+#[derive(Debug)]
+pub struct Degraded(pub String);
+
+impl std::fmt::Display for Degraded {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Degraded {}
+
+/// Say once, on stderr, that the run goes on without its knowledge server.
+fn say_degraded(store: &Knowledge, said: &mut bool) {
+    if *said {
+        return;
+    }
+    let Some(d) = store.degraded() else { return };
+    *said = true;
+    let url = store.endpoint().map_or("", |e| e.url());
+    eprintln!(
+        "geosem: running degraded: {}. Decisions use the rows last read from the server (kept in {}); learning goes to the journal {}, sent by the next run with --knowledge {url}",
+        d.cause,
+        d.rows.display(),
+        d.journal.display()
+    );
+}
+
 pub fn run(args: RunArgs) -> Result<()> {
     if run_watched(args, None)? {
         Ok(())
@@ -222,6 +258,8 @@ pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Resu
     let mut config = engine_config_for(&world);
     config.learn_online = learned.is_some() || (args.knowledge.is_some() && !args.no_learn);
     let engine = Engine::new(config, knowledge, queries, &target)?;
+    let mut said_degraded = false;
+    say_degraded(&store, &mut said_degraded);
     check_target_in_world(&world, &engine, &target).with_context(|| target_field.clone())?;
     let noise = args.noise.or(world.noise).unwrap_or_default();
     let actuation = world.actuation.unwrap_or_default();
@@ -242,6 +280,7 @@ pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Resu
         w.begin(&world, &target, &options)?;
     }
     let result = run_episode(&world, engine, &options, |r| {
+        say_degraded(&store, &mut said_degraded);
         if !quiet {
             let outcome = match r.outcome {
                 Some(geosem_engine::Outcome::Blocked) => " (blocked)",
@@ -294,6 +333,15 @@ pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Resu
     if let Some(d) = result.distance_to_goal {
         say!("to the target: {d:.2} m");
     }
+    say_degraded(&store, &mut said_degraded);
+    if let Some(d) = store.degraded() {
+        say!(
+            "knowledge:     DEGRADED: {} queries answered from the kept rows, {} scene update(s) journaled ({})",
+            d.cached_reads,
+            d.journaled,
+            d.cause
+        );
+    }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
     let map_path = args.out.join(format!("{}-map.png", world.name));
@@ -325,9 +373,29 @@ pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Resu
 
 /// The run fails when some of its learning is not where it belongs: kept in
 /// the endpoint's journal, or not recorded at all.
+///
+/// A run that went on without its server (degraded, nothing lost) fails
+/// with [`Degraded`] ([`DEGRADED_EXIT`]), whether or not it found the target.
 fn learning_outcome(store: &Knowledge, result: &geosem_sim::EpisodeResult) -> Result<()> {
+    let url = store.endpoint().map_or("", |e| e.url());
+    if let Some(d) = store.degraded().filter(|d| d.lost == 0) {
+        if d.journaled > 0 {
+            return Err(Degraded(format!(
+                "learning: {} scene update(s) could not be sent to {url} ({}); kept in the journal {}: the next run with --knowledge {url} sends them",
+                d.journaled,
+                d.cause,
+                d.journal.display()
+            ))
+            .into());
+        }
+        return Err(Degraded(format!(
+            "the knowledge server {url} did not answer ({}); the run used the rows kept in {} and learned nothing new",
+            d.cause,
+            d.rows.display()
+        ))
+        .into());
+    }
     if let Some(j) = store.journaled() {
-        let url = store.endpoint().map_or("", |e| e.url());
         anyhow::bail!(
             "learning: {} scene update(s) could not be sent to {url} ({}); kept in the journal {}: the next run with --knowledge {url} sends them",
             j.scenes,
@@ -482,18 +550,38 @@ fn open_knowledge(args: &RunArgs) -> Result<(Knowledge, Option<LearnedFile>)> {
                 .clone()
                 .unwrap_or_else(geosem_knowledge::Journal::default_path),
         );
-        endpoint.check_ontology()?;
-        let sent = journal
-            .replay(&endpoint)
-            .with_context(|| format!("sending the journal {}", journal.path().display()))?;
-        if sent > 0 {
-            say!(
-                "journal:       sent {sent} scene update(s) kept in {} to {url}",
-                journal.path().display()
-            );
+        let knowledge = Knowledge::remote(endpoint.clone())?.with_journal(journal.clone());
+        // A server that does not answer: the run goes on degraded, on the
+        // rows an earlier run kept (geosem_knowledge::journal).
+        match endpoint.check_ontology() {
+            Err(e) if !knowledge.note_unreachable(&e) => return Err(e.into()),
+            _ => {}
         }
-
-        return Ok((Knowledge::remote(endpoint)?.with_journal(journal), None));
+        if knowledge.degraded().is_none() {
+            match journal.replay(&endpoint) {
+                Ok(0) => {}
+                Ok(sent) => say!(
+                    "journal:       sent {sent} scene update(s) kept in {} to {url}",
+                    journal.path().display()
+                ),
+                Err(e) if knowledge.note_unreachable(&e) => {}
+                Err(e) => {
+                    return Err(e).with_context(|| {
+                        format!("sending the journal {}", journal.path().display())
+                    })
+                }
+            }
+        }
+        if knowledge.degraded().is_some() {
+            let waiting = journal.pending(url).unwrap_or(0);
+            if waiting > 0 {
+                say!(
+                    "journal:       {waiting} scene update(s) in {} wait for {url}",
+                    journal.path().display()
+                );
+            }
+        }
+        return Ok((knowledge, None));
     }
     let mut knowledge = match &args.ontology {
         Some(d) => Knowledge::load_dir(d)?,

@@ -15,6 +15,8 @@ pub mod mode {
     pub const UPDATES_502: usize = 1;
     /// `/update` gets no answer at all (the connection stays open).
     pub const UPDATES_HANG: usize = 2;
+    /// Nothing gets an answer (a server that stalled): queries and updates.
+    pub const ALL_HANG: usize = 3;
 }
 
 /// The proxy's switch and counters.
@@ -75,6 +77,13 @@ fn handle(mut conn: TcpStream, state: &Proxy, upstream: &str) {
         .lines()
         .next()
         .is_some_and(|l| l.split_whitespace().nth(1) == Some("/update"));
+    if state.mode.load(Ordering::SeqCst) == mode::ALL_HANG {
+        if is_update {
+            state.updates.fetch_add(1, Ordering::SeqCst);
+        }
+        std::thread::sleep(std::time::Duration::from_secs(600));
+        return;
+    }
     if is_update {
         state.updates.fetch_add(1, Ordering::SeqCst);
         match state.mode.load(Ordering::SeqCst) {
