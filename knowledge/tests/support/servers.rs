@@ -17,6 +17,22 @@ pub struct Server {
     pub url: String,
     child: Child,
     dir: tempfile::TempDir,
+    /// How to start it again on the same database.
+    kind: Kind,
+}
+
+/// What [`Server::restart`] starts again.
+enum Kind {
+    Virtuoso {
+        bin: PathBuf,
+        isql: PathBuf,
+        config: PathBuf,
+        sql_port: u16,
+    },
+    Oxigraph {
+        bin: PathBuf,
+        port: u16,
+    },
 }
 
 impl Drop for Server {
@@ -36,6 +52,79 @@ impl Server {
     pub fn dir(&self) -> &Path {
         self.dir.path()
     }
+
+    /// Start the server again (after [`Server::kill`]) on the same database
+    /// and port, and wait until it answers.
+    pub fn restart(&mut self) {
+        self.kill();
+        self.child = match &self.kind {
+            Kind::Virtuoso {
+                bin,
+                isql,
+                config,
+                sql_port,
+            } => {
+                let mut child = spawn_virtuoso(bin, config, self.dir.path());
+                online_or_panic(self.name, &self.url, &mut child, self.dir.path());
+                grant_update(isql, *sql_port);
+                child
+            }
+            Kind::Oxigraph { bin, port } => {
+                let mut child = spawn_oxigraph(bin, self.dir.path(), *port);
+                online_or_panic(self.name, &format!("{}query", self.url), &mut child, self.dir.path());
+                child
+            }
+        };
+    }
+}
+
+fn spawn_virtuoso(bin: &Path, config: &Path, dir: &Path) -> Child {
+    Command::new(bin)
+        .arg("+configfile")
+        .arg(config)
+        .arg("+foreground")
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start virtuoso-t")
+}
+
+fn spawn_oxigraph(bin: &Path, dir: &Path, port: u16) -> Child {
+    Command::new(bin)
+        .arg("serve")
+        .arg("--location")
+        .arg(dir.join("db"))
+        .arg("--bind")
+        .arg(format!("127.0.0.1:{port}"))
+        .arg("--union-default-graph")
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start oxigraph serve")
+}
+
+/// Wait until the server answers at `url`; a panic with its log if not.
+fn online_or_panic(name: &str, url: &str, child: &mut Child, dir: &Path) {
+    let limit = Duration::from_secs(if name == "Virtuoso" { 90 } else { 30 });
+    if let Err(e) = wait_online(url, child, limit) {
+        let _ = child.kill();
+        let log = std::fs::read_to_string(dir.join("virtuoso.log")).unwrap_or_default();
+        panic!("{name} at {url}: {e}\n{log}");
+    }
+}
+
+/// Let Virtuoso's SPARQL endpoint take updates.
+fn grant_update(isql: &Path, sql_port: u16) {
+    let granted = Command::new(isql)
+        .arg(sql_port.to_string())
+        .args(["dba", "dba", "exec=GRANT SPARQL_UPDATE TO \"SPARQL\";"])
+        .stdin(Stdio::null())
+        .output()
+        .expect("run isql-vt");
+    assert!(granted.status.success(), "isql-vt GRANT: {granted:?}");
 }
 
 /// A free port on 127.0.0.1 (the listener is closed again at once).
@@ -121,34 +210,21 @@ pub fn virtuoso() -> Option<Server> {
     }
     let config = dir.path().join("virtuoso.ini");
     std::fs::write(&config, text).expect("write virtuoso.ini");
-    let mut child = Command::new(bin)
-        .arg("+configfile")
-        .arg(&config)
-        .arg("+foreground")
-        .current_dir(dir.path())
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("start virtuoso-t");
+    let mut child = spawn_virtuoso(&bin, &config, dir.path());
     let url = format!("http://127.0.0.1:{http_port}/sparql");
-    if let Err(e) = wait_online(&url, &mut child, Duration::from_secs(90)) {
-        let _ = child.kill();
-        let log = std::fs::read_to_string(dir.path().join("virtuoso.log")).unwrap_or_default();
-        panic!("Virtuoso at {url}: {e}\n{log}");
-    }
-    let granted = Command::new(isql)
-        .arg(sql_port.to_string())
-        .args(["dba", "dba", "exec=GRANT SPARQL_UPDATE TO \"SPARQL\";"])
-        .stdin(Stdio::null())
-        .output()
-        .expect("run isql-vt");
-    assert!(granted.status.success(), "isql-vt GRANT: {granted:?}");
+    online_or_panic("Virtuoso", &url, &mut child, dir.path());
+    grant_update(&isql, sql_port);
     Some(Server {
         name: "Virtuoso",
         url,
         child,
         dir,
+        kind: Kind::Virtuoso {
+            bin,
+            isql,
+            config,
+            sql_port,
+        },
     })
 }
 
@@ -173,28 +249,15 @@ pub fn oxigraph() -> Option<Server> {
 /// `oxigraph serve` on `port` with its database in `dir` (a restart keeps
 /// what the last one stored).
 pub fn oxigraph_in(bin: PathBuf, dir: tempfile::TempDir, port: u16) -> Option<Server> {
-    let mut child = Command::new(&bin)
-        .arg("serve")
-        .arg("--location")
-        .arg(dir.path().join("db"))
-        .arg("--bind")
-        .arg(format!("127.0.0.1:{port}"))
-        .arg("--union-default-graph")
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("start oxigraph serve");
+    let mut child = spawn_oxigraph(&bin, dir.path(), port);
     let base = format!("http://127.0.0.1:{port}/");
-    if let Err(e) = wait_online(&format!("{base}query"), &mut child, Duration::from_secs(30)) {
-        let _ = child.kill();
-        panic!("oxigraph serve at {base}: {e}");
-    }
+    online_or_panic("oxigraph serve", &format!("{base}query"), &mut child, dir.path());
     Some(Server {
         name: "oxigraph serve",
         url: base,
         child,
         dir,
+        kind: Kind::Oxigraph { bin, port },
     })
 }
 
