@@ -86,13 +86,22 @@ fn a_run_whose_server_is_down_runs_degraded_on_the_kept_rows_and_the_next_run_se
     let down = paper_cup(dir.path(), &url, &journal, &[]);
     let err = String::from_utf8_lossy(&down.stderr);
     assert_eq!(down.status.code(), Some(4), "{}", text(&down));
-    assert_eq!(err.matches("running degraded").count(), 1, "{}", text(&down));
+    assert_eq!(
+        err.matches("running degraded").count(),
+        1,
+        "{}",
+        text(&down)
+    );
     assert!(
         String::from_utf8_lossy(&down.stdout).contains("knowledge:     DEGRADED"),
         "{}",
         text(&down)
     );
-    assert_eq!(steps(&down), steps(&first), "the same rows, the same actions");
+    assert_eq!(
+        steps(&down),
+        steps(&first),
+        "the same rows, the same actions"
+    );
     let kept: usize = err
         .split("learning: ")
         .nth(1)
@@ -170,11 +179,22 @@ fn learned_files_pushed_to_a_server_and_pulled_back_keep_every_count() {
     assert_eq!(scenes(&store), 3.0);
 
     let o = geosem(d)
-        .args(["knowledge", "pull", "--knowledge", &url, "--learned", "fleet.nt"])
+        .args([
+            "knowledge",
+            "pull",
+            "--knowledge",
+            &url,
+            "--learned",
+            "fleet.nt",
+        ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", text(&o));
-    let (a, b, fleet) = (learned(d, "a.nt"), learned(d, "b.nt"), learned(d, "fleet.nt"));
+    let (a, b, fleet) = (
+        learned(d, "a.nt"),
+        learned(d, "b.nt"),
+        learned(d, "fleet.nt"),
+    );
     for (rel, s, o) in [
         (Relation::CoLocatedWith, "Cup", "Bottle"),
         (Relation::CoLocatedWith, "Cup", "Laptop"),
@@ -185,15 +205,29 @@ fn learned_files_pushed_to_a_server_and_pulled_back_keep_every_count() {
         let sum = a.blended(rel, s, o).unwrap().count + b.blended(rel, s, o).unwrap().count;
         let pulled = fleet.blended(rel, s, o).unwrap();
         assert!(sum > 0.0);
-        assert!((pulled.count - sum).abs() < 1e-9, "{rel:?}({s}, {o}): {pulled:?} vs {sum}");
+        assert!(
+            (pulled.count - sum).abs() < 1e-9,
+            "{rel:?}({s}, {o}): {pulled:?} vs {sum}"
+        );
     }
     assert_eq!(fleet.explain("Cup", "Bottle").unwrap().scenes, 3.0);
 
     // A file that exists is not replaced unless told.
     let again = geosem(d)
-        .args(["knowledge", "pull", "--knowledge", &url, "--learned", "fleet.nt"])
+        .args([
+            "knowledge",
+            "pull",
+            "--knowledge",
+            &url,
+            "--learned",
+            "fleet.nt",
+        ])
         .output()
         .unwrap();
     assert_eq!(again.status.code(), Some(1), "{}", text(&again));
-    assert!(String::from_utf8_lossy(&again.stderr).contains("--force"), "{}", text(&again));
+    assert!(
+        String::from_utf8_lossy(&again.stderr).contains("--force"),
+        "{}",
+        text(&again)
+    );
 }

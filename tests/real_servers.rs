@@ -123,7 +123,11 @@ fn paper_cup_on_each_real_server_takes_the_embedded_actions_after_knowledge_push
 /// The scene count a learned file holds.
 fn scenes_in_file(file: &Path) -> f64 {
     let mut k = geosem_knowledge::Knowledge::embedded().unwrap();
-    assert!(k.load_learned(file).unwrap(), "{} not written", file.display());
+    assert!(
+        k.load_learned(file).unwrap(),
+        "{} not written",
+        file.display()
+    );
     k.explain("Cup", "Bottle").unwrap().scenes
 }
 
@@ -204,7 +208,11 @@ fn a_server_killed_mid_episode_degrades_the_run_and_the_next_run_sends_every_upd
             }
             out.push_str(&line);
         }
-        assert_eq!(seen, halfway, "{}: the run ended early:\n{out}", server.name);
+        assert_eq!(
+            seen, halfway,
+            "{}: the run ended early:\n{out}",
+            server.name
+        );
         let signal = |s: &str| {
             let k = Command::new("kill").args([s, &pid]).status().unwrap();
             assert!(k.success(), "kill {s} {pid}");
@@ -221,7 +229,10 @@ fn a_server_killed_mid_episode_degrades_the_run_and_the_next_run_sends_every_upd
             .read_to_string(&mut err)
             .unwrap();
         let status = child.wait().unwrap();
-        let all = format!("{}: status {status:?}\n{out}\n--- stderr\n{err}", server.name);
+        let all = format!(
+            "{}: status {status:?}\n{out}\n--- stderr\n{err}",
+            server.name
+        );
         assert_eq!(status.code(), Some(4), "{all}");
         assert_eq!(err.matches("running degraded").count(), 1, "{all}");
         assert!(out.contains("knowledge:     DEGRADED"), "{all}");
@@ -250,7 +261,13 @@ fn a_server_killed_mid_episode_degrades_the_run_and_the_next_run_sends_every_upd
                 "--no-learn",
             ],
         );
-        assert_eq!(next.status.code(), Some(0), "{}: {}", server.name, text(&next));
+        assert_eq!(
+            next.status.code(),
+            Some(0),
+            "{}: {}",
+            server.name,
+            text(&next)
+        );
         assert!(
             String::from_utf8_lossy(&next.stdout).contains("journal:       sent"),
             "{}: {}",

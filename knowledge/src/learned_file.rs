@@ -25,6 +25,10 @@
 //!   other (a pair is never seen more often than either of its objects, an
 //!   object never more often than there were scenes, ...). An error names
 //!   the file and line.
+//! - **To a server and back.** [`crate::SparqlEndpoint::push_learned`]
+//!   makes a file a robot's graph on a shared server (`geosem knowledge push
+//!   --learned`), [`crate::SparqlEndpoint::pull_learned`] writes the sum over
+//!   a server's learned graphs as a file (`geosem knowledge pull`).
 
 use crate::error::{KnowledgeError, Location};
 use crate::learning::{literal_value, LEARNED_GRAPH, LEARNED_NODE};
@@ -461,7 +465,7 @@ pub fn check_writable(path: &Path) -> Result<(), KnowledgeError> {
     written.map_err(write_error(&probe))
 }
 
-/// What [`SparqlEndpoint::push_learned`] and [`SparqlEndpoint::pull_learned`]
+/// What [`crate::SparqlEndpoint::push_learned`] and [`crate::SparqlEndpoint::pull_learned`]
 /// moved.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]

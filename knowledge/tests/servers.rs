@@ -199,3 +199,64 @@ fn four_concurrent_learners_lose_nothing_and_the_blend_reads_their_sum() {
         );
     }
 }
+
+/// `geosem knowledge push --learned` / `pull` on each real server: two
+/// robots' learned files pushed (one twice), pulled back as one file whose
+/// counts are their sum, at full precision.
+#[test]
+fn learned_files_pushed_and_pulled_back_keep_their_counts_on_each_server() {
+    use geosem_knowledge::Relation;
+    let dir = tempfile::tempdir().unwrap();
+    let file = |name: &str, scenes: &[(&[(&str, f32)], &str)]| {
+        let mut k = Knowledge::embedded().unwrap();
+        for (objects, zone) in scenes {
+            let seen: Vec<(String, f32)> =
+                objects.iter().map(|(c, p)| (c.to_string(), *p)).collect();
+            k.update_relations(&seen, Some(zone)).unwrap();
+        }
+        let path = dir.path().join(name);
+        k.save_learned(&path).unwrap();
+        (path, k)
+    };
+    let (a, ka) = file(
+        "a.nt",
+        &[
+            (&[("Cup", 0.9), ("Bottle", 0.7)], "Kitchen"),
+            (&[("Cup", 4.0 / 9.0), ("Laptop", 1.0)], "Office"),
+        ],
+    );
+    let (b, kb) = file("b.nt", &[(&[("Cup", 0.5), ("Bottle", 1.0)], "Kitchen")]);
+    for server in servers::all() {
+        let robot = |id: &str| {
+            SparqlEndpoint::new(&server.url)
+                .unwrap()
+                .with_robot(id)
+                .unwrap()
+        };
+        robot("a").push_learned(&a).unwrap();
+        robot("b").push_learned(&b).unwrap();
+        let moved = robot("a").push_learned(&a).unwrap();
+        assert_eq!(moved.scenes, 2.0, "{}", server.name);
+        let pulled = dir
+            .path()
+            .join(format!("{}.nt", server.name.replace(' ', "-")));
+        let moved = robot("a").pull_learned(&pulled).unwrap();
+        assert_eq!(moved.scenes, 3.0, "{}", server.name);
+        let mut fleet = Knowledge::embedded().unwrap();
+        fleet.load_learned(&pulled).unwrap();
+        for (rel, s, o) in [
+            (Relation::CoLocatedWith, "Cup", "Bottle"),
+            (Relation::CoLocatedWith, "Cup", "Laptop"),
+            (Relation::LocatedAt, "Cup", "Kitchen"),
+            (Relation::LocatedAt, "Cup", "Office"),
+        ] {
+            let sum = ka.blended(rel, s, o).unwrap().count + kb.blended(rel, s, o).unwrap().count;
+            let got = fleet.blended(rel, s, o).unwrap().count;
+            assert!(
+                (got - sum).abs() < 1e-9,
+                "{}: {rel:?}({s}, {o}) = {got}, expected {sum}",
+                server.name
+            );
+        }
+    }
+}

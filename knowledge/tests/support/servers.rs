@@ -71,7 +71,12 @@ impl Server {
             }
             Kind::Oxigraph { bin, port } => {
                 let mut child = spawn_oxigraph(bin, self.dir.path(), *port);
-                online_or_panic(self.name, &format!("{}query", self.url), &mut child, self.dir.path());
+                online_or_panic(
+                    self.name,
+                    &format!("{}query", self.url),
+                    &mut child,
+                    self.dir.path(),
+                );
                 child
             }
         };
@@ -251,7 +256,12 @@ pub fn oxigraph() -> Option<Server> {
 pub fn oxigraph_in(bin: PathBuf, dir: tempfile::TempDir, port: u16) -> Option<Server> {
     let mut child = spawn_oxigraph(&bin, dir.path(), port);
     let base = format!("http://127.0.0.1:{port}/");
-    online_or_panic("oxigraph serve", &format!("{base}query"), &mut child, dir.path());
+    online_or_panic(
+        "oxigraph serve",
+        &format!("{base}query"),
+        &mut child,
+        dir.path(),
+    );
     Some(Server {
         name: "oxigraph serve",
         url: base,
