@@ -1,7 +1,8 @@
 //! The workload of the decision bench and the `decision_latency` example
 //! (both include this file): 50 detections of 10 classes across the view and
-//! an engine whose GeoSem map is a 45 x 45 grid of travelled links (2,025
-//! cells). `NO_LEARN=1` turns online learning off.
+//! an engine whose GeoSem map is a square grid of travelled links (45 x 45,
+//! 2,025 cells, unless a side is given). `NO_LEARN=1` turns online learning
+//! off.
 
 use geosem_engine::{BBox, Detection, Engine, FreeSpace, Observation};
 
@@ -18,8 +19,8 @@ const CLASSES: [&str; 10] = [
     "Fridge",
 ];
 
-/// Side of the map's grid of cells.
-const SIDE: i32 = 45;
+/// Side of the default map's grid of cells.
+pub const SIDE: i32 = 45;
 
 /// One frame: 50 detections, free space in the three default areas.
 pub fn observation() -> Observation {
@@ -44,18 +45,24 @@ pub fn observation() -> Observation {
 }
 
 /// The embedded defaults looking for a cup, on the 2,025-cell map.
+#[allow(dead_code)]
 pub fn engine_with_map() -> Engine {
+    engine_with_side(SIDE)
+}
+
+/// The embedded defaults looking for a cup, on a `side` x `side` map.
+pub fn engine_with_side(side: i32) -> Engine {
     let mut engine = Engine::with_defaults("Cup").expect("embedded defaults load");
     if std::env::var_os("NO_LEARN").is_some() {
         engine.set_learn_online(false);
     }
     let map = engine.map_mut();
-    for y in 0..SIDE {
-        for x in 0..SIDE {
-            if x + 1 < SIDE {
+    for y in 0..side {
+        for x in 0..side {
+            if x + 1 < side {
                 map.add_edge((x, y), (x + 1, y));
             }
-            if y + 1 < SIDE {
+            if y + 1 < side {
                 map.add_edge((x, y), (x, y + 1));
             }
         }
