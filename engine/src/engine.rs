@@ -3,7 +3,10 @@
 //! decision with its explanation.
 
 use crate::config::EngineConfig;
-use crate::facts::{evaluate, AreaDetection, Candidate, FactError, KnowledgeRows, Snapshot};
+use crate::facts::{
+    evaluate, evaluate_prepared, AreaDetection, Candidate, FactError, KnowledgeRows,
+    PreparedKnowledge, Snapshot,
+};
 use crate::grid::{ExplorePlan, FloorGrid, State};
 use crate::learner::Learner;
 use crate::map::{GeoSemMap, Plan};
@@ -260,12 +263,11 @@ pub struct Engine {
     /// the dead-reckoned one after the last action is applied.
     measured: Option<Pose>,
     #[allow(clippy::type_complexity)]
-    distance_cache: std::cell::RefCell<
-        Option<(
-            (i32, i32, usize),
-            std::sync::Arc<HashMap<(i32, i32), usize>>,
-        )>,
-    >,
+    distance_cache:
+        std::cell::RefCell<Option<((i32, i32, usize), std::sync::Arc<crate::map::Distances>)>>,
+    /// `rows` converted for the rules once (none: not yet, or the rows
+    /// changed).
+    prepared: Option<PreparedKnowledge>,
 }
 
 impl Engine {
@@ -329,6 +331,7 @@ impl Engine {
             learning_error: None,
             measured: None,
             distance_cache: Default::default(),
+            prepared: None,
         })
     }
 
@@ -417,6 +420,7 @@ impl Engine {
     pub fn refresh_knowledge(&mut self) -> Result<(), EngineError> {
         self.rows = self.queries.rows_for(&self.knowledge, &self.target)?;
         self.sizes = apparent_sizes(&self.config, &self.rows);
+        self.prepared = None;
         Ok(())
     }
 
@@ -424,6 +428,7 @@ impl Engine {
     pub fn set_knowledge_rows(&mut self, rows: KnowledgeRows) {
         self.sizes = apparent_sizes(&self.config, &rows);
         self.rows = rows;
+        self.prepared = None;
     }
     pub fn knowledge_rows(&self) -> &KnowledgeRows {
         &self.rows
@@ -581,7 +586,13 @@ impl Engine {
             .state_visits
             .entry((pose.x, pose.y, pose.heading))
             .or_insert(0) += 1;
-        let eval = evaluate(&snap, &self.rows, &self.config.params)?;
+        if self.prepared.is_none() {
+            self.prepared = Some(PreparedKnowledge::new(&self.rows)?);
+        }
+        let eval = match &self.prepared {
+            Some(k) => evaluate_prepared(&snap, k, &self.config.params)?,
+            None => evaluate(&snap, &self.rows, &self.config.params)?,
+        };
         let winner = eval.winner().cloned().ok_or(EngineError::NoCandidate)?;
         self.remember_worth(&snap.detections, floor, &eval);
 
@@ -735,7 +746,7 @@ impl Engine {
         let backtrack_candidates = frontier
             .iter()
             .filter_map(|&(at, h, score)| {
-                let len = *dist.get(&at)? as i64;
+                let len = dist.get(at)? as i64;
                 Some((at.0 as i64, at.1 as i64, h as i64, score, len))
             })
             .collect();
@@ -1095,7 +1106,7 @@ impl Engine {
 
     /// Path lengths from here over the travelled graph, cached: they change
     /// only when the robot moves or a new move is recorded, not on turns.
-    fn distances(&self) -> std::sync::Arc<HashMap<(i32, i32), usize>> {
+    fn distances(&self) -> std::sync::Arc<crate::map::Distances> {
         let p = self.map.pose();
         let key = (p.x, p.y, self.map.link_count());
         let mut cache = self.distance_cache.borrow_mut();

@@ -10,6 +10,12 @@
 //! The grid and the search's tables are dense arrays, not hash maps: a
 //! search touches every known state, and hashing each of them made the
 //! slowest decisions of an episode take over 10 ms.
+//!
+//! A search for a frontier that finds none has looked at every state it can
+//! reach; until the grid changes, a search from any of those states finds
+//! none either (unless the first one's start is a frontier itself), so it is
+//! not run again. Once the reachable floor is used up, that was two full
+//! searches (28-31 thousand states) on every decision.
 
 use crate::types::{Action, Pose};
 use std::cell::RefCell;
@@ -62,7 +68,7 @@ enum CellState {
 /// A 2-D array over integer coordinates that grows to hold what is
 /// written; reads outside it give `T::default()`.
 #[derive(Debug, Clone, Default)]
-struct Dense<T> {
+pub(crate) struct Dense<T> {
     x0: i32,
     y0: i32,
     w: i32,
@@ -71,18 +77,18 @@ struct Dense<T> {
 }
 
 impl<T: Copy + Default> Dense<T> {
-    fn index(&self, c: (i32, i32)) -> Option<usize> {
+    pub(crate) fn index(&self, c: (i32, i32)) -> Option<usize> {
         // Wide: any i32 coordinate is asked about, far ones included.
         let (i, j) = (c.0 as i64 - self.x0 as i64, c.1 as i64 - self.y0 as i64);
         let (w, h) = (self.w as i64, self.h as i64);
         (i >= 0 && j >= 0 && i < w && j < h).then(|| (j * w + i) as usize)
     }
 
-    fn get(&self, c: (i32, i32)) -> T {
+    pub(crate) fn get(&self, c: (i32, i32)) -> T {
         self.index(c).map_or_else(T::default, |k| self.data[k])
     }
 
-    fn get_mut(&mut self, c: (i32, i32)) -> &mut T {
+    pub(crate) fn get_mut(&mut self, c: (i32, i32)) -> &mut T {
         if self.index(c).is_none() {
             self.grow_to(c);
         }
@@ -92,6 +98,12 @@ impl<T: Copy + Default> Dense<T> {
 
     fn is_empty(&self) -> bool {
         self.data.is_empty()
+    }
+
+    /// The covered range `(x0, y0, width, height)` and the values row by
+    /// row (`y` outer): for searches that step over the array itself.
+    pub(crate) fn raw(&self) -> ((i32, i32, i32, i32), &[T]) {
+        ((self.x0, self.y0, self.w, self.h), &self.data)
     }
 
     /// The covered range `(x0, y0, x1, y1)`, ends exclusive.
@@ -147,7 +159,28 @@ pub struct FloorGrid {
     /// Frontier states reached (or given up): not goals again.
     done: HashSet<State>,
     scratch: RefCell<Scratch>,
+    /// Bumped whenever anything a search reads changes: a cell's state, a
+    /// visited node, a blocked move, a reached frontier.
+    version: u64,
+    /// Frontier searches that found nothing, at `version`.
+    exhausted: RefCell<Vec<Exhausted>>,
 }
+
+/// A frontier search that found none: what it was and which states it
+/// reached (all of them, none a goal but maybe its start).
+#[derive(Debug, Clone)]
+struct Exhausted {
+    version: u64,
+    /// Radius (bits), turn and move milliseconds.
+    key: (u64, u64, u64),
+    domain: (i32, i32, i32, i32),
+    start: State,
+    /// Bit per state of the domain (node-major, heading-minor).
+    reached: Vec<u64>,
+}
+
+/// Searches that found nothing remembered at once (per radius and costs).
+const MAX_EXHAUSTED: usize = 4;
 
 impl FloorGrid {
     /// A grid for a lattice of `headings` and `step_m`, for a robot of
@@ -165,6 +198,8 @@ impl FloorGrid {
             visited,
             done: HashSet::new(),
             scratch: RefCell::default(),
+            version: 0,
+            exhausted: RefCell::default(),
         }
     }
 
@@ -199,14 +234,22 @@ impl FloorGrid {
 
     /// The robot is at `pose` (after the last move).
     pub fn arrive(&mut self, pose: Pose) {
-        *self.visited.get_mut((pose.x, pose.y)) = true;
+        let v = self.visited.get_mut((pose.x, pose.y));
+        if !*v {
+            *v = true;
+            self.version += 1;
+        }
     }
 
     /// A forward move from `from` at `heading` was blocked.
     pub fn block(&mut self, from: Pose) {
         let (dx, dy) = self.delta(from.heading);
-        self.blocked
-            .insert(((from.x, from.y), (from.x + dx, from.y + dy)));
+        if self
+            .blocked
+            .insert(((from.x, from.y), (from.x + dx, from.y + dy)))
+        {
+            self.version += 1;
+        }
     }
 
     /// Cast the floor boundary of each image column (metres along the
@@ -249,17 +292,26 @@ impl FloorGrid {
         occ_cells.sort_unstable();
         occ_cells.dedup();
         for c in free_cells {
-            let e = self.cells.get_mut(c);
-            e.0 = e.0.saturating_add(1);
+            self.hit(c, 1, 0);
         }
         for c in occ_cells {
-            let e = self.cells.get_mut(c);
-            e.1 = e.1.saturating_add(1);
+            self.hit(c, 0, 1);
         }
         // The robot stands here: its cell is floor.
         let c = self.cell_of(px, py);
+        self.hit(c, 2, 0);
+    }
+
+    /// Count `floor` and `obstacle` hits in cell `c`; a new state for it is
+    /// a new grid for the searches.
+    fn hit(&mut self, c: (i32, i32), floor: u16, obstacle: u16) {
+        let before = self.state_of(c);
         let e = self.cells.get_mut(c);
-        e.0 = e.0.saturating_add(2);
+        e.0 = e.0.saturating_add(floor);
+        e.1 = e.1.saturating_add(obstacle);
+        if self.state_of(c) != before {
+            self.version += 1;
+        }
     }
 
     /// Known floor at a lattice node with no obstacle within the robot's radius.
@@ -308,13 +360,14 @@ impl FloorGrid {
     /// ahead and still unknown is no floor the camera can see from there
     /// (an obstacle in its blind zone).
     pub fn done(&mut self, goal: State) {
-        self.done.insert(goal);
+        if self.done.insert(goal) {
+            self.version += 1;
+        }
         if self.still_frontier(goal) {
             let (dx, dy) = self.delta(goal.2);
             let (ax, ay) = self.node_xy((goal.0 + dx, goal.1 + dy));
             let c = self.cell_of(ax, ay);
-            let e = self.cells.get_mut(c);
-            e.1 = e.1.saturating_add(1);
+            self.hit(c, 0, 1);
         }
     }
 
@@ -345,8 +398,65 @@ impl FloorGrid {
             horizon_s,
             worth: score,
         };
-        self.search(pose, self.radius, turn_s, move_s, goal, choice)
-            .or_else(|| self.search(pose, self.radius * TIGHT, turn_s, move_s, goal, choice))
+        self.frontier_search(pose, self.radius, turn_s, move_s, goal, choice)
+            .or_else(|| {
+                self.frontier_search(pose, self.radius * TIGHT, turn_s, move_s, goal, choice)
+            })
+    }
+
+    /// [`FloorGrid::search`] for a frontier (`goal`: the frontier goal of
+    /// [`FloorGrid::plan_weighed`], which depends on the grid alone), not
+    /// run when a remembered one that found nothing reached `pose` in the
+    /// same grid: every state reachable from `pose` was looked at then.
+    fn frontier_search(
+        &self,
+        pose: Pose,
+        radius: f64,
+        turn_s: f64,
+        move_s: f64,
+        goal: impl Fn(State) -> bool + Copy,
+        choice: Choice<impl Fn(State) -> f64 + Copy>,
+    ) -> Option<ExplorePlan> {
+        let ms = |s: f64| (s * 1000.0).round() as u64;
+        let key = (radius.to_bits(), ms(turn_s), ms(move_s));
+        let start: State = (pose.x, pose.y, pose.heading);
+        let domain = self.node_domain();
+        let known = self.exhausted.borrow().iter().any(|e| {
+            e.version == self.version
+                && e.key == key
+                && e.domain == domain
+                && state_index(domain, self.headings, start)
+                    .is_some_and(|k| e.reached[k / 64] & (1 << (k % 64)) != 0)
+                // Its start was never asked whether it is a goal.
+                && (e.start == start || !goal(e.start))
+        });
+        if known {
+            return None;
+        }
+        let (plan, complete) = self.search_full(pose, radius, turn_s, move_s, goal, choice);
+        if plan.is_none() && complete {
+            let t = self.scratch.borrow();
+            let states = t.states(domain, self.headings);
+            let mut reached = vec![0u64; states.div_ceil(64)];
+            for (k, bit) in (0..states).map(|k| (k, t.best(k).is_some())) {
+                if bit {
+                    reached[k / 64] |= 1 << (k % 64);
+                }
+            }
+            let mut ex = self.exhausted.borrow_mut();
+            ex.retain(|e| e.version == self.version && e.key != key);
+            if ex.len() >= MAX_EXHAUSTED {
+                ex.remove(0);
+            }
+            ex.push(Exhausted {
+                version: self.version,
+                key,
+                domain,
+                start,
+                reached,
+            });
+        }
+        plan
     }
 
     /// The cheapest way from `pose` to a state within `reach_m` of the point
@@ -378,6 +488,9 @@ impl FloorGrid {
     pub fn reopen(&mut self) -> bool {
         let any = !self.done.is_empty();
         self.done.clear();
+        if any {
+            self.version += 1;
+        }
         any
     }
 
@@ -419,6 +532,22 @@ impl FloorGrid {
         is_goal: impl Fn(State) -> bool + Copy,
         choice: Choice<impl Fn(State) -> f64 + Copy>,
     ) -> Option<ExplorePlan> {
+        self.search_full(pose, radius, turn_s, move_s, is_goal, choice)
+            .0
+    }
+
+    /// [`FloorGrid::search`], and whether it looked at every state it
+    /// could reach (it was not cut at [`MAX_EXPANDED`] or by the goal's
+    /// worth): the scratch tables then hold exactly those.
+    fn search_full(
+        &self,
+        pose: Pose,
+        radius: f64,
+        turn_s: f64,
+        move_s: f64,
+        is_goal: impl Fn(State) -> bool + Copy,
+        choice: Choice<impl Fn(State) -> f64 + Copy>,
+    ) -> (Option<ExplorePlan>, bool) {
         let n = self.headings;
         let start: State = (pose.x, pose.y, pose.heading);
         let (x0, y0, x1, y1) = self.node_domain();
@@ -430,7 +559,9 @@ impl FloorGrid {
         let index = |st: State| node((st.0, st.1)).map(|k| k * n as usize + st.2 as usize);
         let mut tables = self.scratch.borrow_mut();
         let t = tables.begin((w * h) as usize, n as usize);
-        let start_index = index(start)?;
+        let Some(start_index) = index(start) else {
+            return (None, false);
+        };
         t.set_best(start_index, 0, None);
         let mut heap = BinaryHeap::new();
         heap.push(Reverse((0u64, start)));
@@ -439,9 +570,11 @@ impl FloorGrid {
         // The best goal so far: (cost less worth in seconds, state, cost).
         let mut chosen: Option<(f64, State, u64)> = None;
         let mut expanded = 0usize;
+        let mut complete = true;
         while let Some(Reverse((cost, st))) = heap.pop() {
             // No goal this far can be worth enough to beat the best.
             if chosen.is_some_and(|(score, _, _)| cost as f64 / 1000.0 > score + horizon) {
+                complete = false;
                 break;
             }
             let k = index(st).expect("queued states are in the domain");
@@ -450,6 +583,7 @@ impl FloorGrid {
             }
             expanded += 1;
             if expanded > MAX_EXPANDED {
+                complete = false;
                 break;
             }
             if st != start && is_goal(st) {
@@ -459,6 +593,7 @@ impl FloorGrid {
                     chosen = Some((score, st, cost));
                 }
                 if horizon == 0.0 {
+                    complete = false;
                     break;
                 }
                 continue;
@@ -494,20 +629,25 @@ impl FloorGrid {
                 }
             }
         }
-        let (_, goal, cost) = chosen?;
+        let Some((_, goal, cost)) = chosen else {
+            return (None, complete);
+        };
         let mut actions = Vec::new();
         let mut cur = goal;
         while cur != start {
-            let (p, a) = t.prev(index(cur)?)?;
+            let Some((p, a)) = index(cur).and_then(|k| t.prev(k)) else {
+                return (None, false);
+            };
             actions.push(a);
             cur = p;
         }
         actions.reverse();
-        Some(ExplorePlan {
+        let plan = ExplorePlan {
             steps: actions.into(),
             goal,
             cost: cost as f64 / 1000.0,
-        })
+        };
+        (Some(plan), complete)
     }
 }
 
@@ -517,6 +657,15 @@ impl FloorGrid {
 struct Choice<W> {
     horizon_s: f64,
     worth: W,
+}
+
+/// The index of state `st` in a search over `domain`, as the search's own.
+fn state_index(domain: (i32, i32, i32, i32), headings: u8, st: State) -> Option<usize> {
+    let (x0, y0, x1, y1) = domain;
+    let (w, h) = (x1 - x0, y1 - y0);
+    let (i, j) = (st.0 - x0, st.1 - y0);
+    (i >= 0 && j >= 0 && i < w && j < h && st.2 < headings)
+        .then(|| (j * w + i) as usize * headings as usize + st.2 as usize)
 }
 
 impl Choice<fn(State) -> f64> {
@@ -561,6 +710,12 @@ impl Scratch {
             self.node_ok.resize(nodes, false);
         }
         self
+    }
+
+    /// How many states a search over `domain` (as [`FloorGrid::node_domain`]) has.
+    fn states(&self, domain: (i32, i32, i32, i32), headings: u8) -> usize {
+        let (x0, y0, x1, y1) = domain;
+        ((x1 - x0) * (y1 - y0)) as usize * headings as usize
     }
 
     fn best(&self, k: usize) -> Option<u64> {
@@ -667,6 +822,54 @@ mod tests {
             .plan_weighed(pose(0, 0, 0), 0.5, 0.5, other(0.2), 0.2)
             .unwrap();
         assert_eq!(p, nearest);
+    }
+
+    /// The same grid with no search remembered.
+    fn forgetful(g: &FloorGrid) -> FloorGrid {
+        let f = g.clone();
+        f.exhausted.borrow_mut().clear();
+        f
+    }
+
+    #[test]
+    fn a_remembered_fruitless_search_answers_as_a_new_search_would() {
+        let mut g = scanned();
+        // Reach every frontier until none is left.
+        let mut reached = 0;
+        while let Some(p) = g.plan(pose(0, 0, 0), 0.5, 0.5) {
+            g.done(p.goal);
+            reached += 1;
+            assert!(reached < 10_000, "frontiers do not run out");
+        }
+        assert!(reached > 0);
+        assert!(!g.exhausted.borrow().is_empty(), "the fruitless search is kept");
+        // From every state it reached, and others: what a new search says.
+        for x in -3..=3 {
+            for y in -3..=3 {
+                for h in 0..8 {
+                    let at = pose(x, y, h);
+                    assert_eq!(
+                        g.plan_weighed(at, 0.5, 0.5, |_| 0.0, 0.0),
+                        forgetful(&g).plan_weighed(at, 0.5, 0.5, |_| 0.0, 0.0),
+                        "{at:?}"
+                    );
+                }
+            }
+        }
+        // New floor seen: the grid changed, the frontier is found again.
+        g.integrate(pose(0, 0, 0), &[f32::INFINITY; 80], 70.0, 0.7);
+        let p = g.plan(pose(0, 0, 4), 0.5, 0.5);
+        assert!(p.is_some());
+        assert_eq!(p, forgetful(&g).plan(pose(0, 0, 4), 0.5, 0.5));
+        // Reopened frontiers are goals again.
+        while let Some(p) = g.plan(pose(0, 0, 0), 0.5, 0.5) {
+            g.done(p.goal);
+        }
+        assert!(g.reopen());
+        assert_eq!(
+            g.plan(pose(0, 0, 0), 0.5, 0.5),
+            forgetful(&g).plan(pose(0, 0, 0), 0.5, 0.5)
+        );
     }
 
     #[test]

@@ -5,9 +5,16 @@
 //! answers the questions the rules ask of it: is the scan here full, which
 //! visited places still have promising headings to backtrack to, how to get
 //! there along the path already travelled, and how to go around an obstacle.
+//!
+//! What a decision asks of the map costs what changed, not the map's size:
+//! the cells sit in a dense array over the lattice (the travelled graph's
+//! breadth-first search steps over it without hashing), the frontier is a
+//! set kept up to date as cells change, and "a fully scanned location
+//! nearby" looks only at the locations within the radius.
 
+use crate::grid::Dense;
 use crate::types::{Action, Outcome, Pose};
-use std::collections::{BTreeMap, HashMap, HashSet, VecDeque};
+use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet, VecDeque};
 
 /// The eight lattice neighbours, counter-clockwise from +x (heading order).
 pub(crate) const EIGHT: [(i32, i32); 8] = [
@@ -62,16 +69,75 @@ impl Plan {
     pub const KINDS: [&'static str; 2] = [Plan::BYPASS, Plan::BACKTRACK];
 }
 
+/// One lattice location of the dense array: 1 + the index of its cell
+/// (0: no cell), and the cell's link bits (the graph searches walk on).
+#[derive(Debug, Clone, Copy, Default)]
+struct Slot {
+    cell: u32,
+    links: u8,
+    /// Listed in `GeoSemMap::full`.
+    full: bool,
+}
+
+/// Path lengths (in moves) over the travelled graph from one location
+/// ([`GeoSemMap::distances`]): a dense array over the lattice.
+#[derive(Debug, Clone, Default)]
+pub struct Distances {
+    start: (i32, i32),
+    /// `(x0, y0, width, height)` of `dist`.
+    area: (i32, i32, i32, i32),
+    /// Per location, row by row; `u32::MAX`: not reachable.
+    dist: Vec<u32>,
+    reached: usize,
+}
+
+impl Distances {
+    /// The path length to `at`, `None` when it is not reachable.
+    pub fn get(&self, at: (i32, i32)) -> Option<usize> {
+        if at == self.start {
+            return Some(0);
+        }
+        let (x0, y0, w, h) = self.area;
+        let (i, j) = (at.0 as i64 - x0 as i64, at.1 as i64 - y0 as i64);
+        if i < 0 || j < 0 || i >= w as i64 || j >= h as i64 {
+            return None;
+        }
+        match self.dist[(j * w as i64 + i) as usize] {
+            u32::MAX => None,
+            d => Some(d as usize),
+        }
+    }
+
+    /// How many locations are reachable (the start included).
+    pub fn len(&self) -> usize {
+        self.reached
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.reached == 0
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct GeoSemMap {
     headings: u8,
     step_m: f64,
     pose: Pose,
-    cells: HashMap<(i32, i32), Cell>,
+    /// The cells in the order they were made, and their locations.
+    cells: Vec<Cell>,
+    at: Vec<(i32, i32)>,
+    /// The lattice: which cell is where, and its links.
+    slots: Dense<Slot>,
     /// Moves that worked, counted both ways (the graph itself is the
     /// cells' link bits): a key for caches of searches over the graph.
     link_count: usize,
     path: Vec<Pose>,
+    /// The (location, heading) pairs that are frontiers at any clearance
+    /// (see [`GeoSemMap::frontier`]), in the order `frontier` gives them;
+    /// updated whenever a cell changes.
+    open: BTreeSet<((i32, i32), u8)>,
+    /// The fully scanned locations, in the order they became so.
+    full: Vec<(i32, i32)>,
 }
 
 impl GeoSemMap {
@@ -84,15 +150,20 @@ impl GeoSemMap {
                 y: 0,
                 heading: 0,
             },
-            cells: HashMap::new(),
+            cells: Vec::new(),
+            at: Vec::new(),
+            slots: Dense::default(),
             link_count: 0,
             path: vec![Pose {
                 x: 0,
                 y: 0,
                 heading: 0,
             }],
+            open: BTreeSet::new(),
+            full: Vec::new(),
         };
         m.cell_mut((0, 0)).visits = 1;
+        m.refresh_around((0, 0));
         m
     }
 
@@ -110,10 +181,17 @@ impl GeoSemMap {
         &self.path
     }
     pub fn cells(&self) -> impl Iterator<Item = (&(i32, i32), &Cell)> {
-        self.cells.iter()
+        self.at.iter().zip(self.cells.iter())
     }
     pub fn cell(&self, at: (i32, i32)) -> Option<&Cell> {
-        self.cells.get(&at)
+        self.index(at).map(|k| &self.cells[k])
+    }
+
+    fn index(&self, at: (i32, i32)) -> Option<usize> {
+        match self.slots.get(at).cell {
+            0 => None,
+            k => Some(k as usize - 1),
+        }
     }
     pub fn len(&self) -> usize {
         self.cells.len()
@@ -123,12 +201,73 @@ impl GeoSemMap {
     }
 
     fn cell_mut(&mut self, at: (i32, i32)) -> &mut Cell {
-        let n = self.headings as usize;
-        self.cells.entry(at).or_insert_with(|| Cell {
-            heading_score: vec![0.0; n],
-            heading_free: vec![f64::NAN; n],
-            ..Cell::default()
-        })
+        let k = match self.index(at) {
+            Some(k) => k,
+            None => {
+                let n = self.headings as usize;
+                self.cells.push(Cell {
+                    heading_score: vec![0.0; n],
+                    heading_free: vec![f64::NAN; n],
+                    ..Cell::default()
+                });
+                self.at.push(at);
+                let k = self.cells.len() - 1;
+                self.slots.get_mut(at).cell = k as u32 + 1;
+                k
+            }
+        };
+        &mut self.cells[k]
+    }
+
+    /// Whether `(at, h)` is a frontier at some clearance: seen from a
+    /// visited location with a free-space reading, not blocked, not
+    /// taken, toward a location not visited.
+    fn is_open(&self, at: (i32, i32), h: u8) -> bool {
+        let Some(c) = self.cell(at) else {
+            return false;
+        };
+        let bit = 1u16 << h;
+        if c.visits == 0 || c.seen & bit == 0 || c.blocked & bit != 0 || c.taken & bit != 0 {
+            return false;
+        }
+        // NaN (never looked that way) is not free.
+        if c.heading_free[h as usize].is_nan() {
+            return false;
+        }
+        let (dx, dy) = self.delta(h);
+        !self.visited((at.0 + dx, at.1 + dy))
+    }
+
+    /// Bring the frontier pairs and the scanned list of `at` up to date.
+    fn refresh(&mut self, at: (i32, i32)) {
+        for h in 0..self.headings {
+            if self.is_open(at, h) {
+                self.open.insert((at, h));
+            } else {
+                self.open.remove(&(at, h));
+            }
+        }
+        let full = (1u32 << self.headings) - 1;
+        if let Some(k) = self.index(at) {
+            let c = &self.cells[k];
+            // Listed once: seen bits are never cleared.
+            if (c.seen as u32 & full) == full && !self.slots.get(at).full {
+                self.slots.get_mut(at).full = true;
+                self.full.push(at);
+            }
+        }
+    }
+
+    /// [`GeoSemMap::refresh`] `at` and its eight neighbours (whose pairs
+    /// toward `at` change when it becomes visited).
+    fn refresh_around(&mut self, at: (i32, i32)) {
+        self.refresh(at);
+        for (dx, dy) in EIGHT {
+            let n = (at.0 + dx, at.1 + dy);
+            if self.index(n).is_some() {
+                self.refresh(n);
+            }
+        }
     }
 
     /// Lattice offset of one forward step at `heading`.
@@ -174,6 +313,7 @@ impl GeoSemMap {
                     (p.heading + h / 2) % h
                 };
                 self.cell_mut(here).blocked |= 1 << dir;
+                self.refresh(here);
             }
             (Action::Forward | Action::Backward, Outcome::Moved) => {
                 let dir = if action == Action::Forward {
@@ -186,6 +326,8 @@ impl GeoSemMap {
                 self.cell_mut(here).taken |= 1 << dir;
                 self.link(here, next);
                 self.cell_mut(next).visits += 1;
+                self.refresh(here);
+                self.refresh_around(next);
                 self.pose.x = next.0;
                 self.pose.y = next.1;
             }
@@ -208,6 +350,7 @@ impl GeoSemMap {
         }
         if (pose.x, pose.y) != (self.pose.x, self.pose.y) {
             self.cell_mut((pose.x, pose.y)).visits += 1;
+            self.refresh_around((pose.x, pose.y));
         }
         self.pose = pose;
         self.path.push(pose);
@@ -229,6 +372,7 @@ impl GeoSemMap {
                 *e = *conf;
             }
         }
+        self.refresh((p.x, p.y));
     }
 
     pub fn record_landmark(&mut self, landmark: f64, semantic: f64) {
@@ -244,19 +388,32 @@ impl GeoSemMap {
         let p = self.pose;
         let full = (1u32 << self.headings) - 1;
         let seen = self
-            .cells
-            .get(&(p.x, p.y))
+            .cell((p.x, p.y))
             .map_or(0, |c| c.seen.count_ones()) as i64;
         let r = radius_m / self.step_m;
-        let nearby = self.cells.iter().any(|(&(x, y), c)| {
+        let within = |(x, y): (i32, i32)| {
             let d = (((x - p.x) as f64).powi(2) + ((y - p.y) as f64).powi(2)).sqrt();
-            d <= r && (c.seen as u32 & full) == full
-        });
+            d <= r
+        };
+        let is_full = |at: (i32, i32)| self.cell(at).is_some_and(|c| (c.seen as u32 & full) == full);
+        // The locations within the radius, or the scanned ones when they
+        // are fewer: the same answer.
+        let k = if r.is_finite() && r >= 0.0 && r < 1.0e4 {
+            Some(r.floor() as i32)
+        } else {
+            None
+        };
+        let nearby = match k {
+            Some(k) if ((2 * k as i64 + 1).pow(2) as usize) < self.full.len() => (-k..=k)
+                .flat_map(|dx| (-k..=k).map(move |dy| (p.x + dx, p.y + dy)))
+                .any(|at| within(at) && is_full(at)),
+            _ => self.full.iter().any(|&at| within(at)),
+        };
         (seen, self.headings as i64, nearby as i64)
     }
 
     pub fn visited(&self, at: (i32, i32)) -> bool {
-        self.cells.get(&at).is_some_and(|c| c.visits > 0)
+        self.cell(at).is_some_and(|c| c.visits > 0)
     }
 
     /// The unvisited part of the locations along a ray from the current
@@ -295,31 +452,16 @@ impl GeoSemMap {
 
     /// Unexplored (location, heading) pairs: seen with free space ahead, not
     /// blocked, leading to a location not visited yet.
+    /// In order of location, then heading.
     pub fn frontier(&self, min_free: f64) -> Vec<((i32, i32), u8, f64)> {
-        let mut out = Vec::new();
-        for (&at, c) in &self.cells {
-            if c.visits == 0 {
-                continue;
-            }
-            for h in 0..self.headings {
-                let bit = 1u16 << h;
-                if c.seen & bit == 0 || c.blocked & bit != 0 || c.taken & bit != 0 {
-                    continue;
-                }
+        self.open
+            .iter()
+            .filter_map(|&(at, h)| {
+                let c = self.cell(at)?;
                 let free = c.heading_free[h as usize];
-                // NaN (never looked that way) is not free.
-                if free.is_nan() || free < min_free {
-                    continue;
-                }
-                let (dx, dy) = self.delta(h);
-                if self.visited((at.0 + dx, at.1 + dy)) {
-                    continue;
-                }
-                out.push((at, h, c.heading_score[h as usize]));
-            }
-        }
-        out.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.cmp(&b.1)));
-        out
+                (!(free < min_free)).then(|| (at, h, c.heading_score[h as usize]))
+            })
+            .collect()
     }
 
     /// Shortest path over moves already made, from the current location.
@@ -339,7 +481,7 @@ impl GeoSemMap {
                 path.reverse();
                 return Some(path);
             }
-            let links = self.cells.get(&at).map_or(0, |c| c.links);
+            let links = self.cell(at).map_or(0, |c| c.links);
             for (k, (dx, dy)) in EIGHT.iter().enumerate() {
                 let next = (at.0 + dx, at.1 + dy);
                 if links & (1 << k) != 0 && seen.insert(next) {
@@ -353,19 +495,15 @@ impl GeoSemMap {
 
     /// The path to `goal` read off a distance map: from the goal, step to a
     /// linked neighbour one move nearer, until the start.
-    fn path_from_distances(
-        &self,
-        dist: &HashMap<(i32, i32), usize>,
-        goal: (i32, i32),
-    ) -> Option<Vec<(i32, i32)>> {
+    fn path_from_distances(&self, dist: &Distances, goal: (i32, i32)) -> Option<Vec<(i32, i32)>> {
         let mut cur = goal;
-        let mut d = *dist.get(&goal)?;
+        let mut d = dist.get(goal)?;
         let mut path = vec![goal];
         while d > 0 {
-            let links = self.cells.get(&cur).map_or(0, |c| c.links);
+            let links = self.cell(cur).map_or(0, |c| c.links);
             let prev = EIGHT.iter().enumerate().find_map(|(k, (dx, dy))| {
                 let n = (cur.0 + dx, cur.1 + dy);
-                (links & (1 << k) != 0 && dist.get(&n) == Some(&(d - 1))).then_some(n)
+                (links & (1 << k) != 0 && dist.get(n) == Some(d - 1)).then_some(n)
             })?;
             path.push(prev);
             cur = prev;
@@ -376,26 +514,43 @@ impl GeoSemMap {
     }
 
     /// Path lengths (in moves) over the travelled graph from the current
-    /// location to every location reachable on it: one breadth-first search.
-    pub fn distances(&self) -> HashMap<(i32, i32), usize> {
+    /// location to every location reachable on it: one breadth-first search
+    /// over the dense lattice (a link always leads to a location in it).
+    pub fn distances(&self) -> Distances {
         let start = (self.pose.x, self.pose.y);
-        let mut dist = HashMap::with_capacity(self.cells.len());
-        dist.insert(start, 0usize);
-        let mut queue = VecDeque::from([(start, 0usize)]);
-        while let Some((at, d)) = queue.pop_front() {
-            let links = self.cells.get(&at).map_or(0, |c| c.links);
-            for (k, (dx, dy)) in EIGHT.iter().enumerate() {
+        let ((x0, y0, w, h), slots) = self.slots.raw();
+        let mut out = Distances {
+            start,
+            area: (x0, y0, w, h),
+            dist: vec![u32::MAX; slots.len()],
+            reached: 1,
+        };
+        let Some(s) = self.slots.index(start) else {
+            return out;
+        };
+        let step: [isize; 8] = EIGHT.map(|(dx, dy)| dx as isize + dy as isize * w as isize);
+        out.dist[s] = 0;
+        let mut queue = Vec::with_capacity(self.cells.len());
+        queue.push(s);
+        let mut head = 0;
+        while head < queue.len() {
+            let at = queue[head];
+            head += 1;
+            let d = out.dist[at] + 1;
+            let links = slots[at].links;
+            for (k, off) in step.iter().enumerate() {
                 if links & (1 << k) == 0 {
                     continue;
                 }
-                let next = (at.0 + dx, at.1 + dy);
-                if let std::collections::hash_map::Entry::Vacant(e) = dist.entry(next) {
-                    e.insert(d + 1);
-                    queue.push_back((next, d + 1));
+                let next = (at as isize + off) as usize;
+                if out.dist[next] == u32::MAX {
+                    out.dist[next] = d;
+                    queue.push(next);
                 }
             }
         }
-        dist
+        out.reached = queue.len();
+        out
     }
 
     /// How many moves are recorded (both ways): changes when the graph does.
@@ -409,6 +564,8 @@ impl GeoSemMap {
         self.cell_mut(a).visits += 1;
         self.cell_mut(b).visits += 1;
         self.link(a, b);
+        self.refresh_around(a);
+        self.refresh_around(b);
     }
 
     fn link(&mut self, a: (i32, i32), b: (i32, i32)) {
@@ -424,6 +581,7 @@ impl GeoSemMap {
                     c.links |= bit;
                     self.link_count += 1;
                 }
+                self.slots.get_mut(at).links |= bit;
             }
         }
     }
@@ -470,7 +628,7 @@ impl GeoSemMap {
         &self,
         goal: (i32, i32),
         heading: u8,
-        distances: Option<&HashMap<(i32, i32), usize>>,
+        distances: Option<&Distances>,
     ) -> Option<Plan> {
         let path = match distances {
             Some(d) => self.path_from_distances(d, goal)?,
@@ -516,7 +674,7 @@ impl GeoSemMap {
     /// among those not taken yet nor blocked.
     pub fn best_heading_here(&self) -> Option<(u8, f64)> {
         let p = self.pose;
-        let c = self.cells.get(&(p.x, p.y))?;
+        let c = self.cell((p.x, p.y))?;
         (0..self.headings)
             .filter(|h| c.taken & (1 << h) == 0 && c.blocked & (1 << h) == 0)
             .map(|h| (h, c.heading_score[h as usize]))
@@ -624,6 +782,123 @@ mod tests {
             !after.iter().any(|&(at, h, _)| at == (0, 0) && h == 0),
             "{after:?}"
         );
+    }
+
+    /// The frontier as it was computed before it was kept: a scan of
+    /// every cell.
+    fn frontier_by_scan(m: &GeoSemMap, min_free: f64) -> Vec<((i32, i32), u8, f64)> {
+        let mut out = Vec::new();
+        for (&at, c) in m.cells() {
+            if c.visits == 0 {
+                continue;
+            }
+            for h in 0..m.headings() {
+                let bit = 1u16 << h;
+                if c.seen & bit == 0 || c.blocked & bit != 0 || c.taken & bit != 0 {
+                    continue;
+                }
+                let free = c.heading_free[h as usize];
+                if free.is_nan() || free < min_free {
+                    continue;
+                }
+                let (dx, dy) = m.delta(h);
+                if m.visited((at.0 + dx, at.1 + dy)) {
+                    continue;
+                }
+                out.push((at, h, c.heading_score[h as usize]));
+            }
+        }
+        out.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.cmp(&b.1)));
+        out
+    }
+
+    /// "A fully scanned location within the radius" by a scan of every cell.
+    fn nearby_by_scan(m: &GeoSemMap, radius_m: f64) -> i64 {
+        let p = m.pose();
+        let full = (1u32 << m.headings()) - 1;
+        let r = radius_m / m.step_m();
+        m.cells().any(|(&(x, y), c)| {
+            let d = (((x - p.x) as f64).powi(2) + ((y - p.y) as f64).powi(2)).sqrt();
+            d <= r && (c.seen as u32 & full) == full
+        }) as i64
+    }
+
+    /// Path lengths by a breadth-first search over hashed locations.
+    fn distances_by_hash(m: &GeoSemMap) -> HashMap<(i32, i32), usize> {
+        let start = (m.pose().x, m.pose().y);
+        let mut dist = HashMap::from([(start, 0usize)]);
+        let mut queue = VecDeque::from([start]);
+        while let Some(at) = queue.pop_front() {
+            let d = dist[&at];
+            let links = m.cell(at).map_or(0, |c| c.links);
+            for (k, (dx, dy)) in EIGHT.iter().enumerate() {
+                let next = (at.0 + dx, at.1 + dy);
+                if links & (1 << k) != 0 && !dist.contains_key(&next) {
+                    dist.insert(next, d + 1);
+                    queue.push_back(next);
+                }
+            }
+        }
+        dist
+    }
+
+    #[test]
+    fn the_kept_frontier_scan_state_and_distances_are_what_a_scan_of_every_cell_gives() {
+        for headings in [8u8, 4] {
+            let mut m = GeoSemMap::new(headings, 0.25);
+            // A fixed pseudo-random walk: turns, moves that work or are
+            // blocked, views with and without free space, jumps.
+            let mut x: u64 = 0x2545_f491_4f6c_dd1d;
+            let mut next = || {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                x
+            };
+            for step in 0..3000 {
+                let r = next();
+                match r % 10 {
+                    0 | 1 => m.apply(Action::RotateLeft, Outcome::Moved),
+                    2 => m.apply(Action::RotateRight, Outcome::Moved),
+                    3 | 4 | 5 => m.apply(Action::Forward, Outcome::Moved),
+                    6 => m.apply(Action::Forward, Outcome::Blocked),
+                    7 => m.apply(Action::Backward, Outcome::Moved),
+                    8 => {
+                        let p = m.pose();
+                        m.relocate(Pose {
+                            x: p.x + (r >> 8) as i32 % 3 - 1,
+                            y: p.y + (r >> 12) as i32 % 3 - 1,
+                            heading: p.heading,
+                        })
+                    }
+                    _ => {
+                        let p = m.pose();
+                        m.add_edge((p.x + 2, p.y), (p.x + 3, p.y + 1));
+                    }
+                }
+                let free = [0.2, 0.6, 3.0, f64::INFINITY][(r >> 20) as usize % 4];
+                m.record_view(&[], ((r >> 24) % 100) as f64 / 100.0, free);
+                for min_free in [0.5, 0.0, f64::NAN] {
+                    let kept = m.frontier(min_free);
+                    let scanned = frontier_by_scan(&m, min_free);
+                    assert_eq!(kept.len(), scanned.len(), "step {step}");
+                    for (a, b) in kept.iter().zip(&scanned) {
+                        assert!(a.0 == b.0 && a.1 == b.1 && a.2.to_bits() == b.2.to_bits());
+                    }
+                }
+                for radius in [0.0, 0.3, 1.0, 100.0, f64::INFINITY, f64::NAN] {
+                    assert_eq!(m.scan_state(radius).2, nearby_by_scan(&m, radius), "step {step}");
+                }
+                if step % 50 == 0 {
+                    let dense = m.distances();
+                    let hashed = distances_by_hash(&m);
+                    assert_eq!(dense.len(), hashed.len());
+                    for (at, _) in m.cells() {
+                        assert_eq!(dense.get(*at), hashed.get(at).copied(), "{at:?}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]
