@@ -2,7 +2,7 @@
 //! starts on line 1 of the generated file, so compiler errors point at the
 //! same line numbers as rules/policy.dl. Also generates, from the `relation`
 //! declarations, the by-name access the fixture runner and the knowledge
-//! queries use (`rows`, `push_rows`).
+//! queries use (`rows`, `push_rows`, `copy_rows`).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -74,7 +74,16 @@ fn main() {
             cols.join(", ")
         );
     }
-    gen.push_str("            _ => Err(crate::policy::RowError::UnknownRelation(name.to_string())),\n        }\n    }\n}\n");
+    gen.push_str("            _ => Err(crate::policy::RowError::UnknownRelation(name.to_string())),\n        }\n    }\n\n");
+    gen.push_str("    /// Append relation `name`'s tuples of `from` (rows converted once,\n    /// loaded into many programs); false for no such relation.\n");
+    gen.push_str("    pub fn copy_rows(&mut self, from: &PolicyProgram, name: &str) -> bool {\n        match name {\n");
+    for (name, _, _) in &relations {
+        let _ = writeln!(
+            gen,
+            "            {name:?} => {{ self.{name}.extend(from.{name}.iter().cloned()); true }}"
+        );
+    }
+    gen.push_str("            _ => false,\n        }\n    }\n}\n");
     write(&out.join("relations.rs"), &gen);
 }
 

@@ -1,7 +1,11 @@
 //! The snapshot of facts one decision sees, and its evaluation: the engine
 //! builds a [`Snapshot`] from the frame and the GeoSem map; fixtures write one
 //! by hand. [`evaluate`] loads it and the knowledge rows into a fresh ascent
-//! program, runs it, and picks the winning candidate.
+//! program, runs it, and picks the winning candidate. The knowledge rows
+//! are the same every decision: [`PreparedKnowledge`] converts them into
+//! the program's column types once (interning every name through a global
+//! lock, 369 rows, was a third of the rules' time), and
+//! [`evaluate_prepared`] copies the converted tuples in.
 
 use crate::policy::{intern, PolicyProgram, RowError, F};
 use crate::types::Action;
@@ -158,10 +162,54 @@ pub enum FactError {
     },
 }
 
+/// Knowledge rows converted into the program's column types, once.
+pub struct PreparedKnowledge {
+    /// A program holding only the converted rows (never run).
+    program: PolicyProgram,
+    /// The relations that have rows, in the order [`evaluate`] loads them.
+    relations: Vec<String>,
+}
+
+impl PreparedKnowledge {
+    pub fn new(knowledge: &KnowledgeRows) -> Result<PreparedKnowledge, FactError> {
+        let mut program = PolicyProgram::default();
+        for (relation, rows) in knowledge {
+            program
+                .push_rows(relation, rows)
+                .map_err(|source| FactError::Row {
+                    relation: relation.clone(),
+                    source,
+                })?;
+        }
+        Ok(PreparedKnowledge {
+            program,
+            relations: knowledge.keys().cloned().collect(),
+        })
+    }
+}
+
+impl std::fmt::Debug for PreparedKnowledge {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PreparedKnowledge")
+            .field("relations", &self.relations)
+            .finish_non_exhaustive()
+    }
+}
+
 /// Build the program from the facts, run it, rank the candidates.
 pub fn evaluate(
     snap: &Snapshot,
     knowledge: &KnowledgeRows,
+    params: &BTreeMap<String, f64>,
+) -> Result<Evaluation, FactError> {
+    evaluate_prepared(snap, &PreparedKnowledge::new(knowledge)?, params)
+}
+
+/// [`evaluate`] with the knowledge rows converted beforehand: the same
+/// tuples in the same order, so the same evaluation.
+pub fn evaluate_prepared(
+    snap: &Snapshot,
+    knowledge: &PreparedKnowledge,
     params: &BTreeMap<String, f64>,
 ) -> Result<Evaluation, FactError> {
     let mut p = PolicyProgram::default();
@@ -235,12 +283,9 @@ pub fn evaluate(
     if let Some((a, cost)) = &snap.explore {
         p.explore_step.push((s(a), F(*cost)));
     }
-    for (relation, rows) in knowledge {
-        p.push_rows(relation, rows)
-            .map_err(|source| FactError::Row {
-                relation: relation.clone(),
-                source,
-            })?;
+    for relation in &knowledge.relations {
+        // Every relation here was pushed into `knowledge.program` by name.
+        p.copy_rows(&knowledge.program, relation);
     }
     p.run();
     let mut candidates: Vec<Candidate> = p

@@ -25,7 +25,9 @@ pub mod types;
 
 pub use config::{ConfigError, EngineConfig};
 pub use engine::{Decision, Engine, EngineError, Explanation, Perception};
-pub use facts::{evaluate, Candidate, Evaluation, KnowledgeRows, Snapshot};
+pub use facts::{
+    evaluate, evaluate_prepared, Candidate, Evaluation, KnowledgeRows, PreparedKnowledge, Snapshot,
+};
 pub use geosem_knowledge as knowledge;
 pub use map::GeoSemMap;
 pub use perception::{DetectError, Detector, DetectorChain, FreeSpaceEstimator};
