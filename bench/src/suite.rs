@@ -438,6 +438,15 @@ impl Suite {
     /// no instance of, or no start pose reaches, is a warning and leaves
     /// out that world and target only.
     pub fn plan_with_warnings(&self, seed: u64) -> Result<Plan, SuiteError> {
+        self.plan_first(seed, None)
+    }
+
+    /// [`Suite::plan_with_warnings`] cut to its first `limit` episodes
+    /// (all of them for `None`): the same episodes, but worlds are loaded
+    /// or generated a few at a time and only until `limit` episodes are
+    /// planned, so a limit of one does not build every world of the suite.
+    /// What the worlds not built would have left out is not reported.
+    pub fn plan_first(&self, seed: u64, limit: Option<usize>) -> Result<Plan, SuiteError> {
         let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
         let generator = Generator::embedded()
             .map_err(|e| self.invalid(0, "generator".into(), e.to_string()))?;
@@ -478,8 +487,24 @@ impl Suite {
                 }
             }
         }
+        let knowledge = geosem_engine::knowledge::Knowledge::embedded()
+            .map_err(|e| self.invalid(0, "targets".into(), e.to_string()))?;
+        let mut warnings = Vec::new();
+        let mut episodes = Vec::new();
+        // Worlds are built `chunk` at a time (all at once without a limit);
+        // each keeps its number `w` in the whole suite, and each episode
+        // its index, so the episodes are the same either way.
+        let chunk = match limit {
+            Some(_) => jobs.max(1),
+            None => sources.len().max(1),
+        };
+        for (c, part) in sources.chunks(chunk).enumerate() {
+        if limit.is_some_and(|n| episodes.len() >= n) {
+            break;
+        }
+        let base = c * chunk;
         // 2. The worlds, in parallel.
-        let worlds = crate::run::par_map(&sources, jobs, |(k, src)| {
+        let worlds = crate::run::par_map(part, jobs, |(k, src)| {
             let line = self.entries[*k].0;
             match src {
                 Source::Named(spec) => {
@@ -512,10 +537,8 @@ impl Suite {
         });
         // 3. Start poses per (world, target), in parallel.
         let mut tasks: Vec<(usize, usize, Arc<World>, String, String)> = Vec::new();
-        let mut warnings = Vec::new();
-        let knowledge = geosem_engine::knowledge::Knowledge::embedded()
-            .map_err(|e| self.invalid(0, "targets".into(), e.to_string()))?;
-        for (w, ((k, _), world)) in sources.iter().zip(worlds).enumerate() {
+        for (w, ((k, _), world)) in part.iter().zip(worlds).enumerate() {
+            let w = base + w;
             let (world, group) = world?;
             let (line, e) = &self.entries[*k];
             let targets = if e.targets.is_empty() {
@@ -597,7 +620,6 @@ impl Suite {
             Ok((starts, left_out))
         });
         // 4. Episodes, in suite order.
-        let mut episodes = Vec::new();
         for ((_, _, world, group, target), starts) in tasks.iter().zip(starts) {
             let (starts, left_out) = starts?;
             warnings.extend(left_out);
@@ -622,6 +644,10 @@ impl Suite {
                     shortest,
                 });
             }
+        }
+        }
+        if let Some(n) = limit {
+            episodes.truncate(n);
         }
         Ok(Plan { episodes, warnings })
     }

@@ -109,8 +109,8 @@ fn unknown_targets_and_room_counts_are_errors() {
     o.target = Some("Unicorn".into());
     assert!(g.generate(&o).unwrap_err().to_string().contains("Unicorn"));
     o.target = None;
-    o.rooms = Some(11);
-    assert!(g.generate(&o).unwrap_err().to_string().contains("11"));
+    o.rooms = Some(41);
+    assert!(g.generate(&o).unwrap_err().to_string().contains("41"));
 }
 
 #[test]

@@ -64,14 +64,12 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let mut seeds = Vec::new();
     for suite in &suites {
         let seed = args.seed.unwrap_or(suite.seed);
-        let plan = suite.plan_with_warnings(seed)?;
+        // Only the worlds the first --limit episodes need are built.
+        let plan = suite.plan_first(seed, args.limit)?;
         for w in &plan.warnings {
             eprintln!("warning: {w}");
         }
-        let mut planned = plan.episodes;
-        if let Some(n) = args.limit {
-            planned.truncate(n);
-        }
+        let planned = plan.episodes;
         for mut e in planned {
             e.index = episodes.len();
             let actuation = args.actuation.resolve(e.world.actuation)?;

@@ -21,7 +21,7 @@ pub struct GenerateArgs {
     /// house, office (the default suite's kinds), apartment or corridor (the wide suite's: one target instance, shelves and cabinets, no corridor / a corridor of up to 44 m)
     #[arg(long, default_value = "house")]
     pub kind: String,
-    /// Rooms: house and office 3..=10 corridors included, apartment 3..=9, corridor 5..=12 along the corridor (default: drawn from the seed)
+    /// Rooms: house and office 3..=40 corridors included (3..=10 when drawn), apartment 3..=9, corridor 5..=12 along the corridor (default: drawn from the seed)
     #[arg(long)]
     pub rooms: Option<u32>,
     /// The class to find (default: drawn from the placement model's targets)

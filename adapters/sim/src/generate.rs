@@ -1,6 +1,7 @@
-//! Procedural worlds: seeded houses and office floors of 3 to 10 rooms with
-//! doors, furniture and small objects, for benchmarks over many buildings;
-//! and the wide suite's kinds, apartments and corridor floors.
+//! Procedural worlds: seeded houses and office floors of 3 to 40 rooms (3
+//! to 10 when the seed draws the count) with doors, furniture and small
+//! objects, for benchmarks over many buildings; and the wide suite's kinds,
+//! apartments and corridor floors.
 //!
 //! The floor plan comes first: a house is a binary space partition of a
 //! rectangle (every split line is a wall with at least one door, so every
@@ -60,8 +61,12 @@ pub const WIDE_PLACEMENT_YAML: &str = include_str!("../generate/wide.yaml");
 pub const MAX_CORRIDOR: f32 = 44.0;
 /// Fewest rooms a generated world has.
 pub const MIN_ROOMS: u32 = 3;
-/// Most rooms a generated world has.
-pub const MAX_ROOMS: u32 = 10;
+/// Most rooms a generated house or office floor has (when asked for).
+pub const MAX_ROOMS: u32 = 40;
+/// Most rooms of a house or office floor whose room count is drawn from
+/// the seed (no `rooms` given): the worlds of every seed stay what they
+/// were when 10 was the most there could be.
+pub const MAX_DRAWN_ROOMS: u32 = 10;
 /// Grid of walls, doors and start positions, metres.
 pub const GRID: f32 = 0.25;
 /// Clear width of every generated door, metres.
@@ -105,6 +110,14 @@ impl Kind {
         }
     }
 
+    /// The room counts drawn from the seed when none is asked for.
+    pub fn drawn_rooms_range(&self) -> std::ops::RangeInclusive<u32> {
+        match self {
+            Kind::House | Kind::Office => MIN_ROOMS..=MAX_DRAWN_ROOMS,
+            _ => self.rooms_range(),
+        }
+    }
+
     /// Drawn from the wide placement model (`generate/wide.yaml`).
     pub fn is_wide(&self) -> bool {
         matches!(self, Kind::Apartment | Kind::Corridor)
@@ -135,7 +148,7 @@ impl FromStr for Kind {
 pub struct GenerateOptions {
     pub kind: Kind,
     pub seed: u64,
-    /// Rooms including corridors, 3..=10; drawn from the seed when `None`.
+    /// Rooms including corridors, 3..=40; drawn from the seed (3..=10) when `None`.
     pub rooms: Option<u32>,
     /// The target class; drawn from the model's `targets` when `None`.
     pub target: Option<String>,
@@ -472,7 +485,7 @@ impl Generator {
                     max: *range.end(),
                 })
             }
-            None => rng.random_range(range),
+            None => rng.random_range(options.kind.drawn_rooms_range()),
         };
         let target = match &options.target {
             Some(t) => {
