@@ -499,93 +499,93 @@ impl Suite {
             None => sources.len().max(1),
         };
         for (c, part) in sources.chunks(chunk).enumerate() {
-        if limit.is_some_and(|n| episodes.len() >= n) {
-            break;
-        }
-        let base = c * chunk;
-        // 2. The worlds, in parallel.
-        let worlds = crate::run::par_map(part, jobs, |(k, src)| {
-            let line = self.entries[*k].0;
-            match src {
-                Source::Named(spec) => {
-                    let world = if World::embedded_names().contains(&spec.as_str()) {
-                        World::embedded(spec)
-                    } else {
-                        let p = match &self.base {
-                            Some(b) => b.join(spec),
-                            None => PathBuf::from(spec),
-                        };
-                        World::load(&p)
+            if limit.is_some_and(|n| episodes.len() >= n) {
+                break;
+            }
+            let base = c * chunk;
+            // 2. The worlds, in parallel.
+            let worlds = crate::run::par_map(part, jobs, |(k, src)| {
+                let line = self.entries[*k].0;
+                match src {
+                    Source::Named(spec) => {
+                        let world = if World::embedded_names().contains(&spec.as_str()) {
+                            World::embedded(spec)
+                        } else {
+                            let p = match &self.base {
+                                Some(b) => b.join(spec),
+                                None => PathBuf::from(spec),
+                            };
+                            World::load(&p)
+                        }
+                        .map_err(|err| {
+                            self.invalid(line, format!("entries[{k}].world"), err.to_string())
+                        })?;
+                        let group = world.name.clone();
+                        Ok((world, group))
                     }
-                    .map_err(|err| {
-                        self.invalid(line, format!("entries[{k}].world"), err.to_string())
-                    })?;
-                    let group = world.name.clone();
-                    Ok((world, group))
+                    Source::Generated(o) => generator
+                        .generate(o)
+                        .map(|w| (w, format!("generated-{}", o.kind)))
+                        .map_err(|err| {
+                            self.invalid(
+                                line,
+                                format!("entries[{k}].generate"),
+                                format!("seed {}: {err}", o.seed),
+                            )
+                        }),
                 }
-                Source::Generated(o) => generator
-                    .generate(o)
-                    .map(|w| (w, format!("generated-{}", o.kind)))
-                    .map_err(|err| {
+            });
+            // 3. Start poses per (world, target), in parallel.
+            let mut tasks: Vec<(usize, usize, Arc<World>, String, String)> = Vec::new();
+            for (w, ((k, _), world)) in part.iter().zip(worlds).enumerate() {
+                let w = base + w;
+                let (world, group) = world?;
+                let (line, e) = &self.entries[*k];
+                let targets = if e.targets.is_empty() {
+                    knowledge.check_class(&world.target).map_err(|err| {
                         self.invalid(
-                            line,
-                            format!("entries[{k}].generate"),
-                            format!("seed {}: {err}", o.seed),
+                            *line,
+                            format!("entries[{k}].world"),
+                            format!("{}: target: {err}", world.source_file()),
                         )
-                    }),
-            }
-        });
-        // 3. Start poses per (world, target), in parallel.
-        let mut tasks: Vec<(usize, usize, Arc<World>, String, String)> = Vec::new();
-        for (w, ((k, _), world)) in part.iter().zip(worlds).enumerate() {
-            let w = base + w;
-            let (world, group) = world?;
-            let (line, e) = &self.entries[*k];
-            let targets = if e.targets.is_empty() {
-                knowledge.check_class(&world.target).map_err(|err| {
-                    self.invalid(
-                        *line,
-                        format!("entries[{k}].world"),
-                        format!("{}: target: {err}", world.source_file()),
-                    )
-                })?;
-                vec![world.target.clone()]
-            } else {
-                e.targets.clone()
-            };
-            let mut world = world;
-            for t in &targets {
-                world
-                    .kinds
-                    .insert(t.clone(), geosem_engine::classes_counting_as(t));
-            }
-            let world = Arc::new(world);
-            for t in targets {
-                if world.instances_of(&t).next().is_none() {
-                    warnings.push(self.invalid(
-                        *line,
-                        format!("entries[{k}].targets"),
-                        format!(
+                    })?;
+                    vec![world.target.clone()]
+                } else {
+                    e.targets.clone()
+                };
+                let mut world = world;
+                for t in &targets {
+                    world
+                        .kinds
+                        .insert(t.clone(), geosem_engine::classes_counting_as(t));
+                }
+                let world = Arc::new(world);
+                for t in targets {
+                    if world.instances_of(&t).next().is_none() {
+                        warnings.push(self.invalid(
+                            *line,
+                            format!("entries[{k}].targets"),
+                            format!(
                             "{}: no {t} in this world (nor anything that counts as one); left out",
                             world.name
                         ),
-                    ));
-                    continue;
+                        ));
+                        continue;
+                    }
+                    tasks.push((*k, w, world.clone(), group.clone(), t));
                 }
-                tasks.push((*k, w, world.clone(), group.clone(), t));
             }
-        }
-        let starts = crate::run::par_map(&tasks, jobs, |(k, w, world, _, target)| {
-            let (line, e) = &self.entries[*k];
-            let f = |s: &str| format!("entries[{k}]{s}");
-            let mut rng =
-                ChaCha8Rng::seed_from_u64(mix(&[seed, *k as u64, *w as u64, hash_str(target)]));
-            let mut starts: Vec<(StartPose, f64)> = Vec::new();
-            let mut left_out = Vec::new();
-            if e.world_start {
-                let sim = Sim::new(world, 0)
-                    .map_err(|err| self.invalid(*line, f(".world"), err.to_string()))?;
-                match sim.shortest_success_path(target) {
+            let starts = crate::run::par_map(&tasks, jobs, |(k, w, world, _, target)| {
+                let (line, e) = &self.entries[*k];
+                let f = |s: &str| format!("entries[{k}]{s}");
+                let mut rng =
+                    ChaCha8Rng::seed_from_u64(mix(&[seed, *k as u64, *w as u64, hash_str(target)]));
+                let mut starts: Vec<(StartPose, f64)> = Vec::new();
+                let mut left_out = Vec::new();
+                if e.world_start {
+                    let sim = Sim::new(world, 0)
+                        .map_err(|err| self.invalid(*line, f(".world"), err.to_string()))?;
+                    match sim.shortest_success_path(target) {
                     Some(d) => starts.push((world.robot.start, d)),
                     None => left_out.push(self.invalid(
                         *line,
@@ -596,55 +596,57 @@ impl Suite {
                         ),
                     )),
                 }
-            }
-            let wanted = starts.len() + e.starts as usize;
-            let mut tries = 0;
-            while starts.len() < wanted && tries < 2 * e.starts + 2 {
-                tries += 1;
-                if let Some((p, d)) = sample_start(world, target, &mut rng, self.min_shortest, 25) {
-                    if !starts.iter().any(|(q, _)| q == &p) {
-                        starts.push((p, d));
+                }
+                let wanted = starts.len() + e.starts as usize;
+                let mut tries = 0;
+                while starts.len() < wanted && tries < 2 * e.starts + 2 {
+                    tries += 1;
+                    if let Some((p, d)) =
+                        sample_start(world, target, &mut rng, self.min_shortest, 25)
+                    {
+                        if !starts.iter().any(|(q, _)| q == &p) {
+                            starts.push((p, d));
+                        }
                     }
                 }
-            }
-            if starts.is_empty() {
-                left_out.push(self.invalid(
-                    *line,
-                    f(""),
-                    format!(
-                        "{}: no start pose with a reachable {target} found; left out",
-                        world.name
-                    ),
-                ));
-            }
-            Ok((starts, left_out))
-        });
-        // 4. Episodes, in suite order.
-        for ((_, _, world, group, target), starts) in tasks.iter().zip(starts) {
-            let (starts, left_out) = starts?;
-            warnings.extend(left_out);
-            for (start, shortest) in starts {
-                let mut wd = (**world).clone();
-                wd.robot.start = start;
-                if let Some(m) = self.max_steps {
-                    wd.max_steps = m;
+                if starts.is_empty() {
+                    left_out.push(self.invalid(
+                        *line,
+                        f(""),
+                        format!(
+                            "{}: no start pose with a reachable {target} found; left out",
+                            world.name
+                        ),
+                    ));
                 }
-                if self.noise.is_some() {
-                    wd.noise = self.noise;
+                Ok((starts, left_out))
+            });
+            // 4. Episodes, in suite order.
+            for ((_, _, world, group, target), starts) in tasks.iter().zip(starts) {
+                let (starts, left_out) = starts?;
+                warnings.extend(left_out);
+                for (start, shortest) in starts {
+                    let mut wd = (**world).clone();
+                    wd.robot.start = start;
+                    if let Some(m) = self.max_steps {
+                        wd.max_steps = m;
+                    }
+                    if self.noise.is_some() {
+                        wd.noise = self.noise;
+                    }
+                    let index = episodes.len();
+                    episodes.push(Episode {
+                        index,
+                        suite: self.name.clone(),
+                        world: Arc::new(wd),
+                        group: group.clone(),
+                        target: target.clone(),
+                        seed: mix(&[seed, index as u64]),
+                        start,
+                        shortest,
+                    });
                 }
-                let index = episodes.len();
-                episodes.push(Episode {
-                    index,
-                    suite: self.name.clone(),
-                    world: Arc::new(wd),
-                    group: group.clone(),
-                    target: target.clone(),
-                    seed: mix(&[seed, index as u64]),
-                    start,
-                    shortest,
-                });
             }
-        }
         }
         if let Some(n) = limit {
             episodes.truncate(n);

@@ -91,20 +91,26 @@ fn main() {
             }
             last_at = Some(at);
             let rows = engine.knowledge_rows();
-            timed(phase.entry("knowledge rows to program").or_default(), || {
-                let mut p = PolicyProgram::default();
-                for (r, v) in rows {
-                    p.push_rows(r, v).unwrap();
-                }
-                p
-            });
+            timed(
+                phase.entry("knowledge rows to program").or_default(),
+                || {
+                    let mut p = PolicyProgram::default();
+                    for (r, v) in rows {
+                        p.push_rows(r, v).unwrap();
+                    }
+                    p
+                },
+            );
             let snap = geosem_engine::Snapshot {
                 target: "Cup".into(),
                 ..Default::default()
             };
             let params = &engine.config().params;
             timed(phase.entry("rules, empty frame").or_default(), || {
-                geosem_engine::evaluate(&snap, rows, params).unwrap().candidates.len()
+                geosem_engine::evaluate(&snap, rows, params)
+                    .unwrap()
+                    .candidates
+                    .len()
             });
         }
     }

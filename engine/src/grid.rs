@@ -842,7 +842,10 @@ mod tests {
             assert!(reached < 10_000, "frontiers do not run out");
         }
         assert!(reached > 0);
-        assert!(!g.exhausted.borrow().is_empty(), "the fruitless search is kept");
+        assert!(
+            !g.exhausted.borrow().is_empty(),
+            "the fruitless search is kept"
+        );
         // From every state it reached, and others: what a new search says.
         for x in -3..=3 {
             for y in -3..=3 {
@@ -856,11 +859,16 @@ mod tests {
                 }
             }
         }
-        // New floor seen: the grid changed, the frontier is found again.
+        // New floor seen: the grid changed, the search runs again.
+        let version = g.version;
         g.integrate(pose(0, 0, 0), &[f32::INFINITY; 80], 70.0, 0.7);
-        let p = g.plan(pose(0, 0, 4), 0.5, 0.5);
-        assert!(p.is_some());
-        assert_eq!(p, forgetful(&g).plan(pose(0, 0, 4), 0.5, 0.5));
+        assert!(g.version > version);
+        for h in 0..8 {
+            assert_eq!(
+                g.plan(pose(0, 0, h), 0.5, 0.5),
+                forgetful(&g).plan(pose(0, 0, h), 0.5, 0.5)
+            );
+        }
         // Reopened frontiers are goals again.
         while let Some(p) = g.plan(pose(0, 0, 0), 0.5, 0.5) {
             g.done(p.goal);

@@ -387,15 +387,16 @@ impl GeoSemMap {
     pub fn scan_state(&self, radius_m: f64) -> (i64, i64, i64) {
         let p = self.pose;
         let full = (1u32 << self.headings) - 1;
-        let seen = self
-            .cell((p.x, p.y))
-            .map_or(0, |c| c.seen.count_ones()) as i64;
+        let seen = self.cell((p.x, p.y)).map_or(0, |c| c.seen.count_ones()) as i64;
         let r = radius_m / self.step_m;
         let within = |(x, y): (i32, i32)| {
             let d = (((x - p.x) as f64).powi(2) + ((y - p.y) as f64).powi(2)).sqrt();
             d <= r
         };
-        let is_full = |at: (i32, i32)| self.cell(at).is_some_and(|c| (c.seen as u32 & full) == full);
+        let is_full = |at: (i32, i32)| {
+            self.cell(at)
+                .is_some_and(|c| (c.seen as u32 & full) == full)
+        };
         // The locations within the radius, or the scanned ones when they
         // are fewer: the same answer.
         let k = if r.is_finite() && r >= 0.0 && r < 1.0e4 {
@@ -887,7 +888,11 @@ mod tests {
                     }
                 }
                 for radius in [0.0, 0.3, 1.0, 100.0, f64::INFINITY, f64::NAN] {
-                    assert_eq!(m.scan_state(radius).2, nearby_by_scan(&m, radius), "step {step}");
+                    assert_eq!(
+                        m.scan_state(radius).2,
+                        nearby_by_scan(&m, radius),
+                        "step {step}"
+                    );
                 }
                 if step % 50 == 0 {
                     let dense = m.distances();
