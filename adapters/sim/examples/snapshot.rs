@@ -1,6 +1,7 @@
 //! Writes the ego view and a top-down picture of a world's start pose:
 //! `cargo run -p geosem-sim --example snapshot -- paper-cup /tmp/out [actions...]`
-//! (actions: f b l r). For eyeballing worlds while authoring them.
+//! (actions: f b l r; `t` anywhere: textured floors and walls). For
+//! eyeballing worlds while authoring them.
 
 use geosem_engine::{Action, Detector};
 use geosem_sim::{Sim, World};
@@ -17,6 +18,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             'b' => Action::Backward,
             'l' => Action::RotateLeft,
             'r' => Action::RotateRight,
+            't' => {
+                sim.set_textured(true);
+                continue;
+            }
             _ => continue,
         };
         println!("{a}: {:?} -> {:?}", sim.execute(action), sim.pose());

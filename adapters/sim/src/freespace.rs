@@ -85,13 +85,26 @@ impl FloorFreeSpace {
     /// the floor reaches the top.
     pub fn column_distances(&self, image: &RgbImage) -> Vec<f32> {
         let (w, h) = image.dimensions();
-        (0..w)
+        let rows: Vec<u32> = (0..w)
             .map(|u| {
                 let mut v = h;
                 while v > 0 && self.is_floor(image.get_pixel(u, v - 1).0) {
                     v -= 1;
                 }
-                if v == h {
+                v
+            })
+            .collect();
+        self.distances_of_rows(&rows, w, h)
+    }
+
+    /// Distance per column from the top floor row of each column (counted
+    /// from the bottom up, as [`crate::Renderer::floor_rows`] gives it): 0
+    /// for `h` (no floor at the bottom), INFINITY for 0 (floor to the top).
+    pub fn distances_of_rows(&self, rows: &[u32], w: u32, h: u32) -> Vec<f32> {
+        rows.iter()
+            .enumerate()
+            .map(|(u, &v)| {
+                if v >= h {
                     0.0
                 } else if v == 0 {
                     f32::INFINITY
@@ -102,15 +115,10 @@ impl FloorFreeSpace {
             })
             .collect()
     }
-}
 
-/// Beyond this many metres a floor boundary reads as open floor.
-const MAX_RANGE_M: f32 = 30.0;
-
-impl FreeSpaceEstimator for FloorFreeSpace {
-    fn estimate(&self, image: &RgbImage, layout: &SceneLayout) -> FreeSpace {
-        let w = image.width();
-        let cols = self.column_distances(image);
+    /// Per scene area, the [`FloorFreeSpace::percentile`] of the column
+    /// distances `cols` of an image `w` pixels wide.
+    pub fn per_area(&self, cols: &[f32], w: u32, layout: &SceneLayout) -> FreeSpace {
         let per_area = (0..layout.areas.len())
             .map(|a| {
                 let (x0, x1) = layout.x_span(a);
@@ -126,6 +134,15 @@ impl FreeSpaceEstimator for FloorFreeSpace {
             })
             .collect();
         FreeSpace { per_area }
+    }
+}
+
+/// Beyond this many metres a floor boundary reads as open floor.
+const MAX_RANGE_M: f32 = 30.0;
+
+impl FreeSpaceEstimator for FloorFreeSpace {
+    fn estimate(&self, image: &RgbImage, layout: &SceneLayout) -> FreeSpace {
+        self.per_area(&self.column_distances(image), image.width(), layout)
     }
     fn columns(&self, image: &RgbImage) -> Vec<f32> {
         self.column_distances(image)

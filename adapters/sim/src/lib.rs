@@ -37,6 +37,7 @@ pub mod render;
 pub mod replay;
 pub mod scene;
 pub mod sim;
+pub mod surface;
 pub mod text;
 pub mod topdown;
 pub mod world;
@@ -56,6 +57,7 @@ pub use render::{Frame, Renderer};
 pub use replay::Replay;
 pub use scene::{Piece, PieceKind, Scene};
 pub use sim::{Grid, Sim, SimError, MIN_VISIBLE_PIXELS};
+pub use surface::{FloorMaterial, Surfaces};
 pub use topdown::{top_down, top_down_map, MapTransform, Overlay};
 pub use world::{
     CameraSpec, Gap, Object, Problem, RobotSpec, Room, StartPose, Wall, World, WorldError, Zone,

@@ -12,12 +12,15 @@
 //!
 //! Objects are painted exactly in their class colour (no shading), so the
 //! colour-key detector can read them back; walls get two tones by face
-//! orientation. Alongside the image the renderer returns which piece owns
-//! each pixel (the simulator's ground truth of visibility).
+//! orientation. With [`Surfaces`] floors and walls are textured and lit
+//! (see [`crate::surface`]); without, they are flat. Alongside the image the
+//! renderer returns which piece owns each pixel (the simulator's ground
+//! truth of visibility, and of the floor: [`Renderer::floor_rows`]).
 
 use crate::geometry::Vec2;
 use crate::palette::{shade, Palette, Rgb, WALL_SIDE_SHADE};
 use crate::scene::{PieceKind, Scene};
+use crate::surface::Surfaces;
 use crate::world::CameraSpec;
 use geosem_engine::RgbImage;
 
@@ -66,6 +69,11 @@ pub struct Renderer {
     focal: f32,
     /// Per column: tangent of the angle right of the optical axis.
     col_tan: Vec<f32>,
+    /// Per row: forward depth at which the row's centre meets the floor
+    /// (INFINITY at and above the horizon).
+    floor_depth: Vec<f32>,
+    /// Per row: tangent of the row centre's elevation (pitch included).
+    row_tan: Vec<f32>,
 }
 
 impl Renderer {
@@ -75,13 +83,52 @@ impl Renderer {
         let focal = camera.focal_px(width);
         let cx = width as f32 * 0.5;
         let col_tan = (0..width).map(|u| (u as f32 + 0.5 - cx) / focal).collect();
-        Renderer {
+        let mut r = Renderer {
             camera: *camera,
             width,
             height,
             focal,
             col_tan,
-        }
+            floor_depth: Vec::new(),
+            row_tan: Vec::new(),
+        };
+        r.floor_depth = (0..height)
+            .map(|v| r.depth_at_row(v as f32 + 0.5, 0.0))
+            .collect();
+        r.row_tan = (0..height)
+            .map(|v| {
+                (r.camera.pitch.to_radians()
+                    + ((height as f32 * 0.5 - (v as f32 + 0.5)) / focal).atan())
+                .tan()
+            })
+            .collect();
+        r
+    }
+
+    /// Image row (continuous) of the horizon: rows whose centre is at or
+    /// below it show floor where nothing else is drawn.
+    pub fn horizon(&self) -> f32 {
+        self.row_of(self.camera.height, 1.0)
+    }
+
+    /// The ground truth of the floor boundary, from the owner buffer: per
+    /// column, the top row of the floor seen from the bottom of the image up
+    /// (`height`: no floor in the bottom row; 0: floor up to the top).
+    pub fn floor_rows(&self, frame: &Frame) -> Vec<u32> {
+        let (w, h) = (self.width as usize, self.height as usize);
+        let horizon = self.horizon();
+        (0..w)
+            .map(|u| {
+                let mut v = h;
+                while v > 0
+                    && frame.owners.get((v - 1) * w + u) == Some(&0)
+                    && (v as f32 - 0.5) >= horizon
+                {
+                    v -= 1;
+                }
+                v as u32
+            })
+            .collect()
     }
 
     pub fn camera(&self) -> &CameraSpec {
@@ -113,13 +160,15 @@ impl Renderer {
     }
 
     /// Renders the scene from the pose `(x, y, yaw)` (metres, radians).
-    /// `colours` holds one colour per scene piece (see [`piece_colours`]).
+    /// `colours` holds one colour per scene piece (see [`piece_colours`]);
+    /// `surfaces` textures floor and walls (flat when `None`).
     pub fn render(
         &self,
         scene: &Scene,
         colours: &[Rgb],
         palette: &Palette,
         pose: (f32, f32, f32),
+        surfaces: Option<&Surfaces>,
     ) -> Frame {
         let (w, h) = (self.width as usize, self.height as usize);
         let origin = Vec2::new(pose.0, pose.1);
@@ -210,11 +259,74 @@ impl Renderer {
                 }
             }
         }
+        if let Some(surfaces) = surfaces {
+            self.texture(
+                scene,
+                palette,
+                surfaces,
+                origin,
+                fwd,
+                left,
+                &depth,
+                &owners,
+                &mut pixels,
+            );
+        }
         let mut image = RgbImage::new(self.width, self.height);
         for (dst, src) in image.pixels_mut().zip(pixels.iter()) {
             dst.0 = *src;
         }
         Frame { image, owners }
+    }
+
+    /// Textures the floor and the walls in place (objects, frames and the
+    /// ceiling keep their colour). `depth` is the ray distance per pixel
+    /// along the floor plane, `owners` the owner buffer.
+    #[allow(clippy::too_many_arguments)]
+    fn texture(
+        &self,
+        scene: &Scene,
+        palette: &Palette,
+        surfaces: &Surfaces,
+        origin: Vec2,
+        fwd: Vec2,
+        left: Vec2,
+        depth: &[f32],
+        owners: &[u32],
+        pixels: &mut [Rgb],
+    ) {
+        let w = self.width as usize;
+        let horizon = self.horizon();
+        let dirs: Vec<(Vec2, f32)> = self
+            .col_tan
+            .iter()
+            .map(|&tan| ((fwd - left * tan).normalize(), (1.0 + tan * tan).sqrt()))
+            .collect();
+        for (v, (&floor_d, &row_tan)) in self.floor_depth.iter().zip(&self.row_tan).enumerate() {
+            let is_floor_row = (v as f32 + 0.5) >= horizon && floor_d.is_finite();
+            for (u, &(dir, sec)) in dirs.iter().enumerate() {
+                let k = v * w + u;
+                let owner = owners[k];
+                if owner == 0 {
+                    if is_floor_row {
+                        let t = floor_d * sec;
+                        let p = origin + dir * t;
+                        pixels[k] = surfaces.floor_colour(palette.floor, p.x, p.y, t);
+                    }
+                    continue;
+                }
+                let Some(piece) = scene.pieces.get(owner as usize - 1) else {
+                    continue;
+                };
+                if piece.kind != PieceKind::Wall {
+                    continue;
+                }
+                let t = depth[k];
+                let p = origin + dir * t;
+                let z = self.camera.height + t / sec * row_tan;
+                pixels[k] = surfaces.wall_colour(pixels[k], p.x + p.y, z, t, p.x, p.y);
+            }
+        }
     }
 
     /// Pixel rows whose centres lie in `[ya, yb)`.

@@ -11,6 +11,7 @@ use crate::palette::{Palette, Rgb};
 use crate::physics::{Lattice, Physics};
 use crate::render::{piece_colours, Frame, Renderer};
 use crate::scene::{PieceKind, Scene};
+use crate::surface::Surfaces;
 use crate::topdown::{top_down, Overlay};
 use crate::world::{World, WorldError};
 use geosem_engine::{Action, Outcome, Pose, RgbImage};
@@ -41,6 +42,8 @@ pub struct Sim {
     colours: Vec<Rgb>,
     physics: Physics,
     renderer: Renderer,
+    /// Textures and lighting of the ego view ([`Sim::set_textured`]); flat when `None`.
+    surfaces: Option<Surfaces>,
     start: (f32, f32, f32),
     lattice: Lattice,
     seed: u64,
@@ -87,6 +90,7 @@ impl Sim {
         let start = world.start_pose();
         Ok(Sim {
             renderer: Renderer::new(&world.camera),
+            surfaces: None,
             lattice: Lattice::new(world.robot.rotation_step),
             world: world.clone(),
             palette,
@@ -128,10 +132,48 @@ impl Sim {
         self.render_frame().image
     }
 
-    /// The ego view with the owner of each pixel.
+    /// The ego view with the owner of each pixel (textured when
+    /// [`Sim::set_textured`] is on).
     pub fn render_frame(&self) -> Frame {
-        self.renderer
-            .render(&self.scene, &self.colours, &self.palette, self.pose())
+        self.renderer.render(
+            &self.scene,
+            &self.colours,
+            &self.palette,
+            self.pose(),
+            self.surfaces.as_ref(),
+        )
+    }
+
+    /// Textured, lit floors and walls in the ego view (the world's floor
+    /// material, [`crate::surface`]), or flat ones (the default). Objects
+    /// keep their exact class colours either way, so the colour-key
+    /// detector's boxes do not change; the palette-colour floor estimator
+    /// ([`Sim::free_space_estimator`]) needs flat floors, the ground truth
+    /// ([`Sim::floor_truth`]) does not.
+    pub fn set_textured(&mut self, on: bool) {
+        self.surfaces = on.then(|| Surfaces::for_world(&self.world.name, &self.palette));
+    }
+
+    /// Whether the ego view is textured.
+    pub fn textured(&self) -> bool {
+        self.surfaces.is_some()
+    }
+
+    /// The renderer (camera model, horizon, ground-truth floor rows).
+    pub fn renderer(&self) -> &Renderer {
+        &self.renderer
+    }
+
+    /// Ground-truth free floor per image column of `frame` (one of this
+    /// simulator's renders), metres along the column's bearing: the floor
+    /// boundary from the owner buffer ([`Renderer::floor_rows`]), not from
+    /// colours, through the same ground-plane geometry as
+    /// [`FloorFreeSpace`]. On a flat render it equals
+    /// [`FloorFreeSpace::column_distances`].
+    pub fn floor_truth(&self, frame: &Frame) -> Vec<f32> {
+        let (w, h) = frame.image.dimensions();
+        let rows = self.renderer.floor_rows(frame);
+        FloorFreeSpace::new(self.world.camera, self.palette.floor).distances_of_rows(&rows, w, h)
     }
 
     /// Carries out one action. Translations that would collide anywhere
@@ -344,7 +386,7 @@ impl Sim {
     /// Indices (into [`World::objects`]) of the instances of a class visible
     /// in the current ego view, with their pixel counts.
     pub fn visible_instances(&self, class: &str) -> Vec<(usize, u32)> {
-        let frame = self.render_frame();
+        let frame = self.render_frame_at(self.pose());
         let counts = frame.pixel_counts(self.scene.pieces.len());
         self.scene
             .pieces
@@ -361,10 +403,11 @@ impl Sim {
             .collect()
     }
 
-    /// The ego view from any pose `(x, y, yaw radians)` (for scoring and tests).
+    /// The ego view from any pose `(x, y, yaw radians)` (for scoring and
+    /// tests), always flat: the owners are what scoring reads.
     pub fn render_frame_at(&self, pose: (f32, f32, f32)) -> Frame {
         self.renderer
-            .render(&self.scene, &self.colours, &self.palette, pose)
+            .render(&self.scene, &self.colours, &self.palette, pose, None)
     }
 
     /// [`Sim::is_success_pose`] evaluated at any pose.
