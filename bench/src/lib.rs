@@ -22,6 +22,8 @@ pub mod report;
 pub mod run;
 pub mod suite;
 
-pub use policy::{EgoView, EpisodeStart, Policy, PolicyError, PolicyKind};
-pub use run::{run_episode, run_suite, EndReason, EpisodeRow};
+pub use policy::{
+    EgoView, EpisodeStart, FreeSpaceSource, FreeSpaceSourceError, Policy, PolicyError, PolicyKind,
+};
+pub use run::{run_episode, run_suite, run_suite_with, EndReason, EpisodeRow};
 pub use suite::{Episode, Plan, Suite, SuiteError, DEFAULT_SUITE_YAML};

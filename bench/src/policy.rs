@@ -25,8 +25,9 @@ use geosem_engine::grid::{FloorGrid, State};
 use geosem_engine::knowledge::{Knowledge, KnowledgeError, Value};
 use geosem_engine::{
     Action, DetectError, Detection, Detector, Engine, EngineError, FreeSpace, FreeSpaceEstimator,
-    KnowledgeRows, Outcome, Perception, Pose, QuerySet, RgbImage, SceneLayout, StopReason,
+    KnowledgeRows, Observation, Outcome, Pose, QuerySet, RgbImage, SceneLayout, StopReason,
 };
+use geosem_freespace::{AppearanceFreeSpace, CameraGeometry};
 use geosem_sim::physics::Lattice;
 use geosem_sim::{
     engine_config_for, ColourKeyDetector, ColourKeyOptions, FloorFreeSpace, Palette, Sim, SimError,
@@ -64,6 +65,8 @@ pub struct EpisodeStart<'a> {
     pub target: &'a str,
     /// Seed for the policy's own randomness.
     pub seed: u64,
+    /// Where the free floor comes from (`--free-space`).
+    pub free_space: FreeSpaceSource,
 }
 
 /// One frame as the robot sees it.
@@ -71,6 +74,104 @@ pub struct EgoView<'a> {
     pub image: &'a RgbImage,
     /// Event time of the frame, simulated seconds since the start.
     pub time: f64,
+    /// The simulator's ground-truth free floor per image column (its owner
+    /// buffer, [`Sim::floor_truth`]): read only with
+    /// [`FreeSpaceSource::Truth`].
+    pub floor_truth: &'a [f32],
+}
+
+/// Where the ego-view policies' free floor comes from (`--free-space`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum FreeSpaceSource {
+    /// The simulator's floor boundary from its owner buffer, through the
+    /// ground-plane geometry: what the palette-colour estimator read on the
+    /// flat renders (the default).
+    #[default]
+    Truth,
+    /// geosem-freespace's appearance estimator on textured, lit renders.
+    Appearance,
+}
+
+/// A `--free-space` value that is not one.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum FreeSpaceSourceError {
+    #[error("unknown free-space estimator {0:?} (known: truth, appearance)")]
+    Unknown(String),
+    #[error("--free-space onnx:{0}: the ONNX segmentation estimator is not in this build yet")]
+    OnnxUnavailable(String),
+}
+
+impl FreeSpaceSource {
+    pub fn name(&self) -> &'static str {
+        match self {
+            FreeSpaceSource::Truth => "truth",
+            FreeSpaceSource::Appearance => "appearance",
+        }
+    }
+    /// Whether the simulator renders textured, lit floors and walls for it.
+    pub fn textured(&self) -> bool {
+        !matches!(self, FreeSpaceSource::Truth)
+    }
+}
+
+impl FromStr for FreeSpaceSource {
+    type Err = FreeSpaceSourceError;
+    fn from_str(s: &str) -> Result<FreeSpaceSource, FreeSpaceSourceError> {
+        match s.trim() {
+            "truth" => Ok(FreeSpaceSource::Truth),
+            "appearance" => Ok(FreeSpaceSource::Appearance),
+            other => match other.strip_prefix("onnx:") {
+                Some(model) => Err(FreeSpaceSourceError::OnnxUnavailable(model.to_string())),
+                None => Err(FreeSpaceSourceError::Unknown(other.to_string())),
+            },
+        }
+    }
+}
+
+impl fmt::Display for FreeSpaceSource {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A policy's free floor: the ground truth handed in with each frame, or
+/// an estimator on the image. `geometry` gives the per-area percentile and
+/// the blind zone either way.
+struct FloorSense {
+    geometry: FloorFreeSpace,
+    estimator: Option<AppearanceFreeSpace>,
+}
+
+impl FloorSense {
+    fn new(world: &World, source: FreeSpaceSource) -> FloorSense {
+        let c = world.camera;
+        let estimator = match source {
+            FreeSpaceSource::Truth => None,
+            FreeSpaceSource::Appearance => CameraGeometry::new(c.height, c.pitch, c.hfov)
+                .ok()
+                .map(|g| AppearanceFreeSpace::new(g, Default::default())),
+        };
+        FloorSense {
+            geometry: FloorFreeSpace::new(c, Palette::default().floor),
+            estimator,
+        }
+    }
+
+    /// Per-area free space and free floor per column of this frame.
+    fn sense(&self, view: &EgoView<'_>, layout: &SceneLayout) -> (FreeSpace, Vec<f32>) {
+        match &self.estimator {
+            None => {
+                let cols = view.floor_truth.to_vec();
+                (
+                    self.geometry.per_area(&cols, view.image.width(), layout),
+                    cols,
+                )
+            }
+            Some(e) => (e.estimate(view.image, layout), e.columns(view.image)),
+        }
+    }
 }
 
 /// A navigation policy: one call per frame, one action back.
@@ -207,7 +308,7 @@ pub struct GeosemPolicy {
     /// The store every episode starts from, when learning lasts across
     /// episodes; each episode starts from the embedded prior otherwise.
     lasting: Option<Option<Knowledge>>,
-    state: Option<(Engine, Perception)>,
+    state: Option<(Engine, Box<dyn Detector>, FloorSense)>,
 }
 
 impl GeosemPolicy {
@@ -270,34 +371,43 @@ impl Policy for GeosemPolicy {
             let rows = flatten_probabilities(engine.knowledge_rows(), p);
             engine.set_knowledge_rows(rows);
         }
-        let (detector, free) = ego_perception(ep.world, ep.seed);
-        let perception =
-            Perception::new(Box::new(detector), Box::new(free), engine.layout().clone());
-        self.state = Some((engine, perception));
+        let (detector, free) = ego_perception(ep.world, ep.seed, ep.free_space);
+        self.state = Some((engine, Box::new(detector), free));
         Ok(())
     }
 
     fn decide(&mut self, view: &EgoView<'_>, outcome: Outcome) -> Result<Action, PolicyError> {
-        let (engine, perception) = self
+        let (engine, detector, free) = self
             .state
             .as_mut()
             .ok_or(PolicyError::NotStarted("geosem"))?;
-        let (obs, floor) = perception.observe_floor(view.image, view.time)?;
+        // What Perception::observe_floor does, with the floor from `free`.
+        let detections = detector.detect(view.image)?;
+        let (free_space, floor) = free.sense(view, engine.layout());
+        let obs = Observation {
+            time: view.time,
+            image_size: view.image.dimensions(),
+            detections,
+            free_space,
+        };
         Ok(engine.decide_with_floor(&obs, &floor, outcome)?.action)
     }
 }
 
-/// The detector and free-space estimator every ego-view policy uses: the
-/// same as `geosem run` (colour key, default palette), with the world's
-/// detector noise (the suite's or `--noise`, set on the episode's world)
-/// drawn from the episode's seed.
-fn ego_perception(world: &World, seed: u64) -> (ColourKeyDetector, FloorFreeSpace) {
+/// The detector and free floor every ego-view policy uses: the same as
+/// `geosem run` (colour key, default palette), with the world's detector
+/// noise (the suite's or `--noise`, set on the episode's world) drawn from
+/// the episode's seed, and the free floor of `source`.
+fn ego_perception(
+    world: &World,
+    seed: u64,
+    source: FreeSpaceSource,
+) -> (ColourKeyDetector, FloorSense) {
     let palette = Palette::default();
-    let floor = palette.floor;
     let options = ColourKeyOptions::default().with_noise(&world.noise.unwrap_or_default(), seed);
     (
         ColourKeyDetector::new(palette, options),
-        FloorFreeSpace::new(world.camera, floor),
+        FloorSense::new(world, source),
     )
 }
 
@@ -413,7 +523,7 @@ pub struct FrontierPolicy {
 struct Frontier {
     approach: Approach,
     detector: ColourKeyDetector,
-    free: FloorFreeSpace,
+    free: FloorSense,
     hfov_deg: f64,
     pose: Lattice,
     last: Option<Action>,
@@ -436,7 +546,7 @@ impl Policy for FrontierPolicy {
 
     fn start(&mut self, ep: &EpisodeStart<'_>) -> Result<(), PolicyError> {
         let r = &ep.world.robot;
-        let (detector, free) = ego_perception(ep.world, ep.seed);
+        let (detector, free) = ego_perception(ep.world, ep.seed, ep.free_space);
         let config = engine_config_for(ep.world);
         let pose = Lattice::new(r.rotation_step);
         self.state = Some(Frontier {
@@ -463,7 +573,7 @@ impl Policy for FrontierPolicy {
             .state
             .as_mut()
             .ok_or(PolicyError::NotStarted("frontier"))?;
-        s.decide(view.image, outcome)
+        s.decide(view, outcome)
     }
 }
 
@@ -476,7 +586,8 @@ fn pose_of(l: Lattice) -> Pose {
 }
 
 impl Frontier {
-    fn decide(&mut self, image: &RgbImage, outcome: Outcome) -> Result<Action, PolicyError> {
+    fn decide(&mut self, view: &EgoView<'_>, outcome: Outcome) -> Result<Action, PolicyError> {
+        let image = view.image;
         let before = (self.pose.i, self.pose.j);
         if let (Some(Action::Forward), Outcome::Blocked) = (self.last, outcome) {
             let ahead = self.pose.moved(1);
@@ -487,10 +598,9 @@ impl Frontier {
         self.pose = reckon(self.pose, self.last, outcome);
         self.grid.arrive(pose_of(self.pose));
         let dets = self.detector.detect(image)?;
-        let fs = self.free.estimate(image, &self.approach.layout);
+        let (fs, columns) = self.free.sense(view, &self.approach.layout);
         let (w, h) = image.dimensions();
-        let columns = self.free.column_distances(image);
-        let blind = self.free.blind_distance(w, h) as f64;
+        let blind = self.free.geometry.blind_distance(w, h) as f64;
         self.grid
             .integrate(pose_of(self.pose), &columns, self.hfov_deg, blind);
         let here = (self.pose.i, self.pose.j);
@@ -564,7 +674,7 @@ struct RandomWalk {
     rng: ChaCha8Rng,
     approach: Approach,
     detector: ColourKeyDetector,
-    free: FloorFreeSpace,
+    free: FloorSense,
     last: Option<Action>,
     turn: Action,
     turns_left: u32,
@@ -576,7 +686,7 @@ impl Policy for RandomPolicy {
     }
 
     fn start(&mut self, ep: &EpisodeStart<'_>) -> Result<(), PolicyError> {
-        let (detector, free) = ego_perception(ep.world, ep.seed);
+        let (detector, free) = ego_perception(ep.world, ep.seed, ep.free_space);
         self.state = Some(RandomWalk {
             rng: ChaCha8Rng::seed_from_u64(ep.seed ^ 0x7261_6e64_6f6d),
             approach: Approach::new(ep.world, ep.target),
@@ -595,7 +705,7 @@ impl Policy for RandomPolicy {
             .as_mut()
             .ok_or(PolicyError::NotStarted("random"))?;
         let dets = s.detector.detect(view.image)?;
-        let fs = s.free.estimate(view.image, &s.approach.layout);
+        let (fs, _) = s.free.sense(view, &s.approach.layout);
         let blocked = s.last == Some(Action::Forward) && outcome == Outcome::Blocked;
         let action = if let Some(a) =
             s.approach

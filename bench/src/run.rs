@@ -12,7 +12,7 @@
 //! (decision time is under 1% of it); `sim_seconds` in the results adds the
 //! measured decision time, as DESIGN.md defines simulated time.
 
-use crate::policy::{EgoView, EpisodeStart, Policy, PolicyError, PolicyKind};
+use crate::policy::{EgoView, EpisodeStart, FreeSpaceSource, Policy, PolicyError, PolicyKind};
 use crate::suite::Episode;
 use geosem_engine::{Action, Outcome, StopReason};
 use geosem_sim::{PieceKind, Sim, StartPose, MIN_VISIBLE_PIXELS};
@@ -118,10 +118,15 @@ impl EpisodeRow {
 
 /// Runs one episode with a fresh policy of `kind`.
 pub fn run_episode(kind: PolicyKind, episode: &Episode) -> EpisodeRow {
-    run_with(kind, kind.build().as_mut(), episode)
+    run_with(kind, kind.build().as_mut(), episode, FreeSpaceSource::Truth)
 }
 
-fn run_with(kind: PolicyKind, policy: &mut dyn Policy, episode: &Episode) -> EpisodeRow {
+fn run_with(
+    kind: PolicyKind,
+    policy: &mut dyn Policy,
+    episode: &Episode,
+    free_space: FreeSpaceSource,
+) -> EpisodeRow {
     let world = &*episode.world;
     let mut row = EpisodeRow {
         policy: kind.name().to_string(),
@@ -145,7 +150,7 @@ fn run_with(kind: PolicyKind, policy: &mut dyn Policy, episode: &Episode) -> Epi
         actions: String::new(),
         error: None,
     };
-    if let Err(e) = drive(policy, episode, &mut row) {
+    if let Err(e) = drive(policy, episode, free_space, &mut row) {
         row.error = Some(e.to_string());
         row.end = EndReason::Error;
         row.success = false;
@@ -156,15 +161,18 @@ fn run_with(kind: PolicyKind, policy: &mut dyn Policy, episode: &Episode) -> Epi
 fn drive(
     policy: &mut dyn Policy,
     episode: &Episode,
+    free_space: FreeSpaceSource,
     row: &mut EpisodeRow,
 ) -> Result<(), PolicyError> {
     let world = &*episode.world;
     let target = episode.target.as_str();
     let mut sim = Sim::new(world, episode.seed)?;
+    sim.set_textured(free_space.textured());
     policy.start(&EpisodeStart {
         world,
         target,
         seed: episode.seed,
+        free_space,
     })?;
     let target_pieces: Vec<usize> = sim
         .scene()
@@ -186,11 +194,13 @@ fn drive(
                 .iter()
                 .any(|&k| counts[k] >= MIN_VISIBLE_PIXELS);
         }
+        let floor_truth = sim.floor_truth(&frame);
         let t0 = Instant::now();
         let action = policy.decide(
             &EgoView {
                 image: &frame.image,
                 time: sim.sim_time(),
+                floor_truth: &floor_truth,
             },
             outcome,
         )?;
@@ -239,6 +249,17 @@ pub fn run_suite(
     jobs: usize,
     on_done: &(dyn Fn(&EpisodeRow) + Sync),
 ) -> Vec<EpisodeRow> {
+    run_suite_with(episodes, policies, jobs, FreeSpaceSource::Truth, on_done)
+}
+
+/// [`run_suite`] with the policies' free floor from `free_space`.
+pub fn run_suite_with(
+    episodes: &[Episode],
+    policies: &[PolicyKind],
+    jobs: usize,
+    free_space: FreeSpaceSource,
+    on_done: &(dyn Fn(&EpisodeRow) + Sync),
+) -> Vec<EpisodeRow> {
     // A unit of work: one policy, episodes run in order by one policy
     // instance. Interleave policies so slow ones spread over the run.
     let mut work: Vec<(usize, Vec<usize>)> = Vec::new();
@@ -274,7 +295,7 @@ pub fn run_suite(
                 let mut policy = kind.build();
                 let mut rows = Vec::with_capacity(es.len());
                 for &e in es {
-                    let row = run_with(kind, policy.as_mut(), &episodes[e]);
+                    let row = run_with(kind, policy.as_mut(), &episodes[e], free_space);
                     on_done(&row);
                     rows.push(row);
                 }

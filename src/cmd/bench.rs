@@ -34,6 +34,9 @@ pub struct BenchArgs {
     /// Run only the first N episodes of the suite
     #[arg(long)]
     pub limit: Option<usize>,
+    /// Where the policies' free floor comes from: `truth` (the simulator's floor boundary from its owner buffer, flat renders) or `appearance` (geosem-freespace's appearance estimator on textured, lit renders)
+    #[arg(long, value_name = "truth|appearance", default_value = "truth")]
+    pub free_space: geosem_bench::FreeSpaceSource,
 }
 
 pub fn run(args: BenchArgs) -> Result<()> {
@@ -100,11 +103,14 @@ pub fn run(args: BenchArgs) -> Result<()> {
         |n| n.spec(),
     );
     // Said only when set, so a noise-free bench's summary reads as before.
-    let actuation = args
+    let mut actuation = args
         .actuation
         .resolve(None)?
         .map(|a| format!(", actuation {a}"))
         .unwrap_or_default();
+    if args.free_space != geosem_bench::FreeSpaceSource::Truth {
+        actuation.push_str(&format!(", free space {}", args.free_space));
+    }
     let suite_list = suites
         .iter()
         .map(|s| format!("`{}` ({})", s.name, s.source_file()))
@@ -119,7 +125,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     );
     let bar = run::progress_bar((episodes.len() * policies.len()) as u64);
     let successes = AtomicUsize::new(0);
-    let rows = run::run_suite(&episodes, &policies, jobs, &|row| {
+    let rows = run::run_suite_with(&episodes, &policies, jobs, args.free_space, &|row| {
         if row.success {
             successes.fetch_add(1, Ordering::Relaxed);
         }

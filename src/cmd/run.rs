@@ -76,6 +76,9 @@ pub struct RunArgs {
     /// Write every step's ego view, with detection boxes and the action, to DIR/step-NNNN.png
     #[arg(long, value_name = "DIR")]
     pub frames: Option<PathBuf>,
+    /// Where the free floor comes from: `truth` (the simulator's floor boundary from its owner buffer, flat renders) or `appearance` (geosem-freespace's appearance estimator on textured, lit renders)
+    #[arg(long, value_name = "truth|appearance", default_value = "truth")]
+    pub free_space: geosem_bench::FreeSpaceSource,
 }
 
 impl Default for RunArgs {
@@ -102,6 +105,7 @@ impl Default for RunArgs {
             quiet: false,
             no_floor_grid: false,
             frames: None,
+            free_space: geosem_bench::FreeSpaceSource::Truth,
         }
     }
 }
@@ -157,6 +161,27 @@ pub fn load_world(spec: &str) -> Result<World> {
             World::embedded_names().join(", ")
         )
     })
+}
+
+/// The estimator `--free-space` names; `None` for the ground truth.
+pub fn free_space_factory(
+    source: geosem_bench::FreeSpaceSource,
+) -> Option<geosem_sim::FreeSpaceFactory> {
+    use geosem_freespace::{AppearanceFreeSpace, CameraGeometry};
+    match source {
+        geosem_bench::FreeSpaceSource::Appearance => Some(geosem_sim::FreeSpaceFactory(
+            std::sync::Arc::new(|world: &World| {
+                let c = world.camera;
+                match CameraGeometry::new(c.height, c.pitch, c.hfov) {
+                    Ok(g) => Box::new(AppearanceFreeSpace::new(g, Default::default()))
+                        as Box<dyn geosem_engine::FreeSpaceEstimator>,
+                    // World::validate checks the camera; nothing is known otherwise.
+                    Err(_) => Box::new(geosem_sim::FloorFreeSpace::new(c, [0, 0, 0])),
+                }
+            }),
+        )),
+        _ => None,
+    }
 }
 
 /// Something that follows an episode of `geosem run` as it happens (the
@@ -236,6 +261,7 @@ pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Resu
         max_steps: args.max_steps,
         no_floor_grid: args.no_floor_grid,
         detector: ColourKeyOptions::default().with_noise(&noise, args.seed),
+        free_space: free_space_factory(args.free_space),
     };
     let quiet = args.quiet;
     if let Some(w) = watcher.as_deref_mut() {

@@ -6,8 +6,10 @@
 
 use crate::{ColourKeyOptions, Sim, SimError, World};
 use geosem_engine::{
-    Action, Decision, Engine, EngineConfig, EngineError, Outcome, Perception, RgbImage, StopReason,
+    Action, Decision, Engine, EngineConfig, EngineError, FreeSpaceEstimator, Observation, Outcome,
+    RgbImage, StopReason,
 };
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 #[derive(Debug, thiserror::Error)]
@@ -37,6 +39,20 @@ pub struct EpisodeOptions {
     /// Give the engine only the per-area free space, not the free floor
     /// per image column: no floor grid, the paper's Algorithm 1 alone.
     pub no_floor_grid: bool,
+    /// Free floor from an estimator on textured, lit renders (built for the
+    /// episode's world); `None`: the ground truth, the floor boundary of the
+    /// renderer's owner buffer ([`Sim::floor_truth`]) on flat renders.
+    pub free_space: Option<FreeSpaceFactory>,
+}
+
+/// Builds a free-space estimator for a world (its camera).
+#[derive(Clone)]
+pub struct FreeSpaceFactory(pub Arc<dyn Fn(&World) -> Box<dyn FreeSpaceEstimator> + Send + Sync>);
+
+impl std::fmt::Debug for FreeSpaceFactory {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("FreeSpaceFactory")
+    }
 }
 
 /// One step as it happened.
@@ -153,11 +169,11 @@ pub fn run_episode(
     let world = &world;
     let mut sim = Sim::new(world, options.seed)?;
     let shortest = sim.shortest_success_path(&target);
-    let mut perception = Perception::new(
-        Box::new(sim.detector(options.detector.clone())),
-        Box::new(sim.free_space_estimator()),
-        engine.layout().clone(),
-    );
+    let mut detector = sim.detector(options.detector.clone());
+    let geometry = sim.free_space_estimator();
+    let estimator = options.free_space.as_ref().map(|f| (f.0)(world));
+    sim.set_textured(estimator.is_some());
+    let layout = engine.layout().clone();
     let max_steps = options.max_steps.unwrap_or(world.max_steps);
     let mut outcome = Outcome::Start;
     let mut records = Vec::new();
@@ -165,11 +181,25 @@ pub fn run_episode(
     let mut last_frame = sim.render();
     let mut stop = None;
     for step in 1..=max_steps {
-        let image = sim.render();
+        let frame = sim.render_frame();
+        let truth = match &estimator {
+            None => sim.floor_truth(&frame),
+            Some(_) => Vec::new(),
+        };
+        let image = frame.image;
         let t0 = Instant::now();
-        let (obs, mut floor) = perception
-            .observe_floor(&image, sim.sim_time() + decision_time_total)
+        let detections = geosem_engine::Detector::detect(&mut detector, &image)
             .map_err(|source| EpisodeError::Detect { step, source })?;
+        let (free_space, mut floor) = match &estimator {
+            None => (geometry.per_area(&truth, image.width(), &layout), truth),
+            Some(e) => (e.estimate(&image, &layout), e.columns(&image)),
+        };
+        let obs = Observation {
+            time: sim.sim_time() + decision_time_total,
+            image_size: image.dimensions(),
+            detections,
+            free_space,
+        };
         if options.no_floor_grid {
             floor.clear();
         }

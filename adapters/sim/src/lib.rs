@@ -47,7 +47,7 @@ pub use annotate::{annotate, Annotation};
 pub use detector::{ColourKeyDetector, ColourKeyOptions};
 pub use episode::{
     engine_config_for, run_episode, spl, top_down_of, EpisodeError, EpisodeOptions, EpisodeResult,
-    StepRecord,
+    FreeSpaceFactory, StepRecord,
 };
 pub use freespace::FloorFreeSpace;
 pub use generate::{GenerateError, GenerateOptions, Generator};

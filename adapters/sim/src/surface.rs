@@ -105,7 +105,7 @@ impl Surfaces {
 
     /// `base` scaled by `k`, unless that lands near a class colour: then `base`.
     fn finish(&self, base: Rgb, k: f32) -> Rgb {
-        let c = [0, 1, 2].map(|i| (base[i] as f32 * k).round().clamp(0.0, 255.0) as i32);
+        let c = [0, 1, 2].map(|i| ((base[i] as f32 * k).clamp(0.0, 255.0) + 0.5) as i32);
         let key = cell(c[0], c[1], c[2]);
         if self.near_class[key / 64] & (1 << (key % 64)) != 0 {
             let hit = self.classes.iter().any(|&p| {
@@ -125,7 +125,7 @@ impl Surfaces {
             FloorMaterial::Tiles => {
                 const SIZE: f32 = 0.6;
                 let (fx, fy) = (x / SIZE, y / SIZE);
-                let (i, j) = (fx.floor(), fy.floor());
+                let (i, j) = (ffloor(fx), ffloor(fy));
                 let (gx, gy) = (fx - i, fy - j);
                 let edge = gx.min(1.0 - gx).min(gy).min(1.0 - gy) * SIZE;
                 if edge < 0.012 {
@@ -138,9 +138,9 @@ impl Surfaces {
             FloorMaterial::Wood => {
                 const WIDTH: f32 = 0.14;
                 const LENGTH: f32 = 1.5;
-                let j = (y / WIDTH).floor();
+                let j = ffloor(y / WIDTH);
                 let along = x + LENGTH * hash(j as i32, 0, 3);
-                let i = (along / LENGTH).floor();
+                let i = ffloor(along / LENGTH);
                 let tone = hash(i as i32, j as i32, 4);
                 let across = y / WIDTH - j;
                 let end = along / LENGTH - i;
@@ -152,7 +152,7 @@ impl Surfaces {
                 }
             }
             FloorMaterial::Carpet => {
-                let fine = hash((x * 70.0).floor() as i32, (y * 70.0).floor() as i32, 5);
+                let fine = hash(ffloor(x * 70.0) as i32, ffloor(y * 70.0) as i32, 5);
                 0.92 + 0.16 * (fine - 0.5) + 0.14 * (value_noise(x / 0.45, y / 0.45, 6) - 0.5)
             }
         };
@@ -165,9 +165,9 @@ impl Surfaces {
     pub fn wall_colour(&self, base: Rgb, s: f32, z: f32, dist: f32, x: f32, y: f32) -> Rgb {
         let k = if z < 0.08 {
             // The skirting board.
-            0.55 + 0.04 * hash((s * 40.0).floor() as i32, 0, 7)
+            0.55 + 0.04 * hash(ffloor(s * 40.0) as i32, 0, 7)
         } else {
-            let plaster = hash((s * 35.0).floor() as i32, (z * 35.0).floor() as i32, 8);
+            let plaster = hash(ffloor(s * 35.0) as i32, ffloor(z * 35.0) as i32, 8);
             let patch = value_noise(s / 0.6, z / 0.6, 9);
             (0.97 + 0.06 * (plaster - 0.5) + 0.08 * (patch - 0.5))
                 * (0.9 + 0.04 * z.clamp(0.0, 2.5))
@@ -184,9 +184,20 @@ fn light(x: f32, y: f32, dist: f32) -> f32 {
     falloff * (0.94 + 0.14 * pools)
 }
 
+/// `x.floor()` without a libm call (x86-64 without SSE 4.1 has no
+/// rounding instruction); exact for |x| < 2^31.
+fn ffloor(x: f32) -> f32 {
+    let i = x as i32 as f32;
+    if i > x {
+        i - 1.0
+    } else {
+        i
+    }
+}
+
 /// A triangle wave of period 1 in [0, 1].
 fn tri(t: f32) -> f32 {
-    let f = t - t.floor();
+    let f = t - ffloor(t);
     1.0 - 2.0 * (f - 0.5).abs()
 }
 
@@ -209,7 +220,7 @@ fn hash(i: i32, j: i32, salt: u32) -> f32 {
 
 /// Bilinear value noise in [0, 1) at lattice scale 1.
 fn value_noise(x: f32, y: f32, salt: u32) -> f32 {
-    let (i, j) = (x.floor(), y.floor());
+    let (i, j) = (ffloor(x), ffloor(y));
     let (fx, fy) = (smooth(x - i), smooth(y - j));
     let (i, j) = (i as i32, j as i32);
     let a = hash(i, j, salt) + (hash(i + 1, j, salt) - hash(i, j, salt)) * fx;

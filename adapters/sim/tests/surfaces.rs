@@ -53,11 +53,21 @@ fn textures_leave_the_colour_key_detections_and_the_floor_truth_unchanged() {
                 flat.free_space_estimator().column_distances(&a.image),
                 "{name} {pose:?}"
             );
-            assert_eq!(flat.floor_truth(&a), flat.floor_truth(&b), "{name} {pose:?}");
+            assert_eq!(
+                flat.floor_truth(&a),
+                flat.floor_truth(&b),
+                "{name} {pose:?}"
+            );
         }
-        assert!(differing_pixels > 10_000, "{name}: textures changed only {differing_pixels} pixels");
+        assert!(
+            differing_pixels > 10_000,
+            "{name}: textures changed only {differing_pixels} pixels"
+        );
     }
-    assert!(materials.len() >= 2, "the embedded worlds show one floor material");
+    assert!(
+        materials.len() >= 2,
+        "the embedded worlds show one floor material"
+    );
 }
 
 /// A textured render at any pose (render_frame_at is flat by design).
