@@ -45,9 +45,12 @@ pub struct EpisodeOptions {
     pub free_space: Option<FreeSpaceFactory>,
 }
 
+/// A function that builds a free-space estimator for a world.
+pub type BuildFreeSpace = dyn Fn(&World) -> Box<dyn FreeSpaceEstimator> + Send + Sync;
+
 /// Builds a free-space estimator for a world (its camera).
 #[derive(Clone)]
-pub struct FreeSpaceFactory(pub Arc<dyn Fn(&World) -> Box<dyn FreeSpaceEstimator> + Send + Sync>);
+pub struct FreeSpaceFactory(pub Arc<BuildFreeSpace>);
 
 impl std::fmt::Debug for FreeSpaceFactory {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
