@@ -399,7 +399,7 @@ impl GeoSemMap {
         };
         // The locations within the radius, or the scanned ones when they
         // are fewer: the same answer.
-        let k = if r.is_finite() && r >= 0.0 && r < 1.0e4 {
+        let k = if (0.0..1.0e4).contains(&r) {
             Some(r.floor() as i32)
         } else {
             None
@@ -460,7 +460,9 @@ impl GeoSemMap {
             .filter_map(|&(at, h)| {
                 let c = self.cell(at)?;
                 let free = c.heading_free[h as usize];
-                (!(free < min_free)).then(|| (at, h, c.heading_score[h as usize]))
+                // Not less (a NaN passes, as it did).
+                (free.partial_cmp(&min_free) != Some(std::cmp::Ordering::Less))
+                    .then(|| (at, h, c.heading_score[h as usize]))
             })
             .collect()
     }
