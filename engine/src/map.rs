@@ -863,7 +863,7 @@ mod tests {
                 match r % 10 {
                     0 | 1 => m.apply(Action::RotateLeft, Outcome::Moved),
                     2 => m.apply(Action::RotateRight, Outcome::Moved),
-                    3 | 4 | 5 => m.apply(Action::Forward, Outcome::Moved),
+                    3..=5 => m.apply(Action::Forward, Outcome::Moved),
                     6 => m.apply(Action::Forward, Outcome::Blocked),
                     7 => m.apply(Action::Backward, Outcome::Moved),
                     8 => {
