@@ -45,8 +45,18 @@ fn run_paper_cup(dir: &Path, extra: &[&str]) -> Output {
     geosem(dir).args(&args).output().unwrap()
 }
 
+/// The tests here start their own Virtuoso and oxigraph servers; two
+/// Virtuoso starts at once on a loaded 2-core machine can take longer than
+/// the start limit, so they take turns.
+static SERVERS: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    SERVERS.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 #[test]
 fn paper_cup_on_each_real_server_takes_the_embedded_actions_after_knowledge_push() {
+    let _turn = one_at_a_time();
     let dir = tempfile::tempdir().unwrap();
     let embedded = run_paper_cup(dir.path(), &[]);
     assert!(embedded.status.success(), "{}", text(&embedded));
@@ -150,6 +160,7 @@ fn server_scenes(url: &str, robot: &str) -> f64 {
 /// as many scenes as the same episode learns in the embedded store.
 #[test]
 fn a_server_killed_mid_episode_degrades_the_run_and_the_next_run_sends_every_update() {
+    let _turn = one_at_a_time();
     use std::io::{BufRead, BufReader, Read};
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("embedded.nt");
