@@ -125,6 +125,8 @@ impl Perception {
 
 /// Views of a target's estimated place that may miss it before it is given up.
 const MAX_VIEW_MISSES: usize = 4;
+/// A place counts as in sight this far (radians) inside the edge of the view.
+const REGION_VIEW_MARGIN: f64 = 0.05;
 
 /// The distance to an object of apparent `size` ([width, height], metres)
 /// whose box is `bbox` in an image of `image` pixels with focal length
@@ -226,6 +228,9 @@ pub struct Engine {
     hidden: HashMap<u64, f64>,
     /// Views of the target's place reached without seeing it.
     view_misses: std::collections::HashSet<State>,
+    /// For each place the target could be (`Belief::region`), the views
+    /// that had it in sight and did not see the target.
+    region_misses: [std::collections::HashSet<State>; 5],
     /// The state of the last decision when the target's box touched the top
     /// of the view there, and its estimated distance.
     top_glimpse: Option<(State, f64, Option<u64>)>,
@@ -318,6 +323,7 @@ impl Engine {
             target_track: None,
             hidden: HashMap::new(),
             view_misses: Default::default(),
+            region_misses: Default::default(),
             top_glimpse: None,
             backed_to: Default::default(),
             sightings: Default::default(),
@@ -659,6 +665,7 @@ impl Engine {
             self.target_at = Some((at, self.steps));
             self.target_track = track.map(|t| t as u64);
             self.view_misses.clear();
+            self.region_misses.iter_mut().for_each(|m| m.clear());
         }
 
         // 5. knowledge.updateRelations(objects, sa): evidence for what is seen
@@ -942,14 +949,35 @@ impl Engine {
             None => (0.0, param("found_estimate") * 0.95),
         };
         // Facing its place from there and it is not in view: hidden from
-        // here (or not there); another view of it, a few at most.
+        // here (or not there); another view of it. It is given up when every
+        // place within two standard deviations of its belief has been in
+        // sight from a view that missed it (a glimpse without a belief: a
+        // few views), and after twice as many views at most.
         if self
             .target_at
             .is_some_and(|(at, _)| self.grid.faces_within(pose, at, range))
             && self.view_misses.insert(here)
-            && self.view_misses.len() >= MAX_VIEW_MISSES
         {
-            self.target_at = None;
+            let belief = self.target_track.and_then(|t| self.sightings.belief(t));
+            if let Some(b) = &belief {
+                let camera = self.camera();
+                let half = self.config.hfov_deg.to_radians() * 0.5 - REGION_VIEW_MARGIN;
+                for (p, misses) in b.region(2.0).iter().zip(&mut self.region_misses) {
+                    let v = camera.inverse_transform_point(p);
+                    let r = v.coords.norm();
+                    if v.y.atan2(v.x).abs() <= half && r >= range.0 - 0.25 && r <= range.1 + 0.5 {
+                        misses.insert(here);
+                    }
+                }
+            }
+            let n = self.view_misses.len();
+            let seen_empty = match belief {
+                Some(_) => self.region_misses.iter().all(|m| !m.is_empty()),
+                None => true,
+            };
+            if (n >= MAX_VIEW_MISSES && seen_empty) || n >= 2 * MAX_VIEW_MISSES {
+                self.target_at = None;
+            }
         }
         self.approach = self.target_at.and_then(|(at, _)| {
             self.grid.plan_to_view(

@@ -64,6 +64,23 @@ impl Belief {
         }
     }
 
+    /// The places it could be: the mean and the ends of the `k`-sigma
+    /// ellipse's axes.
+    pub fn region(&self, k: f64) -> [Point2<f64>; 5] {
+        let e = self.covariance.symmetric_eigen();
+        let axis = |i: usize| {
+            e.eigenvectors.column(i).into_owned() * (e.eigenvalues[i].max(0.0).sqrt() * k)
+        };
+        let (a, b) = (axis(0), axis(1));
+        [
+            self.mean,
+            self.mean + a,
+            self.mean - a,
+            self.mean + b,
+            self.mean - b,
+        ]
+    }
+
     /// The semi-axes (metres) of the `k`-sigma ellipse, largest first.
     pub fn radii(&self, k: f64) -> (f64, f64) {
         let e = self.covariance.symmetric_eigen().eigenvalues;
@@ -538,5 +555,21 @@ mod tests {
         // The view from 0.25 m nearer reads 2.3 m: trusted, it pulls the fix
         // out further than loose.
         assert!(fix(false) > fix(true), "{} {}", fix(false), fix(true));
+    }
+
+    /// The region of one view is long along its line of sight; its points
+    /// lie on the mean's line and across it.
+    #[test]
+    fn the_region_spans_the_two_sigma_ellipse() {
+        let mut s = Sightings::default();
+        let (id, _) = s.add(&iso((0.0, 0.0)), 0.0, 0.05, 2.0, false, false);
+        let b = s.belief(id).expect("a belief");
+        let r = b.region(2.0);
+        assert_eq!(r[0], b.mean);
+        for p in &r[1..] {
+            assert!((b.mahalanobis(*p) - 2.0).abs() < 1e-6, "{p:?}");
+        }
+        let along = r[1..].iter().map(|p| (p.x - 2.0).abs()).fold(0.0, f64::max);
+        assert!(along > 1.0, "{along}");
     }
 }
