@@ -10,7 +10,8 @@
 //! decision asks of the map and the rules at that state: the frontier scan,
 //! the scan state, the travelled-graph distances (when the robot moved: the
 //! engine caches them otherwise), converting the knowledge rows into a
-//! program, and the rules on an empty frame with those rows.
+//! program, and the rules on an empty frame with those rows; and what
+//! ascent's always-on per-component timers cost one fixpoint.
 //! `cargo run --release -p geosem-engine --example decision_latency -- 316`
 use geosem_engine::policy::PolicyProgram;
 use geosem_engine::Outcome;
@@ -121,4 +122,31 @@ fn main() {
     for (r, mut v) in phase {
         report(&format!("phase {r}"), &mut v);
     }
+    if phases {
+        ascent_timers();
+    }
+}
+
+/// What ascent's always-on timers cost a fixpoint: each strongly connected
+/// component is timed (`Instant::now` and `elapsed`), and so is the index
+/// update; ascent 0.8 has no switch to leave them out.
+fn ascent_timers() {
+    let mut p = PolicyProgram::default();
+    p.run();
+    let sccs = p
+        .scc_times_summary()
+        .lines()
+        .filter(|l| l.starts_with("scc "))
+        .count();
+    let calls = 2 * sccs + 2;
+    let reps = 1_000_000;
+    let t = Instant::now();
+    for _ in 0..reps {
+        std::hint::black_box(Instant::now());
+    }
+    let per_call = t.elapsed() / reps;
+    println!(
+        "ascent timers: {sccs} components, {calls} clock reads per fixpoint, {per_call:?} a read: {:?} per fixpoint",
+        per_call * calls as u32
+    );
 }

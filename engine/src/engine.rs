@@ -11,6 +11,7 @@ use crate::grid::{ExplorePlan, FloorGrid, State};
 use crate::learner::Learner;
 use crate::map::{GeoSemMap, Plan};
 use crate::perception::{DetectError, Detector, FreeSpaceEstimator};
+use crate::policy::F;
 use crate::queries::QuerySet;
 use crate::scene::SceneLayout;
 use crate::stream::DetectionWindow;
@@ -200,6 +201,9 @@ const WORTH_BEHIND_M: f64 = 1.0;
 /// the more the nearer.
 const WORTH_REACH_M: f64 = 3.0;
 
+/// Where a travelled-graph search started: location and link count.
+type SearchKey = (i32, i32, usize);
+
 /// The reasoning core of one episode.
 pub struct Engine {
     config: EngineConfig,
@@ -273,9 +277,10 @@ pub struct Engine {
     /// A measured pose (odometry) for the next decision, which replaces
     /// the dead-reckoned one after the last action is applied.
     measured: Option<Pose>,
-    #[allow(clippy::type_complexity)]
-    distance_cache:
-        std::cell::RefCell<Option<((i32, i32, usize), std::sync::Arc<crate::map::Distances>)>>,
+    /// The travelled-graph search from the current location, kept while
+    /// the robot neither moves nor records a move (key: location and link
+    /// count), and run only as far as a decision needs.
+    distance_cache: std::cell::RefCell<Option<(SearchKey, crate::map::Distances)>>,
     /// `rows` converted for the rules once (none: not yet, or the rows
     /// changed).
     prepared: Option<PreparedKnowledge>,
@@ -773,19 +778,7 @@ impl Engine {
         let layout = &self.config.layout;
         let clearance = self.config.params.get("clearance").copied().unwrap_or(0.5);
         let frontier = self.map.frontier(clearance);
-        // No frontier, nothing to walk to: skip the search.
-        let dist = if frontier.is_empty() {
-            Default::default()
-        } else {
-            self.distances()
-        };
-        let backtrack_candidates = frontier
-            .iter()
-            .filter_map(|&(at, h, score)| {
-                let len = dist.get(at)? as i64;
-                Some((at.0 as i64, at.1 as i64, h as i64, score, len))
-            })
-            .collect();
+        let backtrack_candidates = self.best_backtrack_candidates(&frontier);
         let target_memory = match self.target_seen_at {
             Some((at, h, step))
                 if at == here
@@ -1179,20 +1172,57 @@ impl Engine {
         }
     }
 
-    /// Path lengths from here over the travelled graph, cached: they change
-    /// only when the robot moves or a new move is recorded, not on turns.
-    fn distances(&self) -> std::sync::Arc<crate::map::Distances> {
+    /// Path lengths from here over the travelled graph, reaching at least
+    /// `until` (every reachable location: `None`). Cached, and a search
+    /// stopped early is continued: they change only when the robot moves or
+    /// a new move is recorded, not on turns.
+    fn distances(&self, until: Option<&[(i32, i32)]>) -> std::cell::Ref<'_, crate::map::Distances> {
         let p = self.map.pose();
         let key = (p.x, p.y, self.map.link_count());
-        let mut cache = self.distance_cache.borrow_mut();
-        match &*cache {
-            Some((k, d)) if *k == key => d.clone(),
-            _ => {
-                let d = std::sync::Arc::new(self.map.distances());
-                *cache = Some((key, d.clone()));
-                d
+        {
+            let mut cache = self.distance_cache.borrow_mut();
+            let fits = matches!(&*cache, Some((k, d)) if *k == key && self.map.distances_fit(d));
+            if !fits {
+                *cache = Some((key, self.map.start_distances()));
+            }
+            if let Some((_, d)) = cache.as_mut() {
+                self.map.extend_distances(d, until);
             }
         }
+        std::cell::Ref::map(self.distance_cache.borrow(), |c| {
+            &c.as_ref().expect("filled above").1
+        })
+    }
+
+    /// The backtrack candidates the rules can choose among: the reachable
+    /// frontier pairs of the best score (`best_backtrack` takes the best
+    /// score, the engine the nearest of those), each with its path length.
+    /// The search runs only as far as the best reachable ones; the rest of
+    /// the frontier would be given to the rules and never chosen.
+    fn best_backtrack_candidates(
+        &self,
+        frontier: &[((i32, i32), u8, f64)],
+    ) -> Vec<(i64, i64, i64, f64, i64)> {
+        // The rules' own order on scores (`max` over F).
+        let mut scores: Vec<F> = frontier.iter().map(|c| F(c.2)).collect();
+        scores.sort_unstable_by(|a, b| b.cmp(a));
+        scores.dedup();
+        for score in scores {
+            let tier: Vec<_> = frontier.iter().filter(|c| F(c.2) == score).collect();
+            let places: Vec<(i32, i32)> = tier.iter().map(|c| c.0).collect();
+            let dist = self.distances(Some(&places));
+            let reachable: Vec<_> = tier
+                .iter()
+                .filter_map(|&&(at, h, s)| {
+                    let len = dist.get(at)? as i64;
+                    Some((at.0 as i64, at.1 as i64, h as i64, s, len))
+                })
+                .collect();
+            if !reachable.is_empty() {
+                return reachable;
+            }
+        }
+        Vec::new()
     }
 
     /// Turn the winning candidate into an action, starting or following a plan.
@@ -1243,7 +1273,11 @@ impl Engine {
                     })
                     .min();
                 self.steps_since_backtrack = 0;
-                let dist = self.distances();
+                let dist = self.distances(
+                    best.map(|(_, x, y, _)| [(x as i32, y as i32)])
+                        .as_ref()
+                        .map(|a| &a[..]),
+                );
                 best.and_then(|(_, x, y, h)| {
                     self.map
                         .backtrack_plan_with((x as i32, y as i32), h as u8, Some(&dist))

@@ -80,19 +80,25 @@ struct Slot {
 }
 
 /// Path lengths (in moves) over the travelled graph from one location
-/// ([`GeoSemMap::distances`]): a dense array over the lattice.
+/// ([`GeoSemMap::distances`]): a dense array over the lattice, filled by a
+/// breadth-first search that can stop once the locations asked for are
+/// reached and go on later ([`GeoSemMap::extend_distances`]).
 #[derive(Debug, Clone, Default)]
 pub struct Distances {
     start: (i32, i32),
     /// `(x0, y0, width, height)` of `dist`.
     area: (i32, i32, i32, i32),
-    /// Per location, row by row; `u32::MAX`: not reachable.
+    /// Per location, row by row; `u32::MAX`: not reached (yet).
     dist: Vec<u32>,
-    reached: usize,
+    /// The search's queue: every location reached, in order; those before
+    /// `head` have been expanded.
+    queue: Vec<usize>,
+    head: usize,
 }
 
 impl Distances {
-    /// The path length to `at`, `None` when it is not reachable.
+    /// The path length to `at`, `None` when it is not reachable (or, in a
+    /// search not run to the end, not reached yet).
     pub fn get(&self, at: (i32, i32)) -> Option<usize> {
         if at == self.start {
             return Some(0);
@@ -108,13 +114,19 @@ impl Distances {
         }
     }
 
-    /// How many locations are reachable (the start included).
+    /// How many locations are reached (the start included): every
+    /// reachable one once the search is complete.
     pub fn len(&self) -> usize {
-        self.reached
+        self.queue.len().max(1)
     }
 
     pub fn is_empty(&self) -> bool {
-        self.reached == 0
+        false
+    }
+
+    /// Every reachable location has been reached.
+    pub fn is_complete(&self) -> bool {
+        self.head >= self.queue.len()
     }
 }
 
@@ -520,40 +532,77 @@ impl GeoSemMap {
     /// location to every location reachable on it: one breadth-first search
     /// over the dense lattice (a link always leads to a location in it).
     pub fn distances(&self) -> Distances {
+        let mut d = self.start_distances();
+        self.extend_distances(&mut d, None);
+        d
+    }
+
+    /// A search from the current location that has not run yet (only the
+    /// start is reached); [`GeoSemMap::extend_distances`] runs it.
+    pub fn start_distances(&self) -> Distances {
         let start = (self.pose.x, self.pose.y);
         let ((x0, y0, w, h), slots) = self.slots.raw();
         let mut out = Distances {
             start,
             area: (x0, y0, w, h),
             dist: vec![u32::MAX; slots.len()],
-            reached: 1,
+            queue: Vec::new(),
+            head: 0,
         };
-        let Some(s) = self.slots.index(start) else {
-            return out;
-        };
+        if let Some(s) = self.slots.index(start) {
+            out.dist[s] = 0;
+            out.queue.push(s);
+        }
+        out
+    }
+
+    /// `d` was started here and on this map's lattice as it is now, so
+    /// [`GeoSemMap::extend_distances`] may go on with it (the caller knows
+    /// no move was recorded since).
+    pub fn distances_fit(&self, d: &Distances) -> bool {
+        d.start == (self.pose.x, self.pose.y) && d.area == self.slots.raw().0
+    }
+
+    /// Run the search `d` on until every location of `until` is reached, or
+    /// to the end (`None`, or a location that is not reachable). The
+    /// distances are those of the whole search: a location's path length
+    /// is final once reached, and every location nearer than the farthest
+    /// one asked for is reached too (paths back from it are complete). `d`
+    /// must fit the map ([`GeoSemMap::distances_fit`]) and no move may have
+    /// been recorded since it started.
+    pub fn extend_distances(&self, d: &mut Distances, until: Option<&[(i32, i32)]>) {
+        let ((_, _, w, _), slots) = self.slots.raw();
         let step: [isize; 8] = EIGHT.map(|(dx, dy)| dx as isize + dy as isize * w as isize);
-        out.dist[s] = 0;
-        let mut queue = Vec::with_capacity(self.cells.len());
-        queue.push(s);
-        let mut head = 0;
-        while head < queue.len() {
-            let at = queue[head];
-            head += 1;
-            let d = out.dist[at] + 1;
+        let all_reached =
+            |d: &Distances| until.is_some_and(|u| u.iter().all(|&t| d.get(t).is_some()));
+        if all_reached(d) {
+            return;
+        }
+        // Checked once per breadth-first layer: the locations asked for are
+        // few, a layer is many.
+        let mut layer = d.queue.get(d.head).map_or(0, |&at| d.dist[at]);
+        while d.head < d.queue.len() {
+            let at = d.queue[d.head];
+            if d.dist[at] != layer {
+                layer = d.dist[at];
+                if all_reached(d) {
+                    return;
+                }
+            }
+            d.head += 1;
+            let next_d = d.dist[at] + 1;
             let links = slots[at].links;
             for (k, off) in step.iter().enumerate() {
                 if links & (1 << k) == 0 {
                     continue;
                 }
                 let next = (at as isize + off) as usize;
-                if out.dist[next] == u32::MAX {
-                    out.dist[next] = d;
-                    queue.push(next);
+                if d.dist[next] == u32::MAX {
+                    d.dist[next] = next_d;
+                    d.queue.push(next);
                 }
             }
         }
-        out.reached = queue.len();
-        out
     }
 
     /// How many moves are recorded (both ways): changes when the graph does.
@@ -906,6 +955,54 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_search_stopped_at_the_locations_asked_for_gives_their_full_distances_and_paths() {
+        // A 30 x 30 block of travelled links, and a wall-less detour.
+        let mut m = GeoSemMap::new(8, 0.25);
+        for x in 0..30 {
+            for y in 0..30 {
+                if x + 1 < 30 {
+                    m.add_edge((x, y), (x + 1, y));
+                }
+                if y + 1 < 30 {
+                    m.add_edge((x, y), (x, y + 1));
+                }
+            }
+        }
+        let full = m.distances();
+        assert!(full.is_complete());
+        let asked = [(3, 4), (5, 1)];
+        let mut part = m.start_distances();
+        m.extend_distances(&mut part, Some(&asked));
+        assert!(!part.is_complete(), "stopped early");
+        assert!(
+            part.len() < full.len() / 4,
+            "{} of {}",
+            part.len(),
+            full.len()
+        );
+        for at in asked {
+            assert_eq!(part.get(at), full.get(at));
+            assert_eq!(
+                m.backtrack_plan_with(at, 2, Some(&part)),
+                m.backtrack_plan_with(at, 2, Some(&full)),
+            );
+        }
+        // Asking for more goes on from there, to the same distances.
+        m.extend_distances(&mut part, Some(&[(20, 20)]));
+        assert_eq!(part.get((20, 20)), full.get((20, 20)));
+        // A location not reachable runs the search to the end.
+        m.extend_distances(&mut part, Some(&[(100, 100)]));
+        assert!(part.is_complete());
+        assert_eq!(part.len(), full.len());
+        for (at, _) in m.cells() {
+            assert_eq!(part.get(*at), full.get(*at), "{at:?}");
+        }
+        assert!(m.distances_fit(&part));
+        m.apply(Action::Forward, Outcome::Moved);
+        assert!(!m.distances_fit(&part), "started elsewhere");
     }
 
     #[test]
