@@ -15,8 +15,9 @@
 //! its learning worker, which writes it into the robot's own graph off the
 //! decision path, batching what queued meanwhile (as geosem-engine's
 //! `Learner`). Reported per run: decision latency p50, p99 and max; updates
-//! and scenes the server acknowledged per second; scenes still queued or
-//! journaled at the end.
+//! and scenes the server acknowledged per second; scenes journaled, and how
+//! many of them were sent within the run once the server answered again
+//! (the journal's background retry, every 10 s).
 //!
 //! Each robot is `load-<pid>-<i>`, learning into
 //! `<https://geosem.dev/graph/learned/load-<pid>-<i>>`: drop those graphs
@@ -206,10 +207,21 @@ fn main() {
         counters.scenes.load(Ordering::Relaxed),
     );
     let degraded = fleet.iter().filter(|k| k.degraded().is_some()).count();
+    // Robots whose server answered again within the run (Journal::retrying_every).
+    let recovered = fleet
+        .iter()
+        .filter(|k| k.degraded().is_some_and(|d| d.recovered))
+        .count();
+    let replayed: usize = fleet
+        .iter()
+        .filter_map(|k| k.degraded())
+        .map(|d| d.replayed)
+        .sum();
     println!(
         "robots {}: {} decisions at {} Hz in {elapsed:.1} s; decision p50 {:.1} ms, p99 {:.1} ms, max {:.1} ms; \
          server took {updates} updates ({scenes} scenes): {:.1} updates/s, {:.1} scenes/s; \
-         journaled {} scenes, failed {}; degraded robots {degraded}",
+         journaled {} scenes, failed {}; degraded robots {degraded}, of them back on the server {recovered} \
+         (journaled scenes sent within the run: {replayed})",
         o.robots,
         sorted.len(),
         o.hz,

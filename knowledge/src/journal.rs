@@ -35,8 +35,17 @@
 //! to the journal, as above. [`crate::Knowledge::degraded`] says since when
 //! and why; `geosem run` says so once and exits with its own code. A query
 //! never answered before has no rows to fall back on: an error, at once.
-//! The server is not tried again within the run; the next run replays the
-//! journal.
+//!
+//! The rows are written by a background thread, not by the decision that
+//! read them: a slow disk (an fsync under load) never holds a decision up.
+//! A crash loses at most the answers of the last moments; the file keeps
+//! the earlier ones. The same thread asks an unreachable server again every
+//! [`Journal::retry`] (10 s unless [`Journal::retrying_every`] says
+//! otherwise); once it answers, it replays the journal and the run goes
+//! back to the server: queries are answered by it again and learning is
+//! sent to it. What the run journaled and did not get to send waits for the
+//! next run. A run that went degraded stays reported as degraded
+//! ([`Degraded::recovered`] says it came back).
 
 use crate::endpoint::SparqlEndpoint;
 use crate::error::{KnowledgeError, Location};
@@ -51,6 +60,7 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
+use std::time::Duration;
 
 /// File name of the default journal, beside the default learned file.
 pub const DEFAULT_JOURNAL_NAME: &str = "endpoint-journal.jsonl";
@@ -69,11 +79,17 @@ struct Entry {
 /// Endpoint URL -> query text -> its last rows.
 type RowCache = BTreeMap<String, BTreeMap<String, Vec<Row>>>;
 
-/// A journal file (it need not exist yet).
+/// A journal file (it need not exist yet), and how often a run whose
+/// server went away asks it again.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Journal {
     path: PathBuf,
+    retry: Option<Duration>,
 }
+
+/// How often a degraded run asks its server again unless
+/// [`Journal::retrying_every`] says otherwise.
+pub const DEFAULT_RETRY: Duration = Duration::from_secs(10);
 
 /// What a run journaled: the file and the scenes in it from this run.
 #[derive(Debug, Clone, PartialEq)]
@@ -86,7 +102,24 @@ pub struct Journaled {
 
 impl Journal {
     pub fn new(path: impl Into<PathBuf>) -> Journal {
-        Journal { path: path.into() }
+        Journal {
+            path: path.into(),
+            retry: Some(DEFAULT_RETRY),
+        }
+    }
+
+    /// While the server cannot be reached, ask it again every `every` (in
+    /// the background; no decision waits for it) and, once it answers,
+    /// send the journal and go back to the server. `None`: not within the
+    /// run; the next run replays.
+    pub fn retrying_every(mut self, every: Option<Duration>) -> Journal {
+        self.retry = every.filter(|d| !d.is_zero());
+        self
+    }
+
+    /// See [`Journal::retrying_every`].
+    pub fn retry(&self) -> Option<Duration> {
+        self.retry
     }
 
     /// `endpoint-journal.jsonl` in the directory of the default learned
@@ -128,22 +161,31 @@ impl Journal {
         })
     }
 
-    /// Remember `rows` as the answer of `endpoint` to `query` (under the
-    /// journal's lock; written atomically). A damaged file is replaced.
+    /// The rows remembered for `endpoint` (query text -> rows).
+    fn rows_of(&self, endpoint: &str) -> Result<BTreeMap<String, Vec<Row>>, KnowledgeError> {
+        Ok(self.read_rows()?.remove(endpoint).unwrap_or_default())
+    }
+
+    /// Remember `answers` (query text -> rows) as the latest answers of
+    /// `endpoint` (under the journal's lock; written atomically, merged with
+    /// what other runs keep in the file). A damaged file is replaced.
     fn remember_rows(
         &self,
         endpoint: &str,
-        query: &str,
-        rows: &[Row],
+        answers: BTreeMap<String, Vec<Row>>,
     ) -> Result<(), KnowledgeError> {
+        if answers.is_empty() {
+            return Ok(());
+        }
         let path = self.rows_path();
         let _lock = lock(&path)?;
         let mut cache = self.read_rows().unwrap_or_default();
         let slot = cache.entry(endpoint.to_string()).or_default();
-        if slot.get(query).is_some_and(|old| old == rows) {
+        let before = slot.clone();
+        slot.extend(answers);
+        if *slot == before {
             return Ok(());
         }
-        slot.insert(query.to_string(), rows.to_vec());
         let text = serde_json::to_string(&cache)
             .map_err(|e| KnowledgeError::Store(format!("rows kept for a degraded run: {e}")))?;
         write_atomic(&path, text.as_bytes())
@@ -295,6 +337,12 @@ pub struct Degraded {
     pub cached_reads: usize,
     /// Scenes this run kept in the journal.
     pub journaled: usize,
+    /// Of those, the scenes sent when the server answered again in this
+    /// run ([`Journal::retrying_every`]).
+    pub replayed: usize,
+    /// The server answered again and took the journal: the run ended
+    /// reading from and learning into it.
+    pub recovered: bool,
     /// Scenes neither sent nor journaled (the journal could not be written).
     pub lost: usize,
     pub journal: PathBuf,
@@ -302,105 +350,225 @@ pub struct Degraded {
 }
 
 /// A remote [`crate::Knowledge`]'s journal and what this run put in it (shared by
-/// clones, like the store).
+/// clones, like the store). Its background worker ([`keeper`]) writes the
+/// kept rows and, while the server is unreachable, asks it again.
 #[derive(Debug)]
 pub(crate) struct JournalState {
+    inner: Arc<Inner>,
+    worker: std::sync::Mutex<Option<std::thread::JoinHandle<()>>>,
+}
+
+/// What the knowledge's clones and the background worker share.
+#[derive(Debug)]
+struct Inner {
     journal: Journal,
-    /// The endpoint failed once in this run: later updates go straight to
-    /// the journal (no waiting for a timeout per scene), and after a failure
-    /// to reach it ([`KnowledgeError::Unreachable`]) queries are answered
-    /// from the kept rows.
+    endpoint: SparqlEndpoint,
+    /// The endpoint failed in this run and has not been seen to recover:
+    /// updates go straight to the journal (no waiting for a timeout per
+    /// scene), and after a failure to reach it
+    /// ([`KnowledgeError::Unreachable`]) queries are answered from the kept
+    /// rows.
     down: AtomicBool,
     /// The server could not be reached (not only an update refused).
     unreachable: AtomicBool,
+    /// `down` was set at least once in this run.
+    was_down: AtomicBool,
     scenes: AtomicUsize,
+    replayed: AtomicUsize,
     lost: AtomicUsize,
     cached_reads: AtomicUsize,
     /// The endpoint's first error in this run.
     cause: std::sync::Mutex<Option<String>>,
-    /// The kept rows of this endpoint, read once when first needed.
-    rows: std::sync::Mutex<Option<BTreeMap<String, Vec<Row>>>>,
+    /// The kept rows of this endpoint (query text -> rows), read from the
+    /// file once when first needed.
+    kept: std::sync::Mutex<Option<BTreeMap<String, Vec<Row>>>>,
+    /// Held by a journal append while the endpoint is down and by the
+    /// worker while it replays and marks the endpoint up again, so no scene
+    /// is appended after the replay that should have sent it.
+    gate: std::sync::Mutex<()>,
+    work: std::sync::Mutex<Work>,
+    /// Wakes the worker: rows to write, the endpoint down, or the end.
+    wake: std::sync::Condvar,
+    /// Wakes [`JournalState::flush`]: the worker wrote what was pending.
+    idle: std::sync::Condvar,
+}
+
+/// The worker's queue.
+#[derive(Debug, Default)]
+struct Work {
+    /// Rows answered since the last write (query text -> rows).
+    rows: BTreeMap<String, Vec<Row>>,
+    writing: bool,
+    stop: bool,
+    /// The last write of the kept rows failed (said once by the run).
+    write_error: Option<String>,
+}
+
+fn locked<T>(m: &std::sync::Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
 impl JournalState {
-    pub(crate) fn new(journal: Journal) -> Arc<JournalState> {
+    pub(crate) fn new(journal: Journal, endpoint: SparqlEndpoint) -> Arc<JournalState> {
         Arc::new(JournalState {
-            journal,
-            down: AtomicBool::new(false),
-            unreachable: AtomicBool::new(false),
-            scenes: AtomicUsize::new(0),
-            lost: AtomicUsize::new(0),
-            cached_reads: AtomicUsize::new(0),
-            cause: Default::default(),
-            rows: Default::default(),
+            inner: Arc::new(Inner {
+                journal,
+                endpoint,
+                down: AtomicBool::new(false),
+                unreachable: AtomicBool::new(false),
+                was_down: AtomicBool::new(false),
+                scenes: AtomicUsize::new(0),
+                replayed: AtomicUsize::new(0),
+                lost: AtomicUsize::new(0),
+                cached_reads: AtomicUsize::new(0),
+                cause: Default::default(),
+                kept: Default::default(),
+                gate: Default::default(),
+                work: Default::default(),
+                wake: Default::default(),
+                idle: Default::default(),
+            }),
+            worker: Default::default(),
         })
     }
 
+    /// Start the background worker unless it runs. `false`: no thread
+    /// could be started (the caller does the work itself).
+    fn start_worker(&self) -> bool {
+        let mut worker = locked(&self.worker);
+        if worker.is_none() {
+            let inner = self.inner.clone();
+            *worker = std::thread::Builder::new()
+                .name("geosem-journal".into())
+                .spawn(move || keeper(&inner))
+                .ok();
+        }
+        worker.is_some()
+    }
+
     /// Note that the endpoint could not be reached (`e`): degraded from now
-    /// on. `false` (nothing noted) for any other error.
+    /// on (until the worker finds it answering again). `false` (nothing
+    /// noted) for any other error.
     pub(crate) fn note_unreachable(&self, e: &KnowledgeError) -> bool {
         if !e.is_unreachable() {
             return false;
         }
-        self.first_cause().get_or_insert_with(|| e.to_string());
-        self.unreachable.store(true, Ordering::Release);
-        self.down.store(true, Ordering::Release);
+        self.inner
+            .first_cause()
+            .get_or_insert_with(|| e.to_string());
+        self.inner.unreachable.store(true, Ordering::Release);
+        self.inner.mark_down();
+        // Without a worker the run stays degraded: the next run replays.
+        self.start_worker();
+        self.inner.wake.notify_all();
         true
     }
 
     /// Run the query `text` (columns `variables`) on the endpoint and keep
-    /// its rows; once the endpoint is unreachable, answer from the kept rows
-    /// without trying it (see the module docs).
+    /// its rows; while the endpoint is unreachable, answer from the kept
+    /// rows without trying it (see the module docs).
     pub(crate) fn read(
         &self,
         endpoint: &SparqlEndpoint,
         text: &str,
         variables: &[String],
     ) -> Result<Vec<Row>, KnowledgeError> {
-        if !self.unreachable.load(Ordering::Acquire) {
+        let inner = &self.inner;
+        if !inner.unreachable.load(Ordering::Acquire) {
             match endpoint.select_precise(text, variables) {
                 Ok(t) => {
-                    self.journal.remember_rows(endpoint.url(), text, &t.rows)?;
+                    self.keep(text, &t.rows);
                     return Ok(t.rows);
                 }
                 Err(e) if self.note_unreachable(&e) => {}
                 Err(e) => return Err(e),
             }
         }
-        let mut kept = self
-            .rows
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        let mut kept = locked(&inner.kept);
         if kept.is_none() {
-            let mut all = self.journal.read_rows()?;
-            *kept = Some(all.remove(endpoint.url()).unwrap_or_default());
+            *kept = Some(inner.journal.rows_of(endpoint.url())?);
         }
         match kept.as_ref().and_then(|k| k.get(text)) {
             Some(rows) => {
-                self.cached_reads.fetch_add(1, Ordering::AcqRel);
+                inner.cached_reads.fetch_add(1, Ordering::AcqRel);
                 Ok(rows.clone())
             }
             None => Err(KnowledgeError::Unreachable {
                 url: endpoint.url().to_string(),
                 message: format!(
                     "{}; and no earlier answer to this query kept in {} to fall back on",
-                    self.first_cause().clone().unwrap_or_default(),
-                    self.journal.rows_path().display()
+                    inner.first_cause().clone().unwrap_or_default(),
+                    inner.journal.rows_path().display()
                 ),
             }),
         }
     }
 
+    /// Remember `rows` as the answer to `text`, in memory now and on disk
+    /// by the worker: a decision does not wait for the file.
+    fn keep(&self, text: &str, rows: &[Row]) {
+        let inner = &self.inner;
+        {
+            let mut kept = locked(&inner.kept);
+            // A damaged file is replaced by the first write.
+            let kept = kept.get_or_insert_with(|| {
+                inner
+                    .journal
+                    .rows_of(inner.endpoint.url())
+                    .unwrap_or_default()
+            });
+            if kept.get(text).is_some_and(|old| old == rows) {
+                return;
+            }
+            kept.insert(text.to_string(), rows.to_vec());
+        }
+        let mut work = locked(&inner.work);
+        work.rows.insert(text.to_string(), rows.to_vec());
+        drop(work);
+        if !self.start_worker() {
+            // No thread for the worker: write now rather than never.
+            let rows = std::mem::take(&mut locked(&inner.work).rows);
+            if let Err(e) = inner.journal.remember_rows(inner.endpoint.url(), rows) {
+                locked(&inner.work).write_error = Some(e.to_string());
+            }
+            return;
+        }
+        inner.wake.notify_all();
+    }
+
+    /// Wait until the rows answered so far are on disk. `Err` names the
+    /// last write that failed.
+    pub(crate) fn flush(&self) -> Result<(), String> {
+        let inner = &self.inner;
+        let mut work = locked(&inner.work);
+        while !work.rows.is_empty() || work.writing {
+            if locked(&self.worker).is_none() {
+                break;
+            }
+            work = inner
+                .idle
+                .wait(work)
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+        }
+        match &work.write_error {
+            Some(e) => Err(e.clone()),
+            None => Ok(()),
+        }
+    }
+
     /// Since when and why the run is degraded; `None` while the endpoint
-    /// takes every request.
+    /// took every request.
     pub(crate) fn degraded(&self) -> Option<Degraded> {
-        self.down.load(Ordering::Acquire).then(|| Degraded {
-            cause: self.first_cause().clone().unwrap_or_default(),
-            cached_reads: self.cached_reads.load(Ordering::Acquire),
-            journaled: self.scenes.load(Ordering::Acquire),
-            lost: self.lost.load(Ordering::Acquire),
-            journal: self.journal.path.clone(),
-            rows: self.journal.rows_path(),
+        let inner = &self.inner;
+        inner.was_down.load(Ordering::Acquire).then(|| Degraded {
+            cause: inner.first_cause().clone().unwrap_or_default(),
+            cached_reads: inner.cached_reads.load(Ordering::Acquire),
+            journaled: inner.scenes.load(Ordering::Acquire),
+            replayed: inner.replayed.load(Ordering::Acquire),
+            recovered: !inner.down.load(Ordering::Acquire),
+            lost: inner.lost.load(Ordering::Acquire),
+            journal: inner.journal.path.clone(),
+            rows: inner.journal.rows_path(),
         })
     }
 
@@ -412,32 +580,45 @@ impl JournalState {
         scenes: &[SceneEvidence],
         send: impl FnOnce() -> Result<(), KnowledgeError>,
     ) -> Result<(), KnowledgeError> {
-        let cause = if self.down.load(Ordering::Acquire) {
-            None
-        } else {
-            match send() {
-                Ok(()) => return Ok(()),
-                Err(e) => {
-                    self.down.store(true, Ordering::Release);
-                    self.note_unreachable(&e);
-                    Some(e)
+        let inner = &self.inner;
+        let mut send = Some(send);
+        let mut gate = None;
+        let cause = loop {
+            if !inner.down.load(Ordering::Acquire) {
+                let Some(send) = send.take() else {
+                    break None;
+                };
+                match send() {
+                    Ok(()) => return Ok(()),
+                    Err(e) => {
+                        if !self.note_unreachable(&e) {
+                            inner.mark_down();
+                        }
+                        break Some(e);
+                    }
                 }
             }
+            if gate.is_some() {
+                break None;
+            }
+            // Down: the append must not slip in after the worker's replay.
+            gate = Some(locked(&inner.gate));
         };
+        let _gate = gate.unwrap_or_else(|| locked(&inner.gate));
         let cause = match cause {
             Some(e) => {
                 let e = e.to_string();
-                self.first_cause().get_or_insert_with(|| e.clone());
+                inner.first_cause().get_or_insert_with(|| e.clone());
                 e
             }
             None => "an earlier update of this run failed".to_string(),
         };
         let url = endpoint.url();
-        if let Err(e) = self
+        if let Err(e) = inner
             .journal
             .append_for(url, Some(endpoint.learned_graph()), scenes)
         {
-            self.lost.fetch_add(scenes.len(), Ordering::AcqRel);
+            inner.lost.fetch_add(scenes.len(), Ordering::AcqRel);
             return Err(KnowledgeError::Endpoint {
                 url: url.to_string(),
                 message: format!(
@@ -446,27 +627,121 @@ impl JournalState {
                 ),
             });
         }
-        self.scenes.fetch_add(scenes.len(), Ordering::AcqRel);
+        inner.scenes.fetch_add(scenes.len(), Ordering::AcqRel);
         Err(KnowledgeError::Journaled {
             url: url.to_string(),
-            journal: self.journal.path.clone(),
+            journal: inner.journal.path.clone(),
             scenes: scenes.len(),
             cause,
         })
     }
 
+    pub(crate) fn journaled(&self) -> Option<Journaled> {
+        let inner = &self.inner;
+        let scenes = inner.scenes.load(Ordering::Acquire);
+        let waiting = scenes.saturating_sub(inner.replayed.load(Ordering::Acquire));
+        (waiting > 0).then(|| Journaled {
+            path: inner.journal.path.clone(),
+            scenes: waiting,
+            cause: inner.first_cause().clone().unwrap_or_default(),
+        })
+    }
+}
+
+impl Drop for JournalState {
+    /// Write the rows still pending and let an unfinished replay end (a
+    /// request is bounded by the endpoint's timeout).
+    fn drop(&mut self) {
+        locked(&self.inner.work).stop = true;
+        self.inner.wake.notify_all();
+        if let Some(worker) = locked(&self.worker).take() {
+            let _ = worker.join();
+        }
+    }
+}
+
+impl Inner {
     fn first_cause(&self) -> std::sync::MutexGuard<'_, Option<String>> {
-        self.cause
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner)
+        locked(&self.cause)
     }
 
-    pub(crate) fn journaled(&self) -> Option<Journaled> {
-        let scenes = self.scenes.load(Ordering::Acquire);
-        (scenes > 0).then(|| Journaled {
-            path: self.journal.path.clone(),
-            scenes,
-            cause: self.first_cause().clone().unwrap_or_default(),
-        })
+    fn mark_down(&self) {
+        self.was_down.store(true, Ordering::Release);
+        self.down.store(true, Ordering::Release);
+    }
+
+    /// Ask the endpoint again; when it answers, send the journal and take
+    /// requests to the server again. `true` when it is back.
+    fn probe(&self) -> bool {
+        if self.endpoint.check_ontology().is_err() {
+            return false;
+        }
+        let _gate = locked(&self.gate);
+        match self.journal.replay(&self.endpoint) {
+            Ok(sent) => {
+                self.replayed.fetch_add(sent, Ordering::AcqRel);
+                self.unreachable.store(false, Ordering::Release);
+                self.down.store(false, Ordering::Release);
+                true
+            }
+            Err(_) => false,
+        }
+    }
+}
+
+/// The background worker of a [`JournalState`]: writes the rows answered
+/// since its last write, and while the endpoint is unreachable asks it again
+/// every [`Journal::retry`] (then replays the journal). Ends, after a last
+/// write, when the knowledge is dropped.
+fn keeper(inner: &Inner) {
+    let mut next_probe: Option<std::time::Instant> = None;
+    loop {
+        let mut work = locked(&inner.work);
+        let probe = loop {
+            if !work.rows.is_empty() {
+                break false;
+            }
+            if work.stop {
+                inner.idle.notify_all();
+                return;
+            }
+            match inner.journal.retry {
+                Some(every) if inner.unreachable.load(Ordering::Acquire) => {
+                    let now = std::time::Instant::now();
+                    let due = *next_probe.get_or_insert(now + every);
+                    if now >= due {
+                        break true;
+                    }
+                    work = inner
+                        .wake
+                        .wait_timeout(work, due - now)
+                        .unwrap_or_else(std::sync::PoisonError::into_inner)
+                        .0;
+                }
+                _ => {
+                    next_probe = None;
+                    work = inner
+                        .wake
+                        .wait(work)
+                        .unwrap_or_else(std::sync::PoisonError::into_inner);
+                }
+            }
+        };
+        let rows = std::mem::take(&mut work.rows);
+        work.writing = true;
+        drop(work);
+        let written = if probe {
+            next_probe = None;
+            inner.probe();
+            Ok(())
+        } else {
+            inner.journal.remember_rows(inner.endpoint.url(), rows)
+        };
+        let mut work = locked(&inner.work);
+        work.writing = false;
+        if let Err(e) = written {
+            work.write_error = Some(e.to_string());
+        }
+        inner.idle.notify_all();
     }
 }

@@ -111,10 +111,20 @@ impl Knowledge {
     /// (a remote knowledge only; see [`crate::journal`]). Clones made after
     /// this share the journal.
     pub fn with_journal(mut self, journal: Journal) -> Self {
-        if self.remote.is_some() {
-            self.journal = Some(JournalState::new(journal));
+        if let Some(endpoint) = &self.remote {
+            self.journal = Some(JournalState::new(journal, endpoint.clone()));
         }
         self
+    }
+
+    /// Wait until the rows read from the endpoint so far are kept on disk
+    /// (they are written in the background; see [`crate::journal`]). `Err`
+    /// says why the last write failed. Without a journal: `Ok` at once.
+    pub fn flush_kept_rows(&self) -> Result<(), KnowledgeError> {
+        match self.journal_state() {
+            Some(state) => state.flush().map_err(KnowledgeError::Store),
+            None => Ok(()),
+        }
     }
 
     /// The scenes this run kept in the journal because the endpoint failed.

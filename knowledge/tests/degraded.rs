@@ -103,9 +103,10 @@ fn a_server_that_stops_answering_mid_run_is_read_from_the_kept_rows_and_the_next
     let timeout = Duration::from_millis(800);
     let endpoint = SparqlEndpoint::new(&url).unwrap().with_timeout(timeout);
     let query = target_zone_query();
+    // Not asked again within the run: the next run replays.
     let mut run = Knowledge::remote(endpoint.clone())
         .unwrap()
-        .with_journal(Journal::new(&journal_path));
+        .with_journal(Journal::new(&journal_path).retrying_every(None));
 
     // While the server answers, what it says is kept.
     let rows = query.run(&run, &[("target", "Cup")]).unwrap();
@@ -114,6 +115,7 @@ fn a_server_that_stops_answering_mid_run_is_read_from_the_kept_rows_and_the_next
     run.update_relations(&scene(&[("Cup", 0.9), ("Bottle", 0.7)]), Some("Kitchen"))
         .unwrap();
     assert!(run.degraded().is_none());
+    run.flush_kept_rows().unwrap();
     assert!(Journal::new(&journal_path).rows_path().exists());
 
     // The server stalls: the same questions get the same answers, in time.
@@ -170,5 +172,93 @@ fn a_kept_rows_file_that_is_damaged_is_an_error_naming_it_when_needed() {
         .run(&k, &[("target", "Cup")])
         .unwrap_err()
         .to_string();
+    assert!(e.contains("j.rows.json"), "{e}");
+}
+
+/// Poll `done` for up to `limit`.
+fn eventually(limit: Duration, mut done: impl FnMut() -> bool) -> bool {
+    let started = Instant::now();
+    while started.elapsed() < limit {
+        if done() {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    done()
+}
+
+#[test]
+fn a_server_that_answers_again_within_the_run_gets_the_journal_and_the_run_goes_back_to_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let journal_path = dir.path().join("j.jsonl");
+    let server = Knowledge::embedded().unwrap();
+    let (url, switch) = proxy(&serve(server.store()));
+    let timeout = Duration::from_millis(800);
+    let endpoint = SparqlEndpoint::new(&url).unwrap().with_timeout(timeout);
+    let mut run = Knowledge::remote(endpoint.clone())
+        .unwrap()
+        .with_journal(Journal::new(&journal_path).retrying_every(Some(Duration::from_millis(200))));
+    let before = run.blended(Relation::LocatedAt, "Cup", "Kitchen").unwrap();
+
+    // The server stalls: the run goes on degraded and journals.
+    switch.mode.store(mode::ALL_HANG, Ordering::SeqCst);
+    assert_eq!(
+        run.blended(Relation::LocatedAt, "Cup", "Kitchen").unwrap(),
+        before
+    );
+    for _ in 0..3 {
+        match run.update_relations(&scene(&[("Cup", 0.5)]), Some("Kitchen")) {
+            Err(KnowledgeError::Journaled { .. }) => {}
+            other => panic!("{other:?}"),
+        }
+    }
+    let d = run.degraded().unwrap();
+    assert!(!d.recovered, "{d:?}");
+    assert_eq!(Journal::new(&journal_path).pending(&url).unwrap(), 3);
+
+    // It answers again: within the run the journal is sent, and the run
+    // reads from and learns into the server again.
+    switch.mode.store(mode::FORWARD, Ordering::SeqCst);
+    assert!(
+        eventually(Duration::from_secs(20), || run
+            .degraded()
+            .is_some_and(|d| d.recovered)),
+        "never recovered: {:?}",
+        run.degraded()
+    );
+    let d = run.degraded().unwrap();
+    assert_eq!((d.journaled, d.replayed, d.lost), (3, 3, 0), "{d:?}");
+    assert!(run.journaled().is_none(), "{:?}", run.journaled());
+    assert!(!journal_path.exists(), "the journal is empty once sent");
+    run.update_relations(&scene(&[("Cup", 0.25)]), Some("Kitchen"))
+        .expect("sent to the server again, not journaled");
+    let after = run.blended(Relation::LocatedAt, "Cup", "Kitchen").unwrap();
+    assert!(
+        (after.count - before.count - (3.0 * 0.5 + 0.25)).abs() < 1e-6,
+        "the server's count, read live: {before:?} -> {after:?}"
+    );
+    let other = Knowledge::remote(endpoint).unwrap();
+    assert_eq!(
+        other
+            .blended(Relation::LocatedAt, "Cup", "Kitchen")
+            .unwrap(),
+        after
+    );
+}
+
+#[test]
+fn a_kept_rows_file_that_cannot_be_written_does_not_fail_a_decision() {
+    let dir = tempfile::tempdir().unwrap();
+    let journal = Journal::new(dir.path().join("j.jsonl"));
+    // A directory where the file should be: every write of it fails.
+    std::fs::create_dir(journal.rows_path()).unwrap();
+    let server = Knowledge::embedded().unwrap();
+    let url = serve(server.store());
+    let k = Knowledge::remote(SparqlEndpoint::new(&url).unwrap())
+        .unwrap()
+        .with_journal(journal.clone());
+    let rows = target_zone_query().run(&k, &[("target", "Cup")]).unwrap();
+    assert!(!rows.is_empty());
+    let e = k.flush_kept_rows().unwrap_err().to_string();
     assert!(e.contains("j.rows.json"), "{e}");
 }

@@ -58,6 +58,14 @@ pub struct RunArgs {
     /// Give up a request to the --knowledge endpoint after SECS (a hanging endpoint stops the run's learning, it does not hang the run)
     #[arg(long, value_name = "SECS", default_value_t = 5.0)]
     pub knowledge_timeout: f64,
+    /// With --knowledge: while the endpoint does not answer, ask it again every SECS in the background (no decision waits for it); once it answers, the journal is sent and the run reads from and learns into it again. 0: not within the run (the next run sends the journal)
+    #[arg(
+        long,
+        value_name = "SECS",
+        default_value_t = 10.0,
+        requires = "knowledge"
+    )]
+    pub knowledge_retry: f64,
     /// With --knowledge: keep learning updates the endpoint does not take in FILE, and send what FILE holds for this endpoint before the episode [default: endpoint-journal.jsonl beside the default learned file: $GEOSEM_LEARNED's directory, else .geosem/]
     #[arg(long, value_name = "FILE", requires = "knowledge")]
     pub journal: Option<PathBuf>,
@@ -99,6 +107,7 @@ impl Default for RunArgs {
             knowledge: None,
             allow_remote_knowledge: false,
             knowledge_timeout: 5.0,
+            knowledge_retry: 10.0,
             journal: None,
             robot_id: None,
             queries: None,
@@ -240,7 +249,7 @@ fn say_degraded(store: &Knowledge, said: &mut bool) {
     *said = true;
     let url = store.endpoint().map_or("", |e| e.url());
     eprintln!(
-        "geosem: running degraded: {}. Decisions use the rows last read from the server (kept in {}); learning goes to the journal {}, sent by the next run with --knowledge {url}",
+        "geosem: running degraded: {}. Decisions use the rows last read from the server (kept in {}); learning goes to the journal {}, sent when the server answers again (asked in the background, --knowledge-retry) or by the next run with --knowledge {url}",
         d.cause,
         d.rows.display(),
         d.journal.display()
@@ -362,9 +371,15 @@ pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Resu
     say_degraded(&store, &mut said_degraded);
     if let Some(d) = store.degraded() {
         say!(
-            "knowledge:     DEGRADED: {} queries answered from the kept rows, {} scene update(s) journaled ({})",
+            "knowledge:     DEGRADED: {} queries answered from the kept rows, {} scene update(s) journaled, {} of them sent when the server answered again{} ({})",
             d.cached_reads,
             d.journaled,
+            d.replayed,
+            if d.recovered {
+                "; the run ended on the server"
+            } else {
+                ""
+            },
             d.cause
         );
     }
@@ -405,12 +420,21 @@ pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Resu
 fn learning_outcome(store: &Knowledge, result: &geosem_sim::EpisodeResult) -> Result<()> {
     let url = store.endpoint().map_or("", |e| e.url());
     if let Some(d) = store.degraded().filter(|d| d.lost == 0) {
-        if d.journaled > 0 {
+        if let Some(j) = store.journaled() {
             return Err(Degraded(format!(
                 "learning: {} scene update(s) could not be sent to {url} ({}); kept in the journal {}: the next run with --knowledge {url} sends them",
-                d.journaled,
+                j.scenes,
                 d.cause,
                 d.journal.display()
+            ))
+            .into());
+        }
+        if d.recovered {
+            return Err(Degraded(format!(
+                "the knowledge server {url} did not answer for a while ({}); the run used the rows kept in {} meanwhile, and the {} scene update(s) kept then were sent when it answered again",
+                d.cause,
+                d.rows.display(),
+                d.replayed
             ))
             .into());
         }
@@ -571,11 +595,20 @@ fn open_knowledge(args: &RunArgs) -> Result<(Knowledge, Option<LearnedFile>)> {
                 .with_timeout(timeout)
                 .with_robot(&robot)
                 .with_context(|| format!("--robot-id {robot}"))?;
+        let retry = std::time::Duration::try_from_secs_f64(args.knowledge_retry)
+            .ok()
+            .with_context(|| {
+                format!(
+                    "--knowledge-retry {}: expected a number of seconds >= 0",
+                    args.knowledge_retry
+                )
+            })?;
         let journal = geosem_knowledge::Journal::new(
             args.journal
                 .clone()
                 .unwrap_or_else(geosem_knowledge::Journal::default_path),
-        );
+        )
+        .retrying_every(Some(retry));
         let knowledge = Knowledge::remote(endpoint.clone())?.with_journal(journal.clone());
         // A server that does not answer: the run goes on degraded, on the
         // rows an earlier run kept (geosem_knowledge::journal).
