@@ -849,6 +849,7 @@ impl Engine {
                 .into_iter()
                 .map(|s| (s.frames_ago, s.track, s.pose))
                 .collect(),
+            frames: self.window.recent_frames(),
             explore: self
                 .explore
                 .as_ref()

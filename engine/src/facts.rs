@@ -83,6 +83,9 @@ pub struct Snapshot {
     /// The stream window's target sightings: (frames ago, track, pose),
     /// this frame's included (`frames ago` 0).
     pub sightings: Vec<(i64, i64, i64)>,
+    /// The stream window's frames: (frames ago, pose), poses numbered as in
+    /// `sightings`; a frame without the target is here only.
+    pub frames: Vec<(i64, i64)>,
     /// Target tracks a step nearer lost over the top of the view, and the
     /// distance (metres) each was estimated at when lost.
     pub hidden_nearer: Vec<(i64, f64)>,
@@ -119,6 +122,7 @@ impl Default for Snapshot {
             state_visits: 0,
             lost_above: None,
             sightings: Vec::new(),
+            frames: Vec::new(),
             hidden_nearer: Vec::new(),
         }
     }
@@ -292,6 +296,9 @@ pub fn evaluate_prepared(
     }
     for &(age, track, pose) in &snap.sightings {
         p.recent_sighting.push((age, track, pose));
+    }
+    for &(age, pose) in &snap.frames {
+        p.recent_frame.push((age, pose));
     }
     if let Some((a, cost)) = &snap.explore {
         p.explore_step.push((s(a), F(*cost)));

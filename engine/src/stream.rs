@@ -151,12 +151,22 @@ impl DetectionWindow {
 
     /// Every sighting of the window, newest frame first.
     pub fn recent_sightings(&self) -> Vec<RecentSighting> {
+        self.recent().0
+    }
+
+    /// Every frame of the window as (frames ago, pose), newest first, poses
+    /// numbered as in [`DetectionWindow::recent_sightings`].
+    pub fn recent_frames(&self) -> Vec<(i64, i64)> {
+        self.recent().1
+    }
+
+    /// The sightings and the frames, poses numbered over every frame
+    /// (newest first) so that both agree.
+    fn recent(&self) -> (Vec<RecentSighting>, Vec<(i64, i64)>) {
         let mut poses: Vec<(i32, i32, u8)> = Vec::new();
         let mut out = Vec::new();
+        let mut frames = Vec::new();
         for (age, f) in self.frames().enumerate() {
-            if f.tracks.is_empty() {
-                continue;
-            }
             let pose = match poses.iter().position(|p| *p == f.pose) {
                 Some(i) => i,
                 None => {
@@ -164,6 +174,7 @@ impl DetectionWindow {
                     poses.len() - 1
                 }
             };
+            frames.push((age as i64, pose as i64));
             for &t in &f.tracks {
                 out.push(RecentSighting {
                     frames_ago: age as i64,
@@ -172,7 +183,7 @@ impl DetectionWindow {
                 });
             }
         }
-        out
+        (out, frames)
     }
 
     fn expire(&mut self) {
@@ -270,6 +281,18 @@ mod tests {
             "the frames of 0 and 0.5 s fell out: {r:?}"
         );
         assert_eq!(w.frames().count(), 3);
+    }
+
+    #[test]
+    fn frames_without_the_target_carry_the_pose_numbers_of_the_sightings() {
+        let mut w = DetectionWindow::new(10.0);
+        w.push_frame(0.0, (0, 0, 0), &[7]);
+        w.push_frame(0.5, (0, -1, 0), &[]);
+        w.push_frame(1.0, (0, 0, 0), &[7]);
+        let frames = w.recent_frames();
+        assert_eq!(frames, vec![(0, 0), (1, 1), (2, 0)]);
+        let poses: Vec<i64> = w.recent_sightings().iter().map(|s| s.pose).collect();
+        assert_eq!(poses, vec![0, 0], "both sightings from the pose of frame 0");
     }
 
     #[test]

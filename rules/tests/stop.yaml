@@ -143,6 +143,50 @@ cases:
       absent:
         candidate: [["*", stop_found, "*", "*", "*"]]
 
+  - name: seen from one pose, missed from the step back, seen from it again -> confirmed by the return, stop
+    facts:
+      target: Mug
+      detections: [{class: Mug, confidence: 0.7, area: middle, x: 0.5, distance: 0.8, track: 1}]
+      sightings: [[0, 1, 0], [2, 1, 0], [4, 1, 0]]
+      frames: [[0, 0], [1, 1], [2, 0], [3, 1], [4, 0]]
+      free: {left: 3.0, middle: 0.2, right: 3.0}
+      last: [forward, moved]
+    expect:
+      action: stop_found
+      rule: target_found
+      relations:
+        confirmed_by_return: [[0]]
+        confirmed_by_poses: []
+
+  - name: seen in 3 frames from one pose without leaving it -> not confirmed by a return, a step back
+    facts:
+      target: Mug
+      detections: [{class: Mug, confidence: 0.7, area: middle, x: 0.5, distance: 1.3, track: 1}]
+      sightings: [[0, 1, 0], [2, 1, 0], [4, 1, 0]]
+      frames: [[0, 0], [1, 0], [2, 0], [3, 0], [4, 0]]
+      free: {left: 3.0, middle: 0.2, right: 3.0}
+      last: [forward, blocked]
+    expect:
+      action: backward
+      rule: confirm_from_another_pose
+      relations:
+        returned_to: []
+      absent:
+        candidate: [["*", stop_found, "*", "*", "*"]]
+
+  - name: the view from elsewhere came before the sightings, not between them -> no return
+    facts:
+      target: Mug
+      detections: [{class: Mug, confidence: 0.7, area: middle, x: 0.5, distance: 1.3, track: 1}]
+      sightings: [[0, 1, 0], [1, 1, 0], [2, 1, 0]]
+      frames: [[0, 0], [1, 0], [2, 0], [3, 1], [4, 1]]
+      free: {left: 3.0, middle: 0.2, right: 3.0}
+      last: [forward, blocked]
+    expect:
+      rule: confirm_from_another_pose
+      relations:
+        returned_to: []
+
   - name: seen from one pose only and the step back was blocked -> no second step back
     facts:
       target: Mug
