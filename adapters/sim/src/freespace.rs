@@ -27,6 +27,7 @@
 use crate::palette::Rgb;
 use crate::world::CameraSpec;
 use geosem_engine::{FreeSpace, FreeSpaceEstimator, RgbImage, SceneLayout};
+use geosem_freespace::CameraGeometry;
 
 /// Floor-boundary free-space estimator; implements the engine's
 /// [`FreeSpaceEstimator`].
@@ -56,29 +57,28 @@ impl FloorFreeSpace {
         (0..3).all(|i| (c[i] as i32 - self.floor[i] as i32).abs() <= t)
     }
 
+    /// The camera's ground-plane geometry (geosem-freespace's, shared with
+    /// the estimators for real cameras).
+    pub fn geometry(&self) -> CameraGeometry {
+        // The world's camera was checked when the world was read.
+        CameraGeometry {
+            height: self.camera.height,
+            pitch: self.camera.pitch,
+            hfov: self.camera.hfov,
+        }
+    }
+
     /// Ground distance (metres, along the column's bearing) of the floor
     /// point seen at continuous row `y` and column centre `u` in an image of
     /// `w` x `h` pixels; INFINITY at or above the horizon.
     pub fn ground_distance(&self, u: f32, y: f32, w: u32, h: u32) -> f32 {
-        let f = self.camera.focal_px(w.max(1));
-        let below = ((y - h as f32 * 0.5) / f).atan() - self.camera.pitch.to_radians();
-        if below <= 1e-4 {
-            return f32::INFINITY;
-        }
-        let depth = self.camera.height / below.tan();
-        // A boundary within a pixel of the horizon is the floor running out
-        // of sight, not an obstacle: no finite reading is meaningful there.
-        if depth > MAX_RANGE_M {
-            return f32::INFINITY;
-        }
-        let tan = (u - w as f32 * 0.5) / f;
-        depth * (1.0 + tan * tan).sqrt()
+        self.geometry().ground_distance(u, y, w, h)
     }
 
     /// The nearest floor distance the camera sees (at the bottom row's edge,
     /// image centre), for an image of `w` x `h`.
     pub fn blind_distance(&self, w: u32, h: u32) -> f32 {
-        self.ground_distance(w as f32 * 0.5, h as f32, w, h)
+        self.geometry().blind_distance(w, h)
     }
 
     /// Distance per column: 0 when the bottom row is not floor, INFINITY when
@@ -94,51 +94,27 @@ impl FloorFreeSpace {
                 v
             })
             .collect();
-        self.distances_of_rows(&rows, w, h)
+        self.distances_of_rows(&rows, h)
     }
 
     /// Distance per column from the top floor row of each column (counted
-    /// from the bottom up, as [`crate::Renderer::floor_rows`] gives it): 0
-    /// for `h` (no floor at the bottom), INFINITY for 0 (floor to the top).
-    pub fn distances_of_rows(&self, rows: &[u32], w: u32, h: u32) -> Vec<f32> {
-        rows.iter()
-            .enumerate()
-            .map(|(u, &v)| {
-                if v >= h {
-                    0.0
-                } else if v == 0 {
-                    f32::INFINITY
-                } else {
-                    // The obstacle's foot lies on the edge between rows v-1 and v.
-                    self.ground_distance(u as f32 + 0.5, v as f32, w, h)
-                }
-            })
-            .collect()
+    /// from the bottom up, as [`crate::Renderer::floor_rows`] gives it) of an
+    /// image `rows.len()` wide and `h` high: 0 for `h` (no floor at the
+    /// bottom), INFINITY for 0 (floor to the top).
+    pub fn distances_of_rows(&self, rows: &[u32], h: u32) -> Vec<f32> {
+        let w = u32::try_from(rows.len()).unwrap_or(u32::MAX);
+        // One row per column by construction: the count cannot mismatch.
+        self.geometry()
+            .distances_of_rows(rows, w, h)
+            .unwrap_or_default()
     }
 
     /// Per scene area, the [`FloorFreeSpace::percentile`] of the column
     /// distances `cols` of an image `w` pixels wide.
     pub fn per_area(&self, cols: &[f32], w: u32, layout: &SceneLayout) -> FreeSpace {
-        let per_area = (0..layout.areas.len())
-            .map(|a| {
-                let (x0, x1) = layout.x_span(a);
-                let u0 = ((x0.clamp(0.0, 1.0) * w as f32).floor() as usize).min(cols.len());
-                let u1 = ((x1.clamp(0.0, 1.0) * w as f32).ceil() as usize).clamp(u0, cols.len());
-                let mut d: Vec<f32> = cols[u0..u1].to_vec();
-                if d.is_empty() {
-                    return f32::INFINITY;
-                }
-                d.sort_by(f32::total_cmp);
-                let k = ((d.len() - 1) as f32 * self.percentile.clamp(0.0, 1.0)).round() as usize;
-                d[k.min(d.len() - 1)]
-            })
-            .collect();
-        FreeSpace { per_area }
+        geosem_freespace::geometry::per_area(cols, w, layout, self.percentile)
     }
 }
-
-/// Beyond this many metres a floor boundary reads as open floor.
-const MAX_RANGE_M: f32 = 30.0;
 
 impl FreeSpaceEstimator for FloorFreeSpace {
     fn estimate(&self, image: &RgbImage, layout: &SceneLayout) -> FreeSpace {

@@ -171,9 +171,9 @@ impl Sim {
     /// [`FloorFreeSpace`]. On a flat render it equals
     /// [`FloorFreeSpace::column_distances`].
     pub fn floor_truth(&self, frame: &Frame) -> Vec<f32> {
-        let (w, h) = frame.image.dimensions();
+        let h = frame.image.height();
         let rows = self.renderer.floor_rows(frame);
-        FloorFreeSpace::new(self.world.camera, self.palette.floor).distances_of_rows(&rows, w, h)
+        FloorFreeSpace::new(self.world.camera, self.palette.floor).distances_of_rows(&rows, h)
     }
 
     /// Whether the next [`Sim::execute`] draws a stall (see
