@@ -94,14 +94,31 @@ fn a_decision_never_waits_on_a_stalled_server_longer_than_the_timeout() {
     assert_eq!(k.degraded().unwrap().journaled, 5);
 }
 
-#[test]
-fn a_server_that_stops_answering_mid_run_is_read_from_the_kept_rows_and_the_next_run_replays() {
+const SWITCH_TIMEOUT: Duration = Duration::from_millis(800);
+
+/// An embedded store served on loopback behind a proxy that can be made to
+/// hang (`switch`), the endpoint through it (`SWITCH_TIMEOUT`) and a
+/// directory for the journal.
+fn server_behind_a_switch() -> (
+    tempfile::TempDir,
+    Knowledge,
+    std::sync::Arc<support::flaky_proxy::Proxy>,
+    SparqlEndpoint,
+) {
     let dir = tempfile::tempdir().unwrap();
-    let journal_path = dir.path().join("j.jsonl");
     let server = Knowledge::embedded().unwrap();
     let (url, switch) = proxy(&serve(server.store()));
-    let timeout = Duration::from_millis(800);
-    let endpoint = SparqlEndpoint::new(&url).unwrap().with_timeout(timeout);
+    let endpoint = SparqlEndpoint::new(&url)
+        .unwrap()
+        .with_timeout(SWITCH_TIMEOUT);
+    (dir, server, switch, endpoint)
+}
+
+#[test]
+fn a_server_that_stops_answering_mid_run_is_read_from_the_kept_rows_and_the_next_run_replays() {
+    let (dir, _server, switch, endpoint) = server_behind_a_switch();
+    let journal_path = dir.path().join("j.jsonl");
+    let timeout = SWITCH_TIMEOUT;
     let query = target_zone_query();
     // Not asked again within the run: the next run replays.
     let mut run = Knowledge::remote(endpoint.clone())
@@ -189,12 +206,9 @@ fn eventually(limit: Duration, mut done: impl FnMut() -> bool) -> bool {
 
 #[test]
 fn a_server_that_answers_again_within_the_run_gets_the_journal_and_the_run_goes_back_to_it() {
-    let dir = tempfile::tempdir().unwrap();
+    let (dir, _server, switch, endpoint) = server_behind_a_switch();
     let journal_path = dir.path().join("j.jsonl");
-    let server = Knowledge::embedded().unwrap();
-    let (url, switch) = proxy(&serve(server.store()));
-    let timeout = Duration::from_millis(800);
-    let endpoint = SparqlEndpoint::new(&url).unwrap().with_timeout(timeout);
+    let url = endpoint.url().to_string();
     let mut run = Knowledge::remote(endpoint.clone())
         .unwrap()
         .with_journal(Journal::new(&journal_path).retrying_every(Some(Duration::from_millis(200))));
