@@ -84,6 +84,15 @@ fn main() {
         );
     }
     gen.push_str("            _ => false,\n        }\n    }\n}\n");
+    // The rules this binary was built from, to tell an edited file from them
+    // at run time (crate::policy::stale_rules).
+    let source = rules_path.canonicalize().unwrap_or(rules_path.clone());
+    let _ = writeln!(
+        gen,
+        "/// The rules file this program was built from, and its text.\npub const BUILT_FROM: (&str, &str) = ({:?}, include_str!({:?}));",
+        source.display().to_string(),
+        source.display().to_string()
+    );
     write(&out.join("relations.rs"), &gen);
 }
 

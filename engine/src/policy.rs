@@ -198,3 +198,89 @@ mod program {
 }
 
 pub use program::PolicyProgram;
+
+/// The rules file the policy was built from has changed on disk since:
+/// the compiled rules are not the ones in the file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct StaleRules {
+    pub path: std::path::PathBuf,
+    /// The first line (1-based) where the file and the built rules differ.
+    pub line: usize,
+}
+
+impl std::fmt::Display for StaleRules {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}:{}: the rules changed since this binary was built from them (this line is the first that differs); rebuild it (`cargo build`, with `--release` for a release binary) to run or test the rules in the file",
+            self.path.display(),
+            self.line
+        )
+    }
+}
+
+/// `Some` when the rules file this binary was built from is still there and
+/// no longer holds the rules it was built from. A file that is gone (a
+/// binary copied to a robot) or unreadable is not checked.
+pub fn stale_rules() -> Option<StaleRules> {
+    let (path, built) = program::BUILT_FROM;
+    stale_against(std::path::Path::new(path), built)
+}
+
+/// [`stale_rules`] for the file `path` against the text `built`.
+pub fn stale_against(path: &std::path::Path, built: &str) -> Option<StaleRules> {
+    let now = std::fs::read_to_string(path).ok()?;
+    if now == built {
+        return None;
+    }
+    let mut a = now.lines();
+    let mut b = built.lines();
+    let mut line = 1;
+    loop {
+        match (a.next(), b.next()) {
+            (Some(x), Some(y)) if x == y => line += 1,
+            (None, None) => break,
+            _ => break,
+        }
+    }
+    Some(StaleRules {
+        path: path.to_path_buf(),
+        line,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_edited_rules_file_is_stale_at_its_first_changed_line_and_the_built_one_is_not() {
+        let dir = std::env::temp_dir().join(format!("geosem-stale-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("policy.dl");
+        let built = "relation a(i64);\nrelation b(i64);\nb(1);\n";
+        std::fs::write(&path, built).unwrap();
+        assert_eq!(stale_against(&path, built), None);
+        std::fs::write(&path, "relation a(i64);\nrelation b(i64);\nb(2);\n").unwrap();
+        let stale = stale_against(&path, built).expect("edited");
+        assert_eq!(stale.line, 3);
+        assert!(
+            stale.to_string().contains("policy.dl:3: the rules changed"),
+            "{stale}"
+        );
+        std::fs::write(&path, "relation a(i64);\nrelation b(i64);\nb(1);\nb(3);\n").unwrap();
+        assert_eq!(stale_against(&path, built).map(|s| s.line), Some(4));
+        std::fs::remove_file(&path).unwrap();
+        assert_eq!(
+            stale_against(&path, built),
+            None,
+            "a file that is gone is not checked"
+        );
+        let _ = std::fs::remove_dir(&dir);
+    }
+
+    #[test]
+    fn the_rules_this_binary_was_built_from_are_not_stale() {
+        assert_eq!(stale_rules(), None);
+    }
+}

@@ -54,6 +54,13 @@ pub struct QuerySet {
 }
 
 impl QuerySet {
+    /// The query files of the checkout this binary was built from that
+    /// differ from the embedded ones ([`geosem_knowledge::changed_on_disk`]).
+    pub fn embedded_changed() -> Vec<String> {
+        let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
+        geosem_knowledge::changed_on_disk(root, EMBEDDED, "rules/queries", "rq")
+    }
+
     /// The queries shipped in rules/queries/, embedded at build time.
     pub fn embedded() -> Result<Self, KnowledgeError> {
         let queries = EMBEDDED

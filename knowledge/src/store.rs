@@ -84,7 +84,46 @@ const EMBEDDED: &[(&str, &str)] = &[
     ),
 ];
 
+/// The names (relative to the checkout) of files of `dir` with extension
+/// `ext` under `root` that are not the copies embedded as `embedded` (name,
+/// text): changed, or new in the directory. Empty when `root/dir` is not
+/// there (a binary away from its checkout). Unreadable files count as
+/// changed.
+pub fn changed_on_disk(
+    root: &Path,
+    embedded: &[(&str, &str)],
+    dir: &str,
+    ext: &str,
+) -> Vec<String> {
+    let Ok(entries) = std::fs::read_dir(root.join(dir)) else {
+        return Vec::new();
+    };
+    let mut changed = Vec::new();
+    for (name, text) in embedded {
+        match std::fs::read_to_string(root.join(name)) {
+            Ok(now) if now == *text => {}
+            _ => changed.push(name.to_string()),
+        }
+    }
+    let mut added: Vec<String> = entries
+        .flatten()
+        .filter(|e| e.path().extension().is_some_and(|x| x == ext))
+        .map(|e| format!("{dir}/{}", e.file_name().to_string_lossy()))
+        .filter(|name| !embedded.iter().any(|(n, _)| n == name))
+        .collect();
+    added.sort();
+    changed.extend(added);
+    changed
+}
+
 impl Knowledge {
+    /// The ontology files of the checkout this binary was built from that
+    /// differ from the embedded ontology ([`changed_on_disk`]).
+    pub fn embedded_ontology_changed() -> Vec<String> {
+        let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
+        changed_on_disk(root, EMBEDDED, "ontology", "ttl")
+    }
+
     /// An empty store.
     pub fn empty() -> Result<Self, KnowledgeError> {
         Ok(Knowledge {

@@ -40,6 +40,8 @@ pub struct BenchArgs {
 }
 
 pub fn run(args: BenchArgs) -> Result<()> {
+    super::refuse_stale_rules()?;
+    super::warn_embedded_changed(true, true, false);
     let started = Instant::now();
     let names = if args.suite.is_empty() {
         vec!["default".to_string()]

@@ -29,3 +29,48 @@ pub mod rules;
 pub mod run;
 pub mod watch;
 pub mod world;
+
+/// Refuse to run or test compiled rules that are no longer those in the
+/// rules file they were built from: after an edit of rules/policy.dl, the
+/// old binary says so instead of testing the old rules.
+pub fn refuse_stale_rules() -> anyhow::Result<()> {
+    match geosem_engine::policy::stale_rules() {
+        Some(stale) => Err(anyhow::anyhow!("{stale}")),
+        None => Ok(()),
+    }
+}
+
+/// Say on stderr which ontology and query files of the checkout differ from
+/// the copies embedded in this binary, when the embedded ones are used
+/// (`ontology` / `queries`: no directory given): never silently the old one.
+/// `flags`: the command has `--ontology` and `--queries`.
+pub fn warn_embedded_changed(ontology: bool, queries: bool, flags: bool) {
+    let say = |changed: Vec<String>, flag: &str, dir: &str| {
+        if changed.is_empty() {
+            return;
+        }
+        let hint = if flags {
+            format!("`{flag} {dir}` uses the files, a rebuild embeds them")
+        } else {
+            "a rebuild embeds the files".to_string()
+        };
+        eprintln!(
+            "geosem: warning: {} differ(s) from the copy embedded in this binary, which this command uses; {hint}",
+            changed.join(", ")
+        );
+    };
+    if ontology {
+        say(
+            geosem_engine::knowledge::Knowledge::embedded_ontology_changed(),
+            "--ontology",
+            "ontology",
+        );
+    }
+    if queries {
+        say(
+            geosem_engine::QuerySet::embedded_changed(),
+            "--queries",
+            "rules/queries",
+        );
+    }
+}

@@ -76,6 +76,7 @@ pub fn run(args: Args) -> Result<()> {
     geosem_ros::process::init_logging();
     match args.cmd {
         None => {
+            super::refuse_stale_rules()?;
             let mut p: NodeParams = load(&args.params, "geosem")?;
             if let Some(t) = args.target {
                 p.target = t;

@@ -27,6 +27,8 @@ pub struct TestArgs {
 pub fn run(cmd: RulesCmd) -> Result<()> {
     match cmd {
         RulesCmd::Test(args) => {
+            super::refuse_stale_rules()?;
+            super::warn_embedded_changed(args.ontology.is_none(), args.queries.is_none(), true);
             let ctx = FixtureContext {
                 ontology_dir: args.ontology,
                 queries_dir: args.queries,

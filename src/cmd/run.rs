@@ -267,6 +267,8 @@ pub fn run(args: RunArgs) -> Result<()> {
 /// [`run`], with a watcher told of every step; `Ok(true)` when the target
 /// was found.
 pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Result<bool> {
+    super::refuse_stale_rules()?;
+    super::warn_embedded_changed(args.ontology.is_none(), args.queries.is_none(), true);
     let mut world = load_world(&args.world)?;
     world.actuation = args.actuation.resolve(world.actuation)?;
     if let Some(s) = args.start.as_deref() {
