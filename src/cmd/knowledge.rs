@@ -73,7 +73,10 @@ impl KnowledgeArgs {
         }
         let mut k = match &self.ontology {
             Some(dir) => Knowledge::load_dir(dir)?,
-            None => Knowledge::embedded()?,
+            None => {
+                super::warn_embedded_changed(true, false, true);
+                Knowledge::embedded()?
+            }
         };
         if !self.ignore_learned {
             k.load_learned(&self.learned_path())?;
