@@ -1,8 +1,8 @@
 //! The node's brains with the simulator: `detector: colour-key` (the
 //! simulator's colour-key detector and floor free-space estimator) and
 //! `sim_world` (assume that world's camera and lattice). `detector: onnx`
-//! is geosem-ros's [`geosem_ros::brain::onnx_factory`], with free space
-//! unknown ([`geosem_ros::brain::unknown_free_space`]).
+//! is geosem-ros's [`geosem_ros::brain::onnx_factory`], with the free space
+//! of the `free_space` parameter ([`geosem_ros::brain::free_space_factory`]).
 
 use geosem_ros::brain::{Brain, BrainError, BrainFactory, EngineBrain};
 use geosem_ros::params::{DetectorKind, NodeParams};
@@ -14,9 +14,11 @@ pub fn factory(params: &NodeParams) -> Result<BrainFactory, BrainError> {
     let config = engine_config(params)?;
     match params.detector {
         DetectorKind::ColourKey => colour_key_factory(params, config),
-        DetectorKind::Onnx => {
-            geosem_ros::brain::onnx_factory(params, config, geosem_ros::brain::unknown_free_space())
-        }
+        DetectorKind::Onnx => geosem_ros::brain::onnx_factory(
+            params,
+            config,
+            geosem_ros::brain::free_space_factory(params)?,
+        ),
     }
 }
 

@@ -387,9 +387,8 @@ impl geosem_engine::FreeSpaceEstimator for UnknownFreeSpace {
     }
 }
 
-/// Makes the free-space estimator of each goal's brain. The seam where an
-/// image-based estimator for a real camera (a floor estimator from the
-/// camera's geometry) plugs in; [`unknown_free_space`] until then.
+/// Makes the free-space estimator of each goal's brain: where an
+/// image-based estimator for a real camera plugs in ([`free_space_factory`]).
 pub type FreeSpaceFactory =
     Box<dyn FnMut() -> Result<Box<dyn geosem_engine::FreeSpaceEstimator>, BrainError> + Send>;
 
@@ -398,8 +397,42 @@ pub fn unknown_free_space() -> FreeSpaceFactory {
     Box::new(|| Ok(Box::new(UnknownFreeSpace) as Box<dyn geosem_engine::FreeSpaceEstimator>))
 }
 
+/// The free space the `free_space` parameter asks for: unknown, or
+/// geosem-freespace's appearance estimator with the camera of
+/// `camera_height_m`, `camera_pitch_deg` and `camera_hfov_deg` (checked
+/// here, so a bad camera fails at start-up); each goal gets a fresh
+/// estimator (its floor statistics start over).
+pub fn free_space_factory(
+    params: &crate::params::NodeParams,
+) -> Result<FreeSpaceFactory, BrainError> {
+    use crate::params::FreeSpaceKind;
+    match params.free_space {
+        FreeSpaceKind::Unknown => Ok(unknown_free_space()),
+        FreeSpaceKind::Appearance => {
+            let camera = geosem_freespace::CameraGeometry::new(
+                params.camera_height_m as f32,
+                params.camera_pitch_deg as f32,
+                params.camera_hfov_deg as f32,
+            )
+            .map_err(|e| {
+                BrainError::Setup(format!(
+                    "free_space: appearance: the camera (camera_height_m, camera_pitch_deg, camera_hfov_deg): {e}"
+                ))
+            })?;
+            Ok(Box::new(move || {
+                Ok(Box::new(geosem_freespace::AppearanceFreeSpace::new(
+                    camera,
+                    geosem_freespace::AppearanceConfig::default(),
+                ))
+                    as Box<dyn geosem_engine::FreeSpaceEstimator>)
+            }))
+        }
+    }
+}
+
 /// The brain factory the `detector` parameter asks for, without the
-/// simulator: the ONNX detector (`onnx`) with [`unknown_free_space`].
+/// simulator: the ONNX detector (`onnx`) with the free space of
+/// [`free_space_factory`].
 /// `detector: colour-key` and `sim_world` need the simulator: they are
 /// geosem-ros-sim's (its `brain::factory`, which the `geosem` binary uses).
 pub fn factory(params: &crate::params::NodeParams) -> Result<BrainFactory, BrainError> {
@@ -414,7 +447,7 @@ pub fn factory(params: &crate::params::NodeParams) -> Result<BrainFactory, Brain
         DetectorKind::ColourKey => Err(BrainError::Setup(
             "detector: colour-key is the simulator's detector: geosem-ros-sim's brain factory makes it".into(),
         )),
-        DetectorKind::Onnx => onnx_factory(params, engine_config(params)?, unknown_free_space()),
+        DetectorKind::Onnx => onnx_factory(params, engine_config(params)?, free_space_factory(params)?),
     }
 }
 
@@ -470,4 +503,48 @@ pub fn onnx_factory(
             free_space()?,
         )?) as Box<dyn Brain>)
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::{FreeSpaceKind, NodeParams};
+
+    /// A brown floor below row `floor_from`, a beige wall above.
+    fn room(w: u32, h: u32, floor_from: u32) -> geosem_engine::RgbImage {
+        geosem_engine::RgbImage::from_fn(w, h, |_, v| {
+            if v >= floor_from {
+                image::Rgb([112, 96, 84])
+            } else {
+                image::Rgb([204, 188, 160])
+            }
+        })
+    }
+
+    #[test]
+    fn free_space_appearance_measures_the_floor_and_a_bad_camera_is_refused_at_start_up() {
+        let layout = geosem_engine::SceneLayout::default();
+        let img = room(320, 240, 150);
+        let mut p = NodeParams::default();
+        let unknown = free_space_factory(&p).unwrap()().unwrap();
+        assert!(
+            unknown
+                .estimate(&img, &layout)
+                .per_area
+                .iter()
+                .all(|d| d.is_infinite()),
+            "unknown: every area open"
+        );
+        p.free_space = FreeSpaceKind::Appearance;
+        let measured = free_space_factory(&p).unwrap()().unwrap();
+        let free = measured.estimate(&img, &layout).per_area;
+        assert_eq!(free.len(), layout.areas.len());
+        assert!(
+            free.iter().all(|d| d.is_finite() && *d > 0.5 && *d < 10.0),
+            "a wall foot at row 150 is a few metres off: {free:?}"
+        );
+        p.camera_height_m = -1.0;
+        let e = free_space_factory(&p).err().expect("refused").to_string();
+        assert!(e.contains("camera_height_m") && e.contains("height"), "{e}");
+    }
 }

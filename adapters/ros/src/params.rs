@@ -59,6 +59,19 @@ pub enum DetectorKind {
     Onnx,
 }
 
+/// Where the ONNX brain's free floor comes from (`detector: onnx`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FreeSpaceKind {
+    /// Not measured: every area reads as open, the floor grid never fills
+    /// (a camera whose mounting is not known).
+    Unknown,
+    /// geosem-freespace's appearance estimator: the floor boundary per image
+    /// column from the floor's look at the bottom of the view, through the
+    /// camera's height, pitch and field of view.
+    Appearance,
+}
+
 /// Parameters of the `geosem` node.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -130,6 +143,13 @@ pub struct NodeParams {
     pub onnx_fallback_model: String,
     /// Horizontal field of view of the camera, degrees.
     pub camera_hfov_deg: f64,
+    /// The ONNX brain's free space (`unknown` or `appearance`).
+    pub free_space: FreeSpaceKind,
+    /// The camera's height above the floor, m (`free_space: appearance`).
+    pub camera_height_m: f64,
+    /// The camera's pitch, degrees, negative looking down (`free_space:
+    /// appearance`).
+    pub camera_pitch_deg: f64,
     /// `detector: colour-key`: the simulator world whose camera geometry the
     /// floor free-space estimator uses (empty: the default camera), and
     /// whose lattice the engine takes. Read by geosem-ros-sim's brain
@@ -183,6 +203,9 @@ impl Default for NodeParams {
             onnx_threads: 1,
             onnx_fallback_model: String::new(),
             camera_hfov_deg: 70.0,
+            free_space: FreeSpaceKind::Unknown,
+            camera_height_m: 0.8,
+            camera_pitch_deg: -20.0,
             sim_world: String::new(),
             map_frame: "geosem_map".into(),
             loopback_only: true,
