@@ -170,6 +170,10 @@ pub struct CaseResult {
     pub name: String,
     pub mismatches: Vec<Mismatch>,
     pub micros: u128,
+    /// The rule of the winning candidate (none: no candidate).
+    pub winner: Option<String>,
+    /// The rules of every candidate of the case, once each.
+    pub fired: Vec<String>,
 }
 
 impl CaseResult {
@@ -429,12 +433,17 @@ pub fn run_text(
                 });
             }
         }
+        let mut fired: Vec<String> = eval.candidates.iter().map(|c| c.rule.clone()).collect();
+        fired.sort();
+        fired.dedup();
         results.push(CaseResult {
             file: path.to_path_buf(),
             line,
             name: case.name,
             mismatches,
             micros: start.elapsed().as_micros(),
+            winner: eval.winner().map(|w| w.rule.clone()),
+            fired,
         });
     }
     Ok(results)
@@ -500,6 +509,82 @@ fn row_matches(want: &[String], got: &[String]) -> bool {
 
 fn fmt_row(r: &[String]) -> String {
     format!("({})", r.join(", "))
+}
+
+/// Per rule of the policy, the cases where it won and those where it fired
+/// without winning (`geosem rules test --coverage`).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RuleCoverage {
+    pub rule: String,
+    /// `file:line` of each case the rule won.
+    pub won: Vec<String>,
+    /// `file:line` of each case it fired in without winning.
+    pub fired: Vec<String>,
+}
+
+/// The coverage of `rules` (the rule names of the policy's `candidate`
+/// heads, in their order; a name ending in `*` is made up at run time and
+/// stands for every name with that prefix that is not a rule of its own) by
+/// the cases of `results`.
+pub fn coverage(rules: &[&str], results: &[CaseResult]) -> Vec<RuleCoverage> {
+    let mut names: Vec<&str> = Vec::new();
+    for r in rules {
+        if !names.contains(r) {
+            names.push(r);
+        }
+    }
+    let is_rule = |n: &str| names.contains(&n);
+    names
+        .iter()
+        .map(|&rule| {
+            let matches = |n: &str| match rule.strip_suffix('*') {
+                Some(prefix) => n.starts_with(prefix) && !is_rule(n),
+                None => n == rule,
+            };
+            let at = |r: &CaseResult| format!("{}:{}", r.file.display(), r.line);
+            let won_by = |r: &CaseResult| r.winner.as_deref().is_some_and(matches);
+            RuleCoverage {
+                rule: rule.to_string(),
+                won: results.iter().filter(|r| won_by(r)).map(at).collect(),
+                fired: results
+                    .iter()
+                    .filter(|r| !won_by(r) && r.fired.iter().any(|n| matches(n)))
+                    .map(at)
+                    .collect(),
+            }
+        })
+        .collect()
+}
+
+/// The coverage table: a line per rule, how many cases it won and fired in
+/// without winning, the first cases of each, and `NEVER FIRED` / `never
+/// won`.
+pub fn render_coverage(cov: &[RuleCoverage]) -> String {
+    let width = cov.iter().map(|c| c.rule.len()).max().unwrap_or(4).max(4);
+    let mut out = String::new();
+    let _ = writeln!(out, "{:<width$}  won  fired, not won  cases", "rule");
+    for c in cov {
+        let first = |v: &[String]| {
+            let mut s = v.iter().take(2).cloned().collect::<Vec<_>>().join(", ");
+            if v.len() > 2 {
+                s.push_str(", ...");
+            }
+            s
+        };
+        let note = match (c.won.is_empty(), c.fired.is_empty()) {
+            (false, _) => first(&c.won),
+            (true, false) => format!("never won; fired in {}", first(&c.fired)),
+            (true, true) => "NEVER FIRED".to_string(),
+        };
+        let _ = writeln!(
+            out,
+            "{:<width$}  {:>3}  {:>14}  {note}",
+            c.rule,
+            c.won.len(),
+            c.fired.len()
+        );
+    }
+    out
 }
 
 /// The report `geosem rules test` prints: one line per case; for a failure,

@@ -24,6 +24,55 @@ fn every_rule_fixture_passes() {
     let report = render_report(&all);
     assert!(all.len() >= 15, "at least 15 cases, found {}", all.len());
     assert!(all.iter().all(|r| r.passed()), "{report}");
+    // Coverage (`geosem rules test --coverage`): every rule wins somewhere.
+    let cov = geosem_engine::fixtures::coverage(geosem_engine::policy::PolicyProgram::RULES, &all);
+    let never: Vec<&str> = cov
+        .iter()
+        .filter(|c| c.won.is_empty())
+        .map(|c| c.rule.as_str())
+        .collect();
+    assert!(
+        never.is_empty(),
+        "rules that win in no case of rules/tests: {never:?}\n{}",
+        geosem_engine::fixtures::render_coverage(&cov)
+    );
+}
+
+#[test]
+fn coverage_counts_wins_and_fired_cases_and_a_made_up_name_under_its_pattern() {
+    let ctx = FixtureContext::default();
+    let text = r#"
+cases:
+  - name: a plan step wins
+    facts:
+      target: Cup
+      plan_step: [rotate_right, backtrack]
+    expect: {rule: continue_backtrack}
+  - name: nothing else applies
+    facts:
+      target: Cup
+      scan: [8, 8, 1]
+      frontier: 3
+      free: {left: 0.2, middle: 0.2, right: 0.2}
+    expect: {rule: default_turn}
+"#;
+    let all = run_text(Path::new("cov.yaml"), text, &ctx).unwrap();
+    let cov = geosem_engine::fixtures::coverage(
+        &[
+            "continue_*",
+            "continue_bypass",
+            "default_turn",
+            "target_found",
+        ],
+        &all,
+    );
+    let by = |r: &str| cov.iter().find(|c| c.rule == r).unwrap();
+    assert_eq!(by("continue_*").won, vec!["cov.yaml:3".to_string()]);
+    assert!(by("continue_bypass").won.is_empty());
+    assert_eq!(by("default_turn").won, vec!["cov.yaml:8".to_string()]);
+    assert_eq!(by("default_turn").fired, vec!["cov.yaml:3".to_string()]);
+    let table = geosem_engine::fixtures::render_coverage(&cov);
+    assert!(table.contains("NEVER FIRED"), "{table}");
 }
 
 #[test]

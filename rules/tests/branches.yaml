@@ -136,6 +136,30 @@ cases:
       contains:
         zone_low: [[Office, 0]]
 
+  - name: zone relation low, the door ahead but the step to it was blocked -> around the obstacle
+    facts:
+      target: Orange
+      detections:
+        - {class: Desk, confidence: 0.9, area: left}
+        - {class: Door, confidence: 0.7, area: middle}
+      last: [forward, blocked]
+    expect:
+      action: bypass
+      rule: zone_low_passage_bypass
+
+  - name: zone relation low, the door ahead and the last step moved -> straight on, no bypass
+    facts:
+      target: Orange
+      detections:
+        - {class: Desk, confidence: 0.9, area: left}
+        - {class: Door, confidence: 0.7, area: middle}
+      last: [forward, moved]
+    expect:
+      action: forward
+      rule: zone_low_passage
+      absent:
+        candidate: [["*", bypass, zone_low_passage_bypass, "*", "*"]]
+
   - name: zone relation high -> the door is not chosen, relational objects are
     facts:
       target: Orange
@@ -269,6 +293,36 @@ cases:
     expect:
       action: stop_not_found
       rule: target_not_found
+
+  - name: nothing else applies (scan full, frontier left, no free floor, no last step) -> the default turn
+    facts:
+      target: Cup
+      scan: [8, 8, 1]
+      frontier: 3
+      free: {left: 0.2, middle: 0.2, right: 0.2}
+    expect:
+      action: rotate_left
+      rule: default_turn
+
+  - name: the last step moved -> repeated, the default turn does not win
+    facts:
+      target: Cup
+      scan: [8, 8, 1]
+      frontier: 3
+      last: [forward, moved]
+      free: {left: 0.2, middle: 0.2, right: 0.2}
+    expect:
+      rule: last_step
+      contains:
+        candidate: [["*", rotate_left, default_turn, "*", "*"]]
+
+  - name: a plan of the floor grid's backtrack in progress is continued
+    facts:
+      target: Cup
+      plan_step: [rotate_right, backtrack]
+    expect:
+      action: rotate_right
+      rule: continue_backtrack
 
   - name: a plan in progress is continued
     facts:

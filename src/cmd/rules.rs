@@ -22,6 +22,10 @@ pub struct TestArgs {
     /// SPARQL query directory (default: the embedded rules/queries)
     #[arg(long)]
     pub queries: Option<PathBuf>,
+    /// Also list each rule with the cases where it won, fired without
+    /// winning, or never fired; fail when a rule wins in no case
+    #[arg(long)]
+    pub coverage: bool,
 }
 
 pub fn run(cmd: RulesCmd) -> Result<()> {
@@ -44,8 +48,28 @@ pub fn run(cmd: RulesCmd) -> Result<()> {
             }
             put!("{}", render_report(&all));
             let failed = all.iter().filter(|r| !r.passed()).count();
+            let never_won: Vec<String> = if args.coverage {
+                let cov = geosem_engine::fixtures::coverage(
+                    geosem_engine::policy::PolicyProgram::RULES,
+                    &all,
+                );
+                put!("\n{}", geosem_engine::fixtures::render_coverage(&cov));
+                cov.into_iter()
+                    .filter(|c| c.won.is_empty())
+                    .map(|c| c.rule)
+                    .collect()
+            } else {
+                Vec::new()
+            };
             if failed > 0 {
                 bail!("{failed} rule test case(s) failed");
+            }
+            if !never_won.is_empty() {
+                bail!(
+                    "{} rule(s) win in no case: {} (write a case where each wins)",
+                    never_won.len(),
+                    never_won.join(", ")
+                );
             }
             Ok(())
         }
