@@ -10,7 +10,7 @@
 //! The event time given to policies is the simulated motion time, not the
 //! motion plus the measured decision time, so that a run is reproducible
 //! (decision time is under 1% of it); `sim_seconds` in the results adds the
-//! measured decision time, as DESIGN.md defines simulated time.
+//! measured decision time, as docs/design.md defines simulated time.
 
 use crate::policy::{EgoView, EpisodeStart, FreeSpaceSource, Policy, PolicyError, PolicyKind};
 use crate::suite::Episode;

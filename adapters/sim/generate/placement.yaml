@@ -5,7 +5,7 @@
 # robot's knowledge base (ontology/*.ttl, rules/queries): no probability here
 # was copied from, fitted to or checked against the ontology's priors, and
 # the two must stay independent. A benchmark whose worlds are drawn from the
-# probabilities the robot reasons with measures nothing (shared/DESIGN.md,
+# probabilities the robot reasons with measures nothing (docs/design.md,
 # "the knowledge is not the world"). Where this file and the ontology agree,
 # it is because both describe ordinary buildings; where they differ (cups in
 # bedrooms and bathrooms, books on counters, bottles on desks) that is on

@@ -7,7 +7,7 @@
 # of them, set back from the front edge; the rest on tables, counters,
 # sinks, beds and sofas. It is NOT derived from the robot's knowledge base
 # (ontology/*.ttl, rules/queries): no number here was copied from, fitted to
-# or checked against the ontology's priors (shared/DESIGN.md, "the knowledge
+# or checked against the ontology's priors (docs/design.md, "the knowledge
 # is not the world"). The support weights are plain judgements of where
 # people keep these things in homes and offices, with a deliberate lean to
 # shelves and cabinets (about two targets in three).
