@@ -773,6 +773,8 @@ impl Engine {
         free: std::collections::BTreeMap<String, f64>,
         outcome: Outcome,
     ) -> Snapshot {
+        // One walk of the window numbers the poses of both.
+        let (sightings, frames) = self.window.recent();
         let pose = self.map.pose();
         let here = (pose.x, pose.y);
         let layout = &self.config.layout;
@@ -843,13 +845,11 @@ impl Engine {
             },
             lost_above: None,
             hidden_nearer: self.hidden.iter().map(|(&t, &d)| (t as i64, d)).collect(),
-            sightings: self
-                .window
-                .recent_sightings()
+            sightings: sightings
                 .into_iter()
                 .map(|s| (s.frames_ago, s.track, s.pose))
                 .collect(),
-            frames: self.window.recent_frames(),
+            frames,
             explore: self
                 .explore
                 .as_ref()
@@ -1204,12 +1204,11 @@ impl Engine {
         &self,
         frontier: &[((i32, i32), u8, f64)],
     ) -> Vec<(i64, i64, i64, f64, i64)> {
-        // The rules' own order on scores (`max` over F).
-        let mut scores: Vec<F> = frontier.iter().map(|c| F(c.2)).collect();
-        scores.sort_unstable_by(|a, b| b.cmp(a));
-        scores.dedup();
-        for score in scores {
-            let tier: Vec<_> = frontier.iter().filter(|c| F(c.2) == score).collect();
+        // Best score first, in the rules' own order on scores (`max` over
+        // F); the sort is stable, so each tier keeps the frontier's order.
+        let mut by_score: Vec<_> = frontier.iter().collect();
+        by_score.sort_by_key(|c| std::cmp::Reverse(F(c.2)));
+        for tier in by_score.chunk_by(|a, b| F(a.2) == F(b.2)) {
             let places: Vec<(i32, i32)> = tier.iter().map(|c| c.0).collect();
             let dist = self.distances(Some(&places));
             let reachable: Vec<_> = tier
@@ -1274,11 +1273,8 @@ impl Engine {
                     })
                     .min();
                 self.steps_since_backtrack = 0;
-                let dist = self.distances(
-                    best.map(|(_, x, y, _)| [(x as i32, y as i32)])
-                        .as_ref()
-                        .map(|a| &a[..]),
-                );
+                let goal = best.map(|(_, x, y, _)| (x as i32, y as i32));
+                let dist = self.distances(goal.as_ref().map(std::slice::from_ref));
                 best.and_then(|(_, x, y, h)| {
                     self.map
                         .backtrack_plan_with((x as i32, y as i32), h as u8, Some(&dist))

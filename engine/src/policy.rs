@@ -233,16 +233,11 @@ pub fn stale_against(path: &std::path::Path, built: &str) -> Option<StaleRules> 
     if now == built {
         return None;
     }
-    let mut a = now.lines();
-    let mut b = built.lines();
-    let mut line = 1;
-    loop {
-        match (a.next(), b.next()) {
-            (Some(x), Some(y)) if x == y => line += 1,
-            (None, None) => break,
-            _ => break,
-        }
-    }
+    let line = 1 + now
+        .lines()
+        .zip(built.lines())
+        .take_while(|(a, b)| a == b)
+        .count();
     Some(StaleRules {
         path: path.to_path_buf(),
         line,

@@ -160,20 +160,15 @@ impl DetectionWindow {
         self.recent().1
     }
 
-    /// The sightings and the frames, poses numbered over every frame
-    /// (newest first) so that both agree.
-    fn recent(&self) -> (Vec<RecentSighting>, Vec<(i64, i64)>) {
-        let mut poses: Vec<(i32, i32, u8)> = Vec::new();
+    /// Both of the above from one walk of the window: the poses numbered
+    /// in the order they first appear, newest frame first.
+    pub fn recent(&self) -> (Vec<RecentSighting>, Vec<(i64, i64)>) {
+        let mut poses: std::collections::HashMap<(i32, i32, u8), usize> = Default::default();
         let mut out = Vec::new();
         let mut frames = Vec::new();
         for (age, f) in self.frames().enumerate() {
-            let pose = match poses.iter().position(|p| *p == f.pose) {
-                Some(i) => i,
-                None => {
-                    poses.push(f.pose);
-                    poses.len() - 1
-                }
-            };
+            let next = poses.len();
+            let pose = *poses.entry(f.pose).or_insert(next);
             frames.push((age as i64, pose as i64));
             for &t in &f.tracks {
                 out.push(RecentSighting {

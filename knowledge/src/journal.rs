@@ -581,28 +581,27 @@ impl JournalState {
         send: impl FnOnce() -> Result<(), KnowledgeError>,
     ) -> Result<(), KnowledgeError> {
         let inner = &self.inner;
-        let mut send = Some(send);
+        // While down, an append holds the gate: the worker's replay (which
+        // takes it too) cannot come between seeing "down" and the append.
         let mut gate = None;
-        let cause = loop {
-            if !inner.down.load(Ordering::Acquire) {
-                let Some(send) = send.take() else {
-                    break None;
-                };
-                match send() {
-                    Ok(()) => return Ok(()),
-                    Err(e) => {
-                        if !self.note_unreachable(&e) {
-                            inner.mark_down();
-                        }
-                        break Some(e);
+        if inner.down.load(Ordering::Acquire) {
+            let held = locked(&inner.gate);
+            if inner.down.load(Ordering::Acquire) {
+                gate = Some(held);
+            }
+        }
+        let cause = match gate {
+            Some(_) => None,
+            // Up (or back up while this waited for the gate): send.
+            None => match send() {
+                Ok(()) => return Ok(()),
+                Err(e) => {
+                    if !self.note_unreachable(&e) {
+                        inner.mark_down();
                     }
+                    Some(e)
                 }
-            }
-            if gate.is_some() {
-                break None;
-            }
-            // Down: the append must not slip in after the worker's replay.
-            gate = Some(locked(&inner.gate));
+            },
         };
         let _gate = gate.unwrap_or_else(|| locked(&inner.gate));
         let cause = match cause {
