@@ -44,7 +44,7 @@ pub fn library_candidates() -> Vec<PathBuf> {
     if let Ok(dir) = std::env::current_dir() {
         in_ancestors(&dir, &mut push);
     }
-    // perception/ is one level below the repository root.
+    // onnx/ is one level below the repository root.
     let built_in = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     push(built_in.join(".ort").join(ORT_LIB_NAME));
     out
