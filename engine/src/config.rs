@@ -59,56 +59,17 @@ pub struct EngineConfig {
     pub apparent_across: f64,
     pub apparent_up: f64,
     pub apparent_top: f64,
-    /// Values the rules read as `param(name, value)`.
+    /// Values the rules read as `param(name, value)`: rules/params.yaml
+    /// ([`crate::params`]); a configuration file may set some of them.
     pub params: BTreeMap<String, f64>,
 }
 
 impl Default for EngineConfig {
     fn default() -> Self {
-        let params = [
-            ("found_confidence", 0.5),
-            ("glimpse_confidence", 0.3),
-            // Metres: a target estimated this near (box size) is found; one
-            // this near is found when the way to it is blocked.
-            ("found_estimate", 1.2),
-            ("found_blocked", 1.4),
-            // The stop is confirmed over the stream: the target's track seen
-            // in confirm_k of the last confirm_n frames (within window_s
-            // seconds) from confirm_poses poses (cell and heading) at least.
-            ("confirm_k", 3.0),
-            ("confirm_n", 5.0),
-            ("confirm_poses", 2.0),
-            // Rotations on the spot after which turning toward things stops.
-            ("max_spins", 12.0),
-            ("obstacle_near", 0.45),
-            ("clearance", 0.5),
-            ("zone_low", 0.2),
-            ("zone_unknown", 0.5),
-            ("alpha", 1.0),
-            ("beta", 1.0),
-            ("landmark_drop", 0.5),
-            ("landmark_window", 6.0),
-            // Below this, the recent best landmark score is no landmark.
-            ("landmark_min", 0.1),
-            // Half a 45 degree turn with a 70 degree camera, in image widths;
-            // the engine sets it from rotation_deg and hfov_deg.
-            ("turn_threshold", 0.32),
-            // A passage toward ground mostly visited already is not taken again.
-            ("novelty_min", 0.5),
-            // Seconds of driving that unseen floor next to something worth
-            // going to (worth 1: the way out of a zone of low relation, an
-            // object related to the target) is worth: a frontier there is
-            // taken over one this much nearer. 0: the nearest frontier.
-            ("frontier_worth_s", 40.0),
-            // Decisions at one place and heading after which the rules that
-            // react to the view (approach a glimpse, turn back to it, head
-            // for related objects) give way: they were going round in a
-            // circle.
-            ("loop_visits", 4.0),
-        ]
-        .into_iter()
-        .map(|(k, v)| (k.to_string(), v))
-        .collect();
+        // rules/params.yaml, built in; `validate` reports it if it is broken.
+        let params = crate::params::ParamFile::embedded()
+            .map(crate::params::ParamFile::values)
+            .unwrap_or_default();
         EngineConfig {
             step_m: 0.25,
             rotation_deg: 45,
@@ -144,6 +105,8 @@ pub enum ConfigError {
     },
     #[error("{path}: {message}")]
     Parse { path: String, message: String },
+    #[error(transparent)]
+    Params(#[from] crate::params::ParamsError),
     #[error("{path}: {field}: {message}")]
     Invalid {
         path: String,
@@ -161,6 +124,13 @@ impl EngineConfig {
             self.apparent_across * side,
             (self.apparent_up * height).max(self.apparent_top * side),
         ]
+    }
+
+    /// This configuration with the parameters of `file` (a run's
+    /// `--params`, the checkout's rules/params.yaml).
+    pub fn with_params(mut self, file: &crate::params::ParamFile) -> Self {
+        self.params = file.values();
+        self
     }
 
     /// Headings in a full turn.
@@ -221,10 +191,18 @@ impl EngineConfig {
                 return Err(bad(field, "must be a number >= 0"));
             }
         }
+        let known = crate::params::ParamFile::embedded()?;
         for (k, v) in &self.params {
-            if !v.is_finite() {
-                return Err(bad(&format!("params.{k}"), "must be a finite number"));
+            known
+                .check(k, *v)
+                .map_err(|m| bad(&format!("params.{k}"), &m))?;
+        }
+        if let Some(name) = known.params.keys().find(|n| !self.params.contains_key(*n)) {
+            return Err(crate::params::ParamsError::Missing {
+                path: path.to_string(),
+                name: name.clone(),
             }
+            .into());
         }
         Ok(())
     }

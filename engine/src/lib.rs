@@ -15,6 +15,7 @@ pub mod fixtures;
 pub mod grid;
 pub mod learner;
 pub mod map;
+pub mod params;
 pub mod perception;
 pub mod policy;
 pub mod queries;
@@ -30,6 +31,7 @@ pub use facts::{
 };
 pub use geosem_knowledge as knowledge;
 pub use map::GeoSemMap;
+pub use params::{ParamFile, ParamsError};
 pub use perception::{DetectError, Detector, DetectorChain, FreeSpaceEstimator};
 pub use queries::QuerySet;
 pub use scene::{SceneArea, SceneLayout};

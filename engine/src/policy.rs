@@ -227,6 +227,12 @@ pub fn stale_rules() -> Option<StaleRules> {
     stale_against(std::path::Path::new(path), built)
 }
 
+/// Where the rules file this binary was built from was (its checkout's
+/// rules/ folder holds the other files a run reads, such as params.yaml).
+pub fn rules_built_from() -> &'static std::path::Path {
+    std::path::Path::new(program::BUILT_FROM.0)
+}
+
 /// [`stale_rules`] for the file `path` against the text `built`.
 pub fn stale_against(path: &std::path::Path, built: &str) -> Option<StaleRules> {
     let now = std::fs::read_to_string(path).ok()?;

@@ -74,3 +74,29 @@ pub fn warn_embedded_changed(ontology: bool, queries: bool, flags: bool) {
         );
     }
 }
+
+/// The parameters a command runs with: `--params FILE`, else the checkout's
+/// rules/params.yaml, else the copy built in. Says on stderr which values of
+/// a file differ from the built-in ones, so that a changed value is seen to
+/// be taken.
+pub fn load_params(explicit: Option<&std::path::Path>) -> anyhow::Result<geosem_engine::ParamFile> {
+    let (file, path) = geosem_engine::params::resolve(explicit)?;
+    if let (Some(path), Ok(built)) = (path, geosem_engine::ParamFile::embedded()) {
+        let changed: Vec<String> = file
+            .params
+            .iter()
+            .filter_map(|(name, s)| {
+                let was = built.params.get(name)?.value;
+                (was != s.value).then(|| format!("{name} {} (built in: {was})", s.value))
+            })
+            .collect();
+        if !changed.is_empty() {
+            eprintln!(
+                "geosem: parameters from {}: {}",
+                path.display(),
+                changed.join(", ")
+            );
+        }
+    }
+    Ok(file)
+}

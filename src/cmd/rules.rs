@@ -22,6 +22,10 @@ pub struct TestArgs {
     /// SPARQL query directory (default: the embedded rules/queries)
     #[arg(long)]
     pub queries: Option<PathBuf>,
+    /// Parameters file (default: rules/params.yaml of the checkout, else
+    /// the one built in); a case's `params:` overrides it
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
     /// Also list each rule with the cases where it won, fired without
     /// winning, or never fired; fail when a rule wins in no case
     #[arg(long)]
@@ -33,10 +37,11 @@ pub fn run(cmd: RulesCmd) -> Result<()> {
         RulesCmd::Test(args) => {
             super::refuse_stale_rules()?;
             super::warn_embedded_changed(args.ontology.is_none(), args.queries.is_none(), true);
+            let params = super::load_params(args.params.as_deref())?;
             let ctx = FixtureContext {
                 ontology_dir: args.ontology,
                 queries_dir: args.queries,
-                ..FixtureContext::default()
+                config: geosem_engine::EngineConfig::default().with_params(&params),
             };
             let mut all = Vec::new();
             let files = fixture_files(&args.dir)?;
