@@ -53,8 +53,8 @@ fn onnx_node_sees_the_cup_in_coffee_png() {
     let Some(shared) = shared() else { return };
     geosem_ros::process::init_logging();
     let model = shared.join("models/yolox-nano/yolox_nano.onnx");
-    let fallback = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../onnx/tests/fixtures/yolox_tiny.onnx");
+    let fallback =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../onnx/tests/fixtures/yolox_tiny.onnx");
     let yaml = format!(
         "geosem:\n  ros__parameters:\n    detector: onnx\n    onnx_model: {}\n    onnx_score_threshold: 0.3\n    \
          onnx_fallback_model: {}\n    camera_topic: /robot1/camera/image_raw\n    cmd_vel_topic: /robot1/cmd_vel\n    \
