@@ -7,51 +7,14 @@
 //! within a small edit distance (Levenshtein, case-insensitive), nearest
 //! first.
 
-use crate::endpoint::Backend;
 use crate::error::KnowledgeError;
-use crate::store::Knowledge;
 use std::collections::HashSet;
 
 /// At most this many names are suggested.
 pub const MAX_SUGGESTIONS: usize = 3;
 
-impl Knowledge {
-    /// `Ok` when `name` is an object class (a class under `gs:Object`, what a
-    /// target or a detection may be); else [`KnowledgeError::UnknownClass`]
-    /// with the nearest object classes.
-    pub fn check_class(&self, name: &str) -> Result<(), KnowledgeError> {
-        check_in(name, &self.object_classes()?, "object class")
-    }
-
-    /// `Ok` when `name` is an object class or a zone class (either side of
-    /// a relation, as `knowledge explain` takes them).
-    pub fn check_object_or_zone(&self, name: &str) -> Result<(), KnowledgeError> {
-        let mut known = self.object_classes()?;
-        known.extend(self.zone_classes()?);
-        check_in(name, &known, "object or zone class")
-    }
-}
-
-impl Backend {
-    /// [`Knowledge::check_class`] on whichever store this is.
-    pub fn check_class(&self, name: &str) -> Result<(), KnowledgeError> {
-        self.as_knowledge()?.check_class(name)
-    }
-
-    /// [`Knowledge::check_object_or_zone`] on whichever store this is.
-    pub fn check_object_or_zone(&self, name: &str) -> Result<(), KnowledgeError> {
-        self.as_knowledge()?.check_object_or_zone(name)
-    }
-
-    fn as_knowledge(&self) -> Result<Knowledge, KnowledgeError> {
-        match self {
-            Backend::Local(k) => Ok(k.clone()),
-            Backend::Remote(e) => Knowledge::remote(e.clone()),
-        }
-    }
-}
-
-/// `Ok` when `name` is in `known`; else the error, with suggestions from
+/// `Ok` when `name` is in `known` ([`crate::Knowledge::check_class`] and
+/// [`crate::Knowledge::check_object_or_zone`] check the knowledge's classes); else the error, with suggestions from
 /// `known`. `what` says what kind of name was expected ("object class").
 pub fn check_in(name: &str, known: &HashSet<String>, what: &str) -> Result<(), KnowledgeError> {
     if known.contains(name) {

@@ -22,18 +22,15 @@
 //! same SPARQL UPDATE as the embedded store ([`crate::learning::scene_update`]),
 //! so the endpoint holds the same learned graph.
 //!
-//! [`Backend`] is the store either way.
+//! A [`Knowledge`] built with [`Knowledge::remote`] sends its queries and
+//! updates here: the one switch between the embedded store and an endpoint.
 
 use crate::error::KnowledgeError;
-use crate::learning::{
-    blends_from_table, explain_blend_query, explanation_from, literal_value,
-    prior_statements_query, scenes_update_into, values_clause, Blend, Explanation, Table,
-    LEARNED_GRAPH, SCENES_QUERY,
-};
+use crate::learned_file::{self, Moved};
+use crate::learning::{literal_value, Table, LEARNED_GRAPH};
 use crate::local_name;
 use crate::query::Value;
 use crate::reach::{self, check_url, Reach};
-use crate::relation::Relation;
 use crate::store::Knowledge;
 use std::path::Path;
 use std::time::Duration;
@@ -230,7 +227,42 @@ impl SparqlEndpoint {
         sparql: &str,
         variables: &[String],
     ) -> Result<Table, KnowledgeError> {
-        select_precise_with(sparql, variables, |q| self.select(q))
+        let Some(at) = select_keyword(sparql) else {
+            return self.select(sparql);
+        };
+        let (prologue, body) = sparql.split_at(at);
+        let mut head = String::new();
+        for v in variables {
+            head.push_str(&format!(" ?{v} (STR(?{v}) AS ?{v}{TEXT_SUFFIX})"));
+        }
+        let wrapped = format!("{prologue}SELECT{head} WHERE {{\n{{\n{body}\n}}\n}}");
+        let table = self.select(&wrapped)?;
+        let col = |name: &str| table.variables.iter().position(|t| t == name);
+        let columns: Vec<(Option<usize>, Option<usize>)> = variables
+            .iter()
+            .map(|v| (col(v), col(&format!("{v}{TEXT_SUFFIX}"))))
+            .collect();
+        let rows = table
+            .rows
+            .iter()
+            .map(|r| {
+                columns
+                    .iter()
+                    .map(|(c, t)| {
+                        let v = c.and_then(|c| r.get(c).cloned()).unwrap_or(Value::Unbound);
+                        let text = t.and_then(|t| r.get(t)).and_then(Value::as_str);
+                        match (v, text.and_then(|t| t.parse::<f64>().ok())) {
+                            (Value::Number(_), Some(n)) => Value::Number(n),
+                            (v, _) => v,
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        Ok(Table {
+            variables: variables.to_vec(),
+            rows,
+        })
     }
 
     /// Run a SPARQL UPDATE.
@@ -273,6 +305,23 @@ impl SparqlEndpoint {
         }
         self.check_ontology()?;
         Ok(sent)
+    }
+
+    /// Move a learned file onto the server: its evidence replaces this
+    /// client's learned graph ([`SparqlEndpoint::learned_graph`], the
+    /// robot's), in one update, so pushing a file twice counts it once. The
+    /// file is read and checked as a run reads it. A fleet that learned in
+    /// files moves to a server with one push per robot's file.
+    pub fn push_learned(&self, path: &Path) -> Result<Moved, KnowledgeError> {
+        learned_file::push_learned(self, path)
+    }
+
+    /// Move the server's learning into a learned file: the sum over every
+    /// learned graph (each robot's and the shared one), as the policy reads
+    /// it, written to `path` atomically under its lock (replacing it). A run
+    /// with `--learned PATH` then starts from what the fleet learned.
+    pub fn pull_learned(&self, path: &Path) -> Result<Moved, KnowledgeError> {
+        learned_file::pull_learned(self, path)
     }
 
     /// Refuse an endpoint whose default graph shows no geosem object class
@@ -379,155 +428,5 @@ fn json_term(t: &serde_json::Value) -> Value {
                 .and_then(serde_json::Value::as_str)
                 .unwrap_or("http://www.w3.org/2001/XMLSchema#string"),
         ),
-    }
-}
-
-/// [`SparqlEndpoint::select_precise`] and [`Backend::select_precise`]: the
-/// query wrapped to project `STR(?v)` beside every column, run by `select`,
-/// and each number read from its text.
-fn select_precise_with(
-    sparql: &str,
-    variables: &[String],
-    select: impl Fn(&str) -> Result<Table, KnowledgeError>,
-) -> Result<Table, KnowledgeError> {
-    let Some(at) = select_keyword(sparql) else {
-        return select(sparql);
-    };
-    let (prologue, body) = sparql.split_at(at);
-    let mut head = String::new();
-    for v in variables {
-        head.push_str(&format!(" ?{v} (STR(?{v}) AS ?{v}{TEXT_SUFFIX})"));
-    }
-    let wrapped = format!("{prologue}SELECT{head} WHERE {{\n{{\n{body}\n}}\n}}");
-    let table = select(&wrapped)?;
-    let col = |name: &str| table.variables.iter().position(|t| t == name);
-    let columns: Vec<(Option<usize>, Option<usize>)> = variables
-        .iter()
-        .map(|v| (col(v), col(&format!("{v}{TEXT_SUFFIX}"))))
-        .collect();
-    let rows = table
-        .rows
-        .iter()
-        .map(|r| {
-            columns
-                .iter()
-                .map(|(c, t)| {
-                    let v = c.and_then(|c| r.get(c).cloned()).unwrap_or(Value::Unbound);
-                    let text = t.and_then(|t| r.get(t)).and_then(Value::as_str);
-                    match (v, text.and_then(|t| t.parse::<f64>().ok())) {
-                        (Value::Number(_), Some(n)) => Value::Number(n),
-                        (v, _) => v,
-                    }
-                })
-                .collect()
-        })
-        .collect();
-    Ok(Table {
-        variables: variables.to_vec(),
-        rows,
-    })
-}
-
-/// Where the knowledge lives: the embedded store or an endpoint.
-#[derive(Clone)]
-pub enum Backend {
-    Local(Knowledge),
-    Remote(SparqlEndpoint),
-}
-
-impl Backend {
-    /// Run a SELECT query.
-    pub fn select(&self, sparql: &str) -> Result<Table, KnowledgeError> {
-        match self {
-            Backend::Local(k) => k.select(Path::new("<query>"), sparql),
-            Backend::Remote(e) => e.select(sparql),
-        }
-    }
-
-    /// Run a SELECT whose columns are `variables`, numbers at full
-    /// precision: Virtuoso 7.2 writes a double in its JSON and XML results
-    /// with 6 significant digits (0.444444 for 4/9) but `STR()` of it with
-    /// 15, so the query is wrapped to also project `STR(?v)` of every column,
-    /// and a numeric value is read from that text.
-    pub fn select_precise(
-        &self,
-        sparql: &str,
-        variables: &[String],
-    ) -> Result<Table, KnowledgeError> {
-        select_precise_with(sparql, variables, |q| self.select(q))
-    }
-
-    /// Run a SPARQL UPDATE.
-    pub fn update(&mut self, sparql: &str) -> Result<(), KnowledgeError> {
-        match self {
-            Backend::Local(k) => k.update(Path::new("<update>"), sparql),
-            Backend::Remote(e) => e.update(sparql),
-        }
-    }
-
-    /// See [`Knowledge::update_relations`].
-    pub fn update_relations(
-        &mut self,
-        objects: &[(String, f32)],
-        zone: Option<&str>,
-    ) -> Result<(), KnowledgeError> {
-        let graph = match self {
-            Backend::Remote(e) => e.learned_graph().to_string(),
-            Backend::Local(_) => LEARNED_GRAPH.to_string(),
-        };
-        match scenes_update_into(&[(objects.to_vec(), zone.map(str::to_string))], &graph)? {
-            Some(u) => self.update(&u),
-            None => Ok(()),
-        }
-    }
-
-    /// See [`Knowledge::blended`].
-    pub fn blended(
-        &self,
-        relation: Relation,
-        subject: &str,
-        object: &str,
-    ) -> Result<Blend, KnowledgeError> {
-        if let Backend::Local(k) = self {
-            return k.blended(relation, subject, object);
-        }
-        let q = crate::learning::blend_query_with(&values_clause(&[
-            ("relation", relation.local_name()),
-            ("subject", subject),
-            ("object", object),
-        ])?);
-        let columns: Vec<String> = crate::learning::BLEND_COLUMNS.map(String::from).to_vec();
-        let table = match self {
-            Backend::Remote(e) => e.select_precise(&q, &columns)?,
-            Backend::Local(_) => self.select(&q)?,
-        };
-        Ok(blends_from_table(&table)
-            .into_iter()
-            .next()
-            .unwrap_or(Blend {
-                relation,
-                subject: subject.into(),
-                object: object.into(),
-                prior: 0.0,
-                count: 0.0,
-                trials: 0.0,
-                probability: 0.0,
-            }))
-    }
-
-    /// See [`Knowledge::explain`].
-    pub fn explain(&self, object: &str, target: &str) -> Result<Explanation, KnowledgeError> {
-        let priors = self.select(&prior_statements_query(object, target)?)?;
-        let blends = self.select(&explain_blend_query(object, target)?)?;
-        let scenes = self.select(SCENES_QUERY)?;
-        Ok(explanation_from(&priors, &blends, &scenes))
-    }
-
-    /// Drop the learned graph (the prior stays).
-    pub fn reset_learned(&mut self) -> Result<(), KnowledgeError> {
-        match self {
-            Backend::Local(k) => k.reset_learned(),
-            Backend::Remote(e) => e.reset_learned(),
-        }
     }
 }

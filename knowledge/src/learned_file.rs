@@ -479,92 +479,89 @@ pub struct Moved {
 /// The learned graphs of a server: the shared one and every robot's.
 const LEARNED_GRAPHS: &str = "FILTER(?g = <https://geosem.dev/graph/learned> || STRSTARTS(STR(?g), \"https://geosem.dev/graph/learned/\"))";
 
-impl crate::SparqlEndpoint {
-    /// Move a learned file onto the server: its evidence replaces this
-    /// client's learned graph ([`crate::SparqlEndpoint::learned_graph`], the
-    /// robot's), in one update, so pushing a file twice counts it once. The
-    /// file is read and checked as a run reads it. A fleet that learned in
-    /// files moves to a server with one push per robot's file.
-    pub fn push_learned(&self, path: &Path) -> Result<Moved, KnowledgeError> {
-        let text = std::fs::read_to_string(path).map_err(|source| KnowledgeError::Io {
-            location: Location::file(path),
-            source,
-        })?;
-        let (_, graph) = LearnedGraph::parse(path, &text)?;
-        let g = self.learned_graph();
-        let mut body = String::new();
-        for fact in &graph.facts {
-            body.push_str(fact);
-            body.push('\n');
-        }
-        for (node, c) in &graph.counts {
-            let _ = writeln!(body, "{node} {COUNT} {} .", c.literal);
-        }
-        let mut update = format!("DROP SILENT GRAPH <{g}>");
-        if !body.is_empty() {
-            let _ = write!(update, " ;\nINSERT DATA {{ GRAPH <{g}> {{\n{body}}} }}");
-        }
-        self.update(&update)?;
-        Ok(Moved {
-            triples: graph.facts.len() + graph.counts.len(),
-            scenes: graph.scenes(),
-        })
+/// [`crate::SparqlEndpoint::push_learned`].
+pub(crate) fn push_learned(
+    endpoint: &crate::SparqlEndpoint,
+    path: &Path,
+) -> Result<Moved, KnowledgeError> {
+    let text = std::fs::read_to_string(path).map_err(|source| KnowledgeError::Io {
+        location: Location::file(path),
+        source,
+    })?;
+    let (_, graph) = LearnedGraph::parse(path, &text)?;
+    let g = endpoint.learned_graph();
+    let mut body = String::new();
+    for fact in &graph.facts {
+        body.push_str(fact);
+        body.push('\n');
     }
+    for (node, c) in &graph.counts {
+        let _ = writeln!(body, "{node} {COUNT} {} .", c.literal);
+    }
+    let mut update = format!("DROP SILENT GRAPH <{g}>");
+    if !body.is_empty() {
+        let _ = write!(update, " ;\nINSERT DATA {{ GRAPH <{g}> {{\n{body}}} }}");
+    }
+    endpoint.update(&update)?;
+    Ok(Moved {
+        triples: graph.facts.len() + graph.counts.len(),
+        scenes: graph.scenes(),
+    })
+}
 
-    /// Move the server's learning into a learned file: the sum over every
-    /// learned graph (each robot's and the shared one), as the policy reads
-    /// it, written to `path` atomically under its lock (replacing it). A run
-    /// with `--learned PATH` then starts from what the fleet learned.
-    pub fn pull_learned(&self, path: &Path) -> Result<Moved, KnowledgeError> {
-        let facts = self.select(&format!(
-            "SELECT DISTINCT (STR(?s) AS ?S) (STR(?p) AS ?P) (STR(?o) AS ?O) WHERE {{ GRAPH ?g {{ ?s ?p ?o }} {LEARNED_GRAPHS} FILTER(?p != {COUNT} && isIRI(?s) && isIRI(?o)) }}"
-        ))?;
-        let counts = self.select_precise(
-            &format!("SELECT (STR(?s) AS ?S) (SUM(?c) AS ?n) WHERE {{ GRAPH ?g {{ ?s {COUNT} ?c }} {LEARNED_GRAPHS} FILTER(isIRI(?s)) }} GROUP BY ?s"),
-            &["S".to_string(), "n".to_string()],
-        )?;
-        let text_of = |t: &crate::Table, r: usize, v: &str| -> Result<String, KnowledgeError> {
-            t.get(r, v)
-                .and_then(Value::as_str)
-                .map(str::to_string)
-                .ok_or_else(|| KnowledgeError::Endpoint {
-                    url: self.url().to_string(),
-                    message: format!("pulling the learned graphs: row {r} has no text ?{v}"),
-                })
-        };
-        let mut graph = LearnedGraph::default();
-        for r in 0..facts.rows.len() {
-            let (s, p, o) = (
-                text_of(&facts, r, "S")?,
-                text_of(&facts, r, "P")?,
-                text_of(&facts, r, "O")?,
-            );
-            graph.facts.insert(format!("<{s}> <{p}> <{o}> ."));
-        }
-        for r in 0..counts.rows.len() {
-            let node = format!("<{}>", text_of(&counts, r, "S")?);
-            let value = counts
-                .get(r, "n")
-                .and_then(Value::as_f64)
-                .unwrap_or(f64::NAN);
-            let literal = format!("\"{value:e}\"^^<http://www.w3.org/2001/XMLSchema#double>");
-            graph.counts.insert(
-                node,
-                Count {
-                    value,
-                    literal,
-                    line: 0,
-                },
-            );
-        }
-        // What a run would refuse is not written (a NaN, inconsistent counts).
-        let text = graph.to_text();
-        LearnedGraph::parse(path, &text)?;
-        let _lock = lock(path)?;
-        write_atomic(path, text.as_bytes())?;
-        Ok(Moved {
-            triples: graph.facts.len() + graph.counts.len(),
-            scenes: graph.scenes(),
-        })
+/// [`crate::SparqlEndpoint::pull_learned`].
+pub(crate) fn pull_learned(
+    endpoint: &crate::SparqlEndpoint,
+    path: &Path,
+) -> Result<Moved, KnowledgeError> {
+    let facts = endpoint.select(&format!(
+        "SELECT DISTINCT (STR(?s) AS ?S) (STR(?p) AS ?P) (STR(?o) AS ?O) WHERE {{ GRAPH ?g {{ ?s ?p ?o }} {LEARNED_GRAPHS} FILTER(?p != {COUNT} && isIRI(?s) && isIRI(?o)) }}"
+    ))?;
+    let counts = endpoint.select_precise(
+        &format!("SELECT (STR(?s) AS ?S) (SUM(?c) AS ?n) WHERE {{ GRAPH ?g {{ ?s {COUNT} ?c }} {LEARNED_GRAPHS} FILTER(isIRI(?s)) }} GROUP BY ?s"),
+        &["S".to_string(), "n".to_string()],
+    )?;
+    let text_of = |t: &crate::Table, r: usize, v: &str| -> Result<String, KnowledgeError> {
+        t.get(r, v)
+            .and_then(Value::as_str)
+            .map(str::to_string)
+            .ok_or_else(|| KnowledgeError::Endpoint {
+                url: endpoint.url().to_string(),
+                message: format!("pulling the learned graphs: row {r} has no text ?{v}"),
+            })
+    };
+    let mut graph = LearnedGraph::default();
+    for r in 0..facts.rows.len() {
+        let (s, p, o) = (
+            text_of(&facts, r, "S")?,
+            text_of(&facts, r, "P")?,
+            text_of(&facts, r, "O")?,
+        );
+        graph.facts.insert(format!("<{s}> <{p}> <{o}> ."));
     }
+    for r in 0..counts.rows.len() {
+        let node = format!("<{}>", text_of(&counts, r, "S")?);
+        let value = counts
+            .get(r, "n")
+            .and_then(Value::as_f64)
+            .unwrap_or(f64::NAN);
+        let literal = format!("\"{value:e}\"^^<http://www.w3.org/2001/XMLSchema#double>");
+        graph.counts.insert(
+            node,
+            Count {
+                value,
+                literal,
+                line: 0,
+            },
+        );
+    }
+    // What a run would refuse is not written (a NaN, inconsistent counts).
+    let text = graph.to_text();
+    LearnedGraph::parse(path, &text)?;
+    let _lock = lock(path)?;
+    write_atomic(path, text.as_bytes())?;
+    Ok(Moved {
+        triples: graph.facts.len() + graph.counts.len(),
+        scenes: graph.scenes(),
+    })
 }

@@ -557,213 +557,183 @@ fn learned_graph() -> NamedNode {
     NamedNode::new_unchecked(LEARNED_GRAPH)
 }
 
-impl Knowledge {
-    /// Run any SELECT query and return a table.
-    pub fn select(&self, origin: &Path, sparql: &str) -> Result<Table, KnowledgeError> {
-        if let Some(endpoint) = self.endpoint() {
-            return endpoint.select(sparql);
-        }
-        let prepared = SparqlEvaluator::new()
-            .parse_query(sparql)
-            .map_err(|e| crate::query::syntax_error(origin, &e.to_string()))?;
-        let eval = |e: String| KnowledgeError::Evaluation {
+// What [`Knowledge`]'s learning methods do (the one `impl Knowledge` block
+// is in crate::store); each function is documented on its method.
+
+/// [`Knowledge::select`].
+pub(crate) fn select(k: &Knowledge, origin: &Path, sparql: &str) -> Result<Table, KnowledgeError> {
+    if let Some(endpoint) = k.endpoint() {
+        return endpoint.select(sparql);
+    }
+    let prepared = SparqlEvaluator::new()
+        .parse_query(sparql)
+        .map_err(|e| crate::query::syntax_error(origin, &e.to_string()))?;
+    let eval = |e: String| KnowledgeError::Evaluation {
+        location: Location::file(origin),
+        message: e,
+    };
+    let results = prepared
+        .on_store(&k.store())
+        .execute()
+        .map_err(|e| eval(e.to_string()))?;
+    let QueryResults::Solutions(solutions) = results else {
+        return Err(KnowledgeError::Query {
             location: Location::file(origin),
-            message: e,
-        };
-        let results = prepared
-            .on_store(&self.store())
-            .execute()
-            .map_err(|e| eval(e.to_string()))?;
-        let QueryResults::Solutions(solutions) = results else {
-            return Err(KnowledgeError::Query {
-                location: Location::file(origin),
-                message: "expected a SELECT query".into(),
-            });
-        };
-        let variables: Vec<String> = solutions
-            .variables()
-            .iter()
-            .map(|v| v.as_str().to_string())
-            .collect();
-        let mut rows = Vec::new();
-        for s in solutions {
-            let s = s.map_err(|e| eval(e.to_string()))?;
-            rows.push(
-                variables
-                    .iter()
-                    .map(|v| s.get(v.as_str()).map_or(Value::Unbound, term_value))
-                    .collect(),
-            );
+            message: "expected a SELECT query".into(),
+        });
+    };
+    let variables: Vec<String> = solutions
+        .variables()
+        .iter()
+        .map(|v| v.as_str().to_string())
+        .collect();
+    let mut rows = Vec::new();
+    for s in solutions {
+        let s = s.map_err(|e| eval(e.to_string()))?;
+        rows.push(
+            variables
+                .iter()
+                .map(|v| s.get(v.as_str()).map_or(Value::Unbound, term_value))
+                .collect(),
+        );
+    }
+    Ok(Table { variables, rows })
+}
+
+/// [`Knowledge::update_relations_batch`].
+pub(crate) fn update_relations_batch(
+    k: &Knowledge,
+    scenes: &[SceneEvidence],
+) -> Result<(), KnowledgeError> {
+    let graph = k
+        .endpoint()
+        .map_or(LEARNED_GRAPH, SparqlEndpoint::learned_graph);
+    let Some(update) = scenes_update_into(scenes, graph)? else {
+        return Ok(());
+    };
+    match (k.endpoint(), k.journal_state()) {
+        (Some(endpoint), Some(journal)) => {
+            journal.send_or_keep(endpoint, scenes, || endpoint.update(&update))
         }
-        Ok(Table { variables, rows })
+        _ => k.update(Path::new("<updateRelations>"), &update),
     }
+}
 
-    /// Record one processed scene (Algorithm 1's `updateRelations`): the
-    /// objects seen together, as (ontology class, detector confidence), and
-    /// the zone the robot believes it is in. Updates the learned graph only.
-    pub fn update_relations(
-        &mut self,
-        objects: &[(String, f32)],
-        zone: Option<&str>,
-    ) -> Result<(), KnowledgeError> {
-        self.update_relations_batch(&[(objects.to_vec(), zone.map(str::to_string))])
+/// [`Knowledge::blended`].
+pub(crate) fn blended(
+    k: &Knowledge,
+    relation: Relation,
+    subject: &str,
+    object: &str,
+) -> Result<Blend, KnowledgeError> {
+    let q = blend_query_with(&values_clause(&[
+        ("relation", relation.local_name()),
+        ("subject", subject),
+        ("object", object),
+    ])?);
+    let t = match k.endpoint() {
+        // Full precision on every server; from the kept rows when degraded.
+        Some(endpoint) => {
+            let variables: Vec<String> = BLEND_COLUMNS.map(String::from).to_vec();
+            let rows = k.read_remote(endpoint, &q, &variables)?;
+            Table { variables, rows }
+        }
+        None => k.select(Path::new("knowledge/queries/blended_relations.rq"), &q)?,
+    };
+    Ok(blends_from_table(&t).into_iter().next().unwrap_or(Blend {
+        relation,
+        subject: subject.to_string(),
+        object: object.to_string(),
+        prior: 0.0,
+        count: 0.0,
+        trials: 0.0,
+        probability: 0.0,
+    }))
+}
+
+/// [`Knowledge::explain`].
+pub(crate) fn explain(
+    k: &Knowledge,
+    object: &str,
+    target: &str,
+) -> Result<Explanation, KnowledgeError> {
+    let origin = Path::new("<explain>");
+    let priors = k.select(origin, &prior_statements_query(object, target)?)?;
+    let blends = k.select(origin, &explain_blend_query(object, target)?)?;
+    let scenes = k.select(origin, SCENES_QUERY)?;
+    Ok(explanation_from(&priors, &blends, &scenes))
+}
+
+/// [`Knowledge::reset_learned`].
+pub(crate) fn reset_learned(k: &Knowledge) -> Result<(), KnowledgeError> {
+    if let Some(endpoint) = k.endpoint() {
+        return endpoint.reset_learned();
     }
+    k.write(|s| s.clear_graph(NamedNodeRef::new_unchecked(LEARNED_GRAPH)))
+}
 
-    /// [`Knowledge::update_relations`] for several scenes in one update, as
-    /// if recorded in turn (a learner that fell behind catches up at once).
-    /// With an endpoint and a journal ([`Knowledge::with_journal`]), an
-    /// update the endpoint does not take is journaled and the error is
-    /// [`KnowledgeError::Journaled`].
-    pub fn update_relations_batch(
-        &mut self,
-        scenes: &[SceneEvidence],
-    ) -> Result<(), KnowledgeError> {
-        let graph = self
-            .endpoint()
-            .map_or(LEARNED_GRAPH, SparqlEndpoint::learned_graph);
-        let Some(update) = scenes_update_into(scenes, graph)? else {
-            return Ok(());
-        };
-        match (self.endpoint(), self.journal_state()) {
-            (Some(endpoint), Some(journal)) => {
-                journal.send_or_keep(endpoint, scenes, || endpoint.update(&update))
+/// The learned graph as it is now (one consistent version of the store).
+pub(crate) fn learned_snapshot(k: &Knowledge) -> Result<LearnedGraph, KnowledgeError> {
+    if let Some(endpoint) = k.endpoint() {
+        return Err(endpoint.in_endpoint("the learned graph"));
+    }
+    let g = learned_graph();
+    let quads = k
+        .store()
+        .quads_for_pattern(None, None, None, Some(GraphNameRef::NamedNode(g.as_ref())))
+        .collect::<Result<Vec<Quad>, _>>()
+        .map_err(|e| KnowledgeError::Store(e.to_string()))?;
+    LearnedGraph::from_quads(&quads)
+}
+
+/// [`Knowledge::save_learned`].
+pub(crate) fn save_learned(k: &Knowledge, path: &Path) -> Result<Saved, KnowledgeError> {
+    let mut loaded = k.learned_baselines();
+    let mine = learned_snapshot(k)?;
+    let _lock = learned_file::lock(path)?;
+    learned_file::clean_stale_temps(path);
+    let (merged, merged_scenes) = match loaded.get(path) {
+        None => (mine.clone(), 0.0),
+        Some(base) => match read_learned(path)? {
+            None => (LearnedGraph::default().merged(base, &mine), 0.0),
+            Some(disk) => {
+                let others = (disk.scenes() - base.scenes()).max(0.0);
+                (disk.merged(base, &mine), others)
             }
-            _ => self.update(Path::new("<updateRelations>"), &update),
+        },
+    };
+    write_atomic(path, merged.to_text().as_bytes())?;
+    // The next save adds only what is learned after this one.
+    loaded.insert(path.to_path_buf(), mine);
+    Ok(Saved {
+        path: path.to_path_buf(),
+        merged_scenes,
+    })
+}
+
+/// [`Knowledge::load_learned`].
+pub(crate) fn load_learned(k: &mut Knowledge, path: &Path) -> Result<bool, KnowledgeError> {
+    if let Some(endpoint) = k.endpoint() {
+        return Err(endpoint.in_endpoint(&format!("{}: a learned file", path.display())));
+    }
+    let (quads, graph) = match std::fs::read_to_string(path) {
+        Ok(text) => LearnedGraph::parse(path, &text)?,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            k.learned_baselines()
+                .insert(path.to_path_buf(), LearnedGraph::default());
+            return Ok(false);
         }
-    }
-
-    /// The blended belief in (relation, subject, object), see the module docs.
-    pub fn blended(
-        &self,
-        relation: Relation,
-        subject: &str,
-        object: &str,
-    ) -> Result<Blend, KnowledgeError> {
-        let q = blend_query_with(&values_clause(&[
-            ("relation", relation.local_name()),
-            ("subject", subject),
-            ("object", object),
-        ])?);
-        let t = match self.endpoint() {
-            // Full precision on every server; from the kept rows when degraded.
-            Some(endpoint) => {
-                let variables: Vec<String> = BLEND_COLUMNS.map(String::from).to_vec();
-                let rows = self.read_remote(endpoint, &q, &variables)?;
-                Table { variables, rows }
-            }
-            None => self.select(Path::new("knowledge/queries/blended_relations.rq"), &q)?,
-        };
-        Ok(blends_from_table(&t).into_iter().next().unwrap_or(Blend {
-            relation,
-            subject: subject.to_string(),
-            object: object.to_string(),
-            prior: 0.0,
-            count: 0.0,
-            trials: 0.0,
-            probability: 0.0,
-        }))
-    }
-
-    /// Prior statements, learned evidence and blended probability for every
-    /// relation between `object` and `target` (both directions).
-    pub fn explain(&self, object: &str, target: &str) -> Result<Explanation, KnowledgeError> {
-        let origin = Path::new("<explain>");
-        let priors = self.select(origin, &prior_statements_query(object, target)?)?;
-        let blends = self.select(origin, &explain_blend_query(object, target)?)?;
-        let scenes = self.select(origin, SCENES_QUERY)?;
-        Ok(explanation_from(&priors, &blends, &scenes))
-    }
-
-    /// Drop everything learned (the prior stays).
-    pub fn reset_learned(&mut self) -> Result<(), KnowledgeError> {
-        if let Some(endpoint) = self.endpoint() {
-            return endpoint.reset_learned();
+        Err(source) => {
+            return Err(KnowledgeError::Io {
+                location: Location::file(path),
+                source,
+            })
         }
-        self.write(|s| s.clear_graph(NamedNodeRef::new_unchecked(LEARNED_GRAPH)))
-    }
-
-    /// The learned graph as N-Triples, with the end marker.
-    pub fn learned_ntriples(&self) -> Result<String, KnowledgeError> {
-        Ok(self.learned_snapshot()?.to_text())
-    }
-
-    /// The learned graph as it is now (one consistent version of the store).
-    fn learned_snapshot(&self) -> Result<LearnedGraph, KnowledgeError> {
-        if let Some(endpoint) = self.endpoint() {
-            return Err(endpoint.in_endpoint("the learned graph"));
-        }
-        let g = learned_graph();
-        let quads = self
-            .store()
-            .quads_for_pattern(None, None, None, Some(GraphNameRef::NamedNode(g.as_ref())))
-            .collect::<Result<Vec<Quad>, _>>()
-            .map_err(|e| KnowledgeError::Store(e.to_string()))?;
-        LearnedGraph::from_quads(&quads)
-    }
-
-    /// Save the learned graph to `path` without losing what another run
-    /// saved there meanwhile (see [`crate::learned_file`]): under the file's
-    /// lock, what is on disk now plus this store's evidence since it loaded
-    /// `path`, written atomically. A store that did not load `path` replaces
-    /// it.
-    pub fn save_learned(&self, path: &Path) -> Result<Saved, KnowledgeError> {
-        let mut loaded = self.learned_baselines();
-        let mine = self.learned_snapshot()?;
-        let _lock = learned_file::lock(path)?;
-        learned_file::clean_stale_temps(path);
-        let (merged, merged_scenes) = match loaded.get(path) {
-            None => (mine.clone(), 0.0),
-            Some(base) => match read_learned(path)? {
-                None => (LearnedGraph::default().merged(base, &mine), 0.0),
-                Some(disk) => {
-                    let others = (disk.scenes() - base.scenes()).max(0.0);
-                    (disk.merged(base, &mine), others)
-                }
-            },
-        };
-        write_atomic(path, merged.to_text().as_bytes())?;
-        // The next save adds only what is learned after this one.
-        loaded.insert(path.to_path_buf(), mine);
-        Ok(Saved {
-            path: path.to_path_buf(),
-            merged_scenes,
-        })
-    }
-
-    /// Fail before an episode, not after it, if `path` cannot be saved
-    /// (see [`learned_file::check_writable`]).
-    pub fn check_learned_writable(&self, path: &Path) -> Result<(), KnowledgeError> {
-        learned_file::check_writable(path)
-    }
-
-    /// Replace the learned graph with the one saved in `path`. A missing file
-    /// is no error (nothing learned yet: returns `Ok(false)`). A damaged file
-    /// gives a located error and leaves the store as it was. What was loaded
-    /// is remembered, so [`Knowledge::save_learned`] adds to `path` only what
-    /// is learned after this.
-    pub fn load_learned(&mut self, path: &Path) -> Result<bool, KnowledgeError> {
-        if let Some(endpoint) = self.endpoint() {
-            return Err(endpoint.in_endpoint(&format!("{}: a learned file", path.display())));
-        }
-        let (quads, graph) = match std::fs::read_to_string(path) {
-            Ok(text) => LearnedGraph::parse(path, &text)?,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                self.learned_baselines()
-                    .insert(path.to_path_buf(), LearnedGraph::default());
-                return Ok(false);
-            }
-            Err(source) => {
-                return Err(KnowledgeError::Io {
-                    location: Location::file(path),
-                    source,
-                })
-            }
-        };
-        self.reset_learned()?;
-        self.write(|s| s.extend(quads))?;
-        self.learned_baselines().insert(path.to_path_buf(), graph);
-        Ok(true)
-    }
+    };
+    k.reset_learned()?;
+    k.write(|s| s.extend(quads))?;
+    k.learned_baselines().insert(path.to_path_buf(), graph);
+    Ok(true)
 }
 
 /// The learned file at `path` as it is on disk now, `None` if there is none.

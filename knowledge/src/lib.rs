@@ -20,7 +20,7 @@ pub mod relation;
 mod store;
 pub mod visual_genome;
 
-pub use endpoint::{Backend, SparqlEndpoint};
+pub use endpoint::SparqlEndpoint;
 pub use error::{KnowledgeError, Location};
 pub use journal::{Degraded, Journal, Journaled};
 pub use learning::{Blend, Explanation, Table, LEARNED_GRAPH};

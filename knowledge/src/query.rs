@@ -169,9 +169,7 @@ impl QueryFile {
         }
         Ok(rows)
     }
-}
 
-impl QueryFile {
     /// The query with the given variables bound (a `VALUES` block joined
     /// under the projection, as [`QueryFile::run`] evaluates it).
     pub fn bound(&self, bind: &[(&str, &str)]) -> Result<spargebra::Query, KnowledgeError> {

@@ -16,11 +16,14 @@
 //! (copied live quads only into a fresh store, swapped in for every clone)
 //! after [`COMPACT_EVERY`] updates.
 
+use crate::classes;
 use crate::endpoint::SparqlEndpoint;
 use crate::error::{KnowledgeError, Location};
 use crate::journal::{Degraded, Journal, JournalState, Journaled};
-use crate::learned_file::LearnedGraph;
+use crate::learned_file::{self, LearnedGraph, Saved};
+use crate::learning::{self, Blend, Explanation, SceneEvidence, Table};
 use crate::query::QueryFile;
+use crate::relation::Relation;
 use oxigraph::io::{RdfFormat, RdfParser};
 use oxigraph::model::{GraphName, Quad};
 use oxigraph::sparql::SparqlEvaluator;
@@ -379,6 +382,100 @@ impl Knowledge {
                     .and_then(|v| v.as_str().map(str::to_string))
             })
             .collect())
+    }
+
+    /// Run any SELECT query and return a table.
+    pub fn select(&self, origin: &Path, sparql: &str) -> Result<Table, KnowledgeError> {
+        learning::select(self, origin, sparql)
+    }
+
+    /// `Ok` when `name` is an object class (a class under `gs:Object`, what a
+    /// target or a detection may be); else [`KnowledgeError::UnknownClass`]
+    /// with the nearest object classes.
+    pub fn check_class(&self, name: &str) -> Result<(), KnowledgeError> {
+        classes::check_in(name, &self.object_classes()?, "object class")
+    }
+
+    /// `Ok` when `name` is an object class or a zone class (either side of
+    /// a relation, as `knowledge explain` takes them).
+    pub fn check_object_or_zone(&self, name: &str) -> Result<(), KnowledgeError> {
+        let mut known = self.object_classes()?;
+        known.extend(self.zone_classes()?);
+        classes::check_in(name, &known, "object or zone class")
+    }
+
+    /// Record one processed scene (Algorithm 1's `updateRelations`): the
+    /// objects seen together, as (ontology class, detector confidence), and
+    /// the zone the robot believes it is in. Updates the learned graph only.
+    pub fn update_relations(
+        &mut self,
+        objects: &[(String, f32)],
+        zone: Option<&str>,
+    ) -> Result<(), KnowledgeError> {
+        self.update_relations_batch(&[(objects.to_vec(), zone.map(str::to_string))])
+    }
+
+    /// [`Knowledge::update_relations`] for several scenes in one update, as
+    /// if recorded in turn (a learner that fell behind catches up at once).
+    /// With an endpoint and a journal ([`Knowledge::with_journal`]), an
+    /// update the endpoint does not take is journaled and the error is
+    /// [`KnowledgeError::Journaled`].
+    pub fn update_relations_batch(
+        &mut self,
+        scenes: &[SceneEvidence],
+    ) -> Result<(), KnowledgeError> {
+        learning::update_relations_batch(self, scenes)
+    }
+
+    /// The blended belief in (relation, subject, object), see
+    /// [`crate::learning`].
+    pub fn blended(
+        &self,
+        relation: Relation,
+        subject: &str,
+        object: &str,
+    ) -> Result<Blend, KnowledgeError> {
+        learning::blended(self, relation, subject, object)
+    }
+
+    /// Prior statements, learned evidence and blended probability for every
+    /// relation between `object` and `target` (both directions).
+    pub fn explain(&self, object: &str, target: &str) -> Result<Explanation, KnowledgeError> {
+        learning::explain(self, object, target)
+    }
+
+    /// Drop everything learned (the prior stays).
+    pub fn reset_learned(&mut self) -> Result<(), KnowledgeError> {
+        learning::reset_learned(self)
+    }
+
+    /// The learned graph as N-Triples, with the end marker.
+    pub fn learned_ntriples(&self) -> Result<String, KnowledgeError> {
+        Ok(learning::learned_snapshot(self)?.to_text())
+    }
+
+    /// Save the learned graph to `path` without losing what another run
+    /// saved there meanwhile (see [`crate::learned_file`]): under the file's
+    /// lock, what is on disk now plus this store's evidence since it loaded
+    /// `path`, written atomically. A store that did not load `path` replaces
+    /// it.
+    pub fn save_learned(&self, path: &Path) -> Result<Saved, KnowledgeError> {
+        learning::save_learned(self, path)
+    }
+
+    /// Fail before an episode, not after it, if `path` cannot be saved
+    /// (see [`learned_file::check_writable`]).
+    pub fn check_learned_writable(&self, path: &Path) -> Result<(), KnowledgeError> {
+        learned_file::check_writable(path)
+    }
+
+    /// Replace the learned graph with the one saved in `path`. A missing file
+    /// is no error (nothing learned yet: returns `Ok(false)`). A damaged file
+    /// gives a located error and leaves the store as it was. What was loaded
+    /// is remembered, so [`Knowledge::save_learned`] adds to `path` only what
+    /// is learned after this.
+    pub fn load_learned(&mut self, path: &Path) -> Result<bool, KnowledgeError> {
+        learning::load_learned(self, path)
     }
 
     /// Run a SPARQL UPDATE (used by online learning).

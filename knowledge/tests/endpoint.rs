@@ -3,7 +3,7 @@
 //! in-memory oxigraph store (oxigraph's own server, oxigraph-cli, needs
 //! RocksDB: about 25 minutes to build on 2 cores, too slow for CI).
 
-use geosem_knowledge::{Backend, Knowledge, QueryFile, Relation, SparqlEndpoint, Value};
+use geosem_knowledge::{Knowledge, QueryFile, Relation, SparqlEndpoint, Value};
 use oxigraph::store::Store;
 
 mod support {
@@ -16,8 +16,8 @@ fn learning_through_an_endpoint_gives_the_same_blend_as_the_embedded_store() {
     let embedded = Knowledge::embedded().unwrap();
     // The endpoint's store starts with the same prior.
     let url = serve(embedded.store());
-    let mut remote = Backend::Remote(SparqlEndpoint::new(&url).unwrap());
-    let mut local = Backend::Local(Knowledge::embedded().unwrap());
+    let mut remote = Knowledge::remote(SparqlEndpoint::new(&url).unwrap()).unwrap();
+    let mut local = Knowledge::embedded().unwrap();
     let scene = [("Cup".to_string(), 0.9f32), ("Bottle".to_string(), 0.7)];
     for b in [&mut remote, &mut local] {
         b.update_relations(&scene, Some("Office")).unwrap();
@@ -46,9 +46,9 @@ fn learning_through_an_endpoint_gives_the_same_blend_as_the_embedded_store() {
 #[test]
 fn an_endpoint_error_names_the_url_and_the_status() {
     let url = serve(Store::new().unwrap());
-    let remote = Backend::Remote(SparqlEndpoint::new(&url).unwrap());
+    let remote = Knowledge::remote(SparqlEndpoint::new(&url).unwrap()).unwrap();
     let e = remote
-        .select("SELECT ?x WHERE { broken")
+        .select(std::path::Path::new("<query>"), "SELECT ?x WHERE { broken")
         .unwrap_err()
         .to_string();
     assert!(e.contains(&url) && e.contains("400"), "{e}");

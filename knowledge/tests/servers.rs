@@ -143,14 +143,15 @@ fn the_policy_queries_on_each_real_server_give_the_embedded_rows() {
 #[test]
 fn four_concurrent_learners_lose_nothing_and_the_blend_reads_their_sum() {
     use geosem_knowledge::learning::{blend, robot_graph};
-    use geosem_knowledge::{Backend, Relation};
+    use geosem_knowledge::Relation;
     const SCENES: usize = 20;
     for server in servers::all() {
         let endpoint = SparqlEndpoint::new(&server.url).unwrap();
         endpoint
             .push_prior(&Knowledge::embedded().unwrap())
             .unwrap();
-        let before = Backend::Remote(endpoint.clone())
+        let before = Knowledge::remote(endpoint.clone())
+            .unwrap()
             .blended(Relation::LocatedAt, "Cup", "Kitchen")
             .unwrap();
         std::thread::scope(|s| {
@@ -186,7 +187,8 @@ fn four_concurrent_learners_lose_nothing_and_the_blend_reads_their_sum() {
                 server.name
             );
         }
-        let after = Backend::Remote(endpoint.clone())
+        let after = Knowledge::remote(endpoint.clone())
+            .unwrap()
             .blended(Relation::LocatedAt, "Cup", "Kitchen")
             .unwrap();
         let k = 4.0 * 0.5 * SCENES as f64;

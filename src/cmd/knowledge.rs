@@ -6,7 +6,7 @@
 
 use anyhow::{Context, Result};
 use geosem_knowledge::learning::default_learned_path;
-use geosem_knowledge::{Backend, Knowledge, SparqlEndpoint};
+use geosem_knowledge::{Knowledge, SparqlEndpoint};
 use std::path::PathBuf;
 
 /// Where the knowledge comes from.
@@ -65,11 +65,11 @@ impl KnowledgeArgs {
 
     /// Open the knowledge: the endpoint, or the ontology plus the learned
     /// graph (unless --ignore-learned; a damaged learned file is an error).
-    pub fn open(&self) -> Result<Backend> {
+    pub fn open(&self) -> Result<Knowledge> {
         if self.knowledge.is_some() {
             let endpoint = self.endpoint()?;
             endpoint.check_ontology()?;
-            return Ok(Backend::Remote(endpoint));
+            return Ok(Knowledge::remote(endpoint)?);
         }
         let mut k = match &self.ontology {
             Some(dir) => Knowledge::load_dir(dir)?,
@@ -81,7 +81,7 @@ impl KnowledgeArgs {
         if !self.ignore_learned {
             k.load_learned(&self.learned_path())?;
         }
-        Ok(Backend::Local(k))
+        Ok(k)
     }
 }
 
@@ -183,11 +183,11 @@ pub fn run(cmd: KnowledgeCmd) -> Result<()> {
         KnowledgeCmd::ImportProcthor { from, output } => import_procthor(from, output),
         KnowledgeCmd::Query { sparql, knowledge } => {
             // Any query, also on a server that holds no ontology yet.
-            let backend = match knowledge.knowledge {
-                Some(_) => Backend::Remote(knowledge.endpoint()?),
+            let k = match knowledge.knowledge {
+                Some(_) => Knowledge::remote(knowledge.endpoint()?)?,
                 None => knowledge.open()?,
             };
-            let table = backend.select(&sparql)?;
+            let table = k.select(std::path::Path::new("<query>"), &sparql)?;
             put!("{}", table.to_text());
             Ok(())
         }
@@ -196,11 +196,11 @@ pub fn run(cmd: KnowledgeCmd) -> Result<()> {
             target,
             knowledge,
         } => {
-            let backend = knowledge.open()?;
+            let k = knowledge.open()?;
             // `(none)` for a misspelt class would read as "no relation".
-            backend.check_object_or_zone(&object).context("OBJECT")?;
-            backend.check_object_or_zone(&target).context("TARGET")?;
-            let e = backend.explain(&object, &target)?;
+            k.check_object_or_zone(&object).context("OBJECT")?;
+            k.check_object_or_zone(&target).context("TARGET")?;
+            let e = k.explain(&object, &target)?;
             put!("{}", e.to_text(&object, &target));
             Ok(())
         }
@@ -296,9 +296,10 @@ fn observe(objects: &[String], zone: Option<&str>, args: &KnowledgeArgs) -> Resu
         !args.ignore_learned,
         "--ignore-learned would overwrite what was learned"
     );
-    let mut backend = args.open()?;
-    backend.update_relations(&seen, zone)?;
-    if let Backend::Local(k) = &backend {
+    let mut k = args.open()?;
+    k.update_relations(&seen, zone)?;
+    // An endpoint keeps what it learns; the embedded store saves it.
+    if k.endpoint().is_none() {
         let path = args.learned_path();
         k.save_learned(&path)?;
         eprintln!("saved {}", path.display());
