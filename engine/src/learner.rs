@@ -17,7 +17,7 @@ use std::thread::JoinHandle;
 
 enum Job {
     Scene(Vec<(String, f32)>, Option<String>),
-    Flush(Sender<Option<String>>),
+    Flush(Sender<Option<KnowledgeError>>),
 }
 
 /// The worker and its queue.
@@ -34,7 +34,7 @@ impl Learner {
             .name("geosem-learner".into())
             .spawn(move || {
                 lower_priority();
-                let mut first_error: Option<String> = None;
+                let mut first_error: Option<KnowledgeError> = None;
                 let mut pending: Option<Job> = None;
                 while let Some(job) = pending.take().or_else(|| rx.recv().ok()) {
                     match job {
@@ -51,7 +51,7 @@ impl Learner {
                                 }
                             }
                             if let Err(e) = knowledge.update_relations_batch(&batch) {
-                                first_error.get_or_insert_with(|| e.to_string());
+                                first_error.get_or_insert(e);
                             }
                         }
                         Job::Flush(reply) => {
@@ -77,18 +77,16 @@ impl Learner {
     /// Wait until every queued scene is in the store.
     pub fn flush(&self) -> Result<(), KnowledgeError> {
         let Some(tx) = &self.tx else {
-            return Err(KnowledgeError::Store(
-                "the learning worker could not be started".into(),
-            ));
+            return Err(KnowledgeError::LearnerNotStarted);
         };
         let (reply_tx, reply_rx) = channel();
         if tx.send(Job::Flush(reply_tx)).is_err() {
-            return Err(KnowledgeError::Store("the learning worker stopped".into()));
+            return Err(KnowledgeError::LearnerStopped);
         }
         match reply_rx.recv() {
             Ok(None) => Ok(()),
-            Ok(Some(e)) => Err(KnowledgeError::Store(format!("updateRelations: {e}"))),
-            Err(_) => Err(KnowledgeError::Store("the learning worker stopped".into())),
+            Ok(Some(e)) => Err(KnowledgeError::Learning(Box::new(e))),
+            Err(_) => Err(KnowledgeError::LearnerStopped),
         }
     }
 }

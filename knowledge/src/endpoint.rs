@@ -279,8 +279,7 @@ impl SparqlEndpoint {
         let store = prior.store();
         let mut quads = store
             .quads_for_pattern(None, None, None, Some(GraphNameRef::DefaultGraph))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| KnowledgeError::Store(e.to_string()))?;
+            .collect::<Result<Vec<_>, _>>()?;
         quads.sort_by_cached_key(|q| q.subject.to_string());
         self.update(&format!("DROP SILENT GRAPH <{PRIOR_GRAPH}>"))?;
         let mut sent = 0;

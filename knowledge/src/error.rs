@@ -72,16 +72,68 @@ pub enum KnowledgeError {
         #[source]
         source: std::io::Error,
     },
-    #[error("{location}: Turtle syntax error: {message}")]
-    Turtle { location: Location, message: String },
-    #[error("{location}: SPARQL syntax error: {message}")]
-    Sparql { location: Location, message: String },
+    #[error("{location}: Turtle syntax error: {source}")]
+    Turtle {
+        location: Location,
+        #[source]
+        source: Box<oxigraph::io::RdfSyntaxError>,
+    },
+    #[error("{location}: SPARQL syntax error: {source}")]
+    Sparql {
+        location: Location,
+        #[source]
+        source: oxigraph::sparql::SparqlSyntaxError,
+    },
     #[error("{location}: {message}")]
     Query { location: Location, message: String },
-    #[error("{location}: query failed: {message}")]
-    Evaluation { location: Location, message: String },
+    /// A query the embedded store could not evaluate.
+    #[error("{location}: query failed: {source}")]
+    Evaluation {
+        location: Location,
+        #[source]
+        source: oxigraph::sparql::QueryEvaluationError,
+    },
+    /// An update the embedded store could not apply.
+    #[error("{location}: query failed: {source}")]
+    UpdateEvaluation {
+        location: Location,
+        #[source]
+        source: Box<oxigraph::sparql::UpdateEvaluationError>,
+    },
+    /// A query file sent to an endpoint that failed or answered wrongly
+    /// (not [`KnowledgeError::Unreachable`]: that stays itself, so a run
+    /// with a journal goes on degraded).
+    #[error("{location}: query failed: {source}")]
+    RemoteQuery {
+        location: Location,
+        #[source]
+        source: Box<KnowledgeError>,
+    },
+    /// The embedded oxigraph store failed.
     #[error("knowledge store: {0}")]
-    Store(String),
+    Store(#[from] oxigraph::store::StorageError),
+    /// A journal entry or the kept rows could not be written as JSON;
+    /// `what` says which.
+    #[error("knowledge store: {what}: {source}")]
+    Encode {
+        what: &'static str,
+        #[source]
+        source: serde_json::Error,
+    },
+    /// The last background write of the rows kept for a degraded run
+    /// failed ([`crate::Knowledge::flush_kept_rows`]).
+    #[error("knowledge store: {0}")]
+    KeptRows(#[source] std::sync::Arc<KnowledgeError>),
+    /// An update the engine's background learner could not make (the
+    /// first one since the last flush).
+    #[error("knowledge store: updateRelations: {0}")]
+    Learning(#[source] Box<KnowledgeError>),
+    /// The engine's background learner has no thread to run on.
+    #[error("knowledge store: the learning worker could not be started")]
+    LearnerNotStarted,
+    /// The engine's background learner ended before it answered.
+    #[error("knowledge store: the learning worker stopped")]
+    LearnerStopped,
     /// A JSON input file (ProcTHOR, Visual Genome) that does not parse.
     #[error("{location}: JSON error: {message}")]
     Json { location: Location, message: String },
@@ -137,4 +189,78 @@ pub enum KnowledgeError {
         what: String,
         suggestions: Vec<String>,
     },
+}
+
+#[cfg(test)]
+mod tests {
+    use super::KnowledgeError;
+    use crate::{Knowledge, QueryFile};
+    use std::error::Error as _;
+    use std::path::Path;
+
+    #[test]
+    fn a_turtle_syntax_error_keeps_the_parsers_error_and_says_where() {
+        let mut k = Knowledge::empty().unwrap();
+        let e = k
+            .load_turtle(
+                Path::new("bad.ttl"),
+                "@prefix gs: <https://geosem.dev/ontology#> .\ngs:a gs:b",
+            )
+            .unwrap_err();
+        let KnowledgeError::Turtle { location, source } = &e else {
+            panic!("not a Turtle error: {e:?}");
+        };
+        assert_eq!(location.line, Some(2), "{e}");
+        assert_eq!(
+            e.to_string(),
+            format!("{location}: Turtle syntax error: {source}")
+        );
+        assert!(e.source().is_some(), "{e}");
+    }
+
+    #[test]
+    fn a_sparql_syntax_error_keeps_the_parsers_error_and_says_where() {
+        let e = QueryFile::parse(Path::new("q.rq"), "SELECT ?x WHERE {\n  ?x ?y\n").unwrap_err();
+        let KnowledgeError::Sparql { location, source } = &e else {
+            panic!("not a SPARQL syntax error: {e:?}");
+        };
+        assert!(location.line.is_some(), "{e}");
+        assert_eq!(
+            e.to_string(),
+            format!("{location}: SPARQL syntax error: {source}")
+        );
+    }
+
+    #[test]
+    fn a_failed_update_keeps_the_stores_error() {
+        let k = Knowledge::empty().unwrap();
+        let create = "CREATE GRAPH <https://geosem.dev/graph/x>";
+        k.update(Path::new("<test>"), create).unwrap();
+        let e = k.update(Path::new("<test>"), create).unwrap_err();
+        assert!(
+            matches!(e, KnowledgeError::UpdateEvaluation { .. }),
+            "{e:?}"
+        );
+        let source = e.source().expect("the store's error").to_string();
+        assert_eq!(e.to_string(), format!("<test>: query failed: {source}"));
+    }
+
+    #[test]
+    fn a_learner_error_keeps_the_update_error_it_reports() {
+        let cause = KnowledgeError::Name {
+            name: "9lives".into(),
+        };
+        let said = cause.to_string();
+        let e = KnowledgeError::Learning(Box::new(cause));
+        assert_eq!(
+            e.to_string(),
+            format!("knowledge store: updateRelations: {said}")
+        );
+        // A program can match on the cause, not only read it.
+        let KnowledgeError::Learning(inner) = &e else {
+            unreachable!()
+        };
+        assert!(matches!(**inner, KnowledgeError::Name { .. }), "{inner:?}");
+        assert_eq!(e.source().map(|s| s.to_string()), Some(said));
+    }
 }

@@ -186,8 +186,10 @@ impl Journal {
         if *slot == before {
             return Ok(());
         }
-        let text = serde_json::to_string(&cache)
-            .map_err(|e| KnowledgeError::Store(format!("rows kept for a degraded run: {e}")))?;
+        let text = serde_json::to_string(&cache).map_err(|source| KnowledgeError::Encode {
+            what: "rows kept for a degraded run",
+            source,
+        })?;
         write_atomic(&path, text.as_bytes())
     }
 
@@ -216,7 +218,10 @@ impl Journal {
             graph: graph.filter(|g| *g != LEARNED_GRAPH).map(str::to_string),
             scenes: scenes.to_vec(),
         })
-        .map_err(|e| KnowledgeError::Store(format!("journal entry: {e}")))?;
+        .map_err(|source| KnowledgeError::Encode {
+            what: "journal entry",
+            source,
+        })?;
         line.push('\n');
         let mut f = std::fs::OpenOptions::new()
             .create(true)
@@ -316,8 +321,10 @@ impl Journal {
         } else {
             let mut text = String::new();
             for (_, e) in &others {
-                let line = serde_json::to_string(e)
-                    .map_err(|e| KnowledgeError::Store(format!("journal entry: {e}")))?;
+                let line = serde_json::to_string(e).map_err(|source| KnowledgeError::Encode {
+                    what: "journal entry",
+                    source,
+                })?;
                 text.push_str(&line);
                 text.push('\n');
             }
@@ -401,7 +408,7 @@ struct Work {
     writing: bool,
     stop: bool,
     /// The last write of the kept rows failed (said once by the run).
-    write_error: Option<String>,
+    write_error: Option<Arc<KnowledgeError>>,
 }
 
 fn locked<T>(m: &std::sync::Mutex<T>) -> std::sync::MutexGuard<'_, T> {
@@ -529,7 +536,7 @@ impl JournalState {
             // No thread for the worker: write now rather than never.
             let rows = std::mem::take(&mut locked(&inner.work).rows);
             if let Err(e) = inner.journal.remember_rows(inner.endpoint.url(), rows) {
-                locked(&inner.work).write_error = Some(e.to_string());
+                locked(&inner.work).write_error = Some(Arc::new(e));
             }
             return;
         }
@@ -538,7 +545,7 @@ impl JournalState {
 
     /// Wait until the rows answered so far are on disk. `Err` names the
     /// last write that failed.
-    pub(crate) fn flush(&self) -> Result<(), String> {
+    pub(crate) fn flush(&self) -> Result<(), Arc<KnowledgeError>> {
         let inner = &self.inner;
         let mut work = locked(&inner.work);
         while !work.rows.is_empty() || work.writing {
@@ -739,7 +746,7 @@ fn keeper(inner: &Inner) {
         let mut work = locked(&inner.work);
         work.writing = false;
         if let Err(e) = written {
-            work.write_error = Some(e.to_string());
+            work.write_error = Some(Arc::new(e));
         }
         inner.idle.notify_all();
     }

@@ -567,15 +567,12 @@ pub(crate) fn select(k: &Knowledge, origin: &Path, sparql: &str) -> Result<Table
     }
     let prepared = SparqlEvaluator::new()
         .parse_query(sparql)
-        .map_err(|e| crate::query::syntax_error(origin, &e.to_string()))?;
-    let eval = |e: String| KnowledgeError::Evaluation {
+        .map_err(|e| crate::query::syntax_error(origin, e))?;
+    let eval = |source| KnowledgeError::Evaluation {
         location: Location::file(origin),
-        message: e,
+        source,
     };
-    let results = prepared
-        .on_store(&k.store())
-        .execute()
-        .map_err(|e| eval(e.to_string()))?;
+    let results = prepared.on_store(&k.store()).execute().map_err(eval)?;
     let QueryResults::Solutions(solutions) = results else {
         return Err(KnowledgeError::Query {
             location: Location::file(origin),
@@ -589,7 +586,7 @@ pub(crate) fn select(k: &Knowledge, origin: &Path, sparql: &str) -> Result<Table
         .collect();
     let mut rows = Vec::new();
     for s in solutions {
-        let s = s.map_err(|e| eval(e.to_string()))?;
+        let s = s.map_err(eval)?;
         rows.push(
             variables
                 .iter()
@@ -681,8 +678,7 @@ pub(crate) fn learned_snapshot(k: &Knowledge) -> Result<LearnedGraph, KnowledgeE
     let quads = k
         .store()
         .quads_for_pattern(None, None, None, Some(GraphNameRef::NamedNode(g.as_ref())))
-        .collect::<Result<Vec<Quad>, _>>()
-        .map_err(|e| KnowledgeError::Store(e.to_string()))?;
+        .collect::<Result<Vec<Quad>, _>>()?;
     LearnedGraph::from_quads(&quads)
 }
 

@@ -5,7 +5,7 @@ use crate::error::{KnowledgeError, Location};
 use crate::local_name;
 use crate::store::Knowledge;
 use oxigraph::model::{NamedNode, Term, Variable};
-use oxigraph::sparql::{PreparedSparqlQuery, QueryResults, SparqlEvaluator};
+use oxigraph::sparql::{PreparedSparqlQuery, QueryResults, SparqlEvaluator, SparqlSyntaxError};
 use std::path::{Path, PathBuf};
 
 /// A value of a result row: IRIs in the geosem namespace become their local
@@ -58,9 +58,11 @@ impl std::fmt::Debug for QueryFile {
     }
 }
 
-/// Turn oxigraph's "error at L:C: ..." into a located error.
-pub(crate) fn syntax_error(path: &Path, message: &str) -> KnowledgeError {
+/// A located error from oxigraph's syntax error, whose message starts
+/// "error at L:C: ..." (the error offers no position otherwise).
+pub(crate) fn syntax_error(path: &Path, source: SparqlSyntaxError) -> KnowledgeError {
     let mut location = Location::file(path);
+    let message = source.to_string();
     if let Some(rest) = message.strip_prefix("error at ") {
         if let Some((pos, _)) = rest
             .split_once(':')
@@ -71,10 +73,7 @@ pub(crate) fn syntax_error(path: &Path, message: &str) -> KnowledgeError {
             }
         }
     }
-    KnowledgeError::Sparql {
-        location,
-        message: message.to_string(),
-    }
+    KnowledgeError::Sparql { location, source }
 }
 
 impl QueryFile {
@@ -82,7 +81,7 @@ impl QueryFile {
     pub fn parse(path: &Path, text: &str) -> Result<QueryFile, KnowledgeError> {
         let parsed = spargebra::SparqlParser::new()
             .parse_query(text)
-            .map_err(|e| syntax_error(path, &e.to_string()))?;
+            .map_err(|e| syntax_error(path, e))?;
         let variables = projected_variables(&parsed).ok_or_else(|| KnowledgeError::Query {
             location: Location::file(path),
             message: "only `SELECT ?a ?b ...` queries with explicit variables can feed the rules"
@@ -127,9 +126,9 @@ impl QueryFile {
                         url,
                         message: format!("{}: {message}", self.path.display()),
                     },
-                    e => KnowledgeError::Evaluation {
+                    e => KnowledgeError::RemoteQuery {
                         location: Location::file(&self.path),
-                        message: e.to_string(),
+                        source: Box::new(e),
                     },
                 });
         }
@@ -140,14 +139,14 @@ impl QueryFile {
         } else {
             SparqlEvaluator::new().for_query(self.bound(bind)?)
         };
-        let eval_err = |e: String| KnowledgeError::Evaluation {
+        let eval_err = |source| KnowledgeError::Evaluation {
             location: Location::file(&self.path),
-            message: e,
+            source,
         };
         let results = prepared
             .on_store(&knowledge.store())
             .execute()
-            .map_err(|e| eval_err(e.to_string()))?;
+            .map_err(eval_err)?;
         let QueryResults::Solutions(solutions) = results else {
             return Err(KnowledgeError::Query {
                 location: Location::file(&self.path),
@@ -156,7 +155,7 @@ impl QueryFile {
         };
         let mut rows = Vec::new();
         for s in solutions {
-            let s = s.map_err(|e| eval_err(e.to_string()))?;
+            let s = s.map_err(eval_err)?;
             let row = self
                 .variables
                 .iter()

@@ -131,7 +131,7 @@ impl Knowledge {
     pub fn empty() -> Result<Self, KnowledgeError> {
         Ok(Knowledge {
             shared: Arc::new(Shared {
-                store: RwLock::new(Store::new().map_err(|e| KnowledgeError::Store(e.to_string()))?),
+                store: RwLock::new(Store::new()?),
                 updates: AtomicUsize::new(0),
                 learned_loaded: Mutex::default(),
             }),
@@ -164,7 +164,7 @@ impl Knowledge {
     /// says why the last write failed. Without a journal: `Ok` at once.
     pub fn flush_kept_rows(&self) -> Result<(), KnowledgeError> {
         match self.journal_state() {
-            Some(state) => state.flush().map_err(KnowledgeError::Store),
+            Some(state) => state.flush().map_err(KnowledgeError::KeptRows),
             None => Ok(()),
         }
     }
@@ -306,7 +306,7 @@ impl Knowledge {
                 .store
                 .read()
                 .unwrap_or_else(PoisonError::into_inner);
-            change(&store).map_err(|e| KnowledgeError::Store(e.to_string()))?
+            change(&store)?
         };
         self.updated()?;
         Ok(out)
@@ -329,14 +329,9 @@ impl Knowledge {
             .write()
             .unwrap_or_else(PoisonError::into_inner);
         self.shared.updates.store(0, Ordering::Relaxed);
-        let fresh = Store::new().map_err(|e| KnowledgeError::Store(e.to_string()))?;
-        let quads = store
-            .iter()
-            .collect::<Result<Vec<Quad>, _>>()
-            .map_err(|e| KnowledgeError::Store(e.to_string()))?;
-        fresh
-            .extend(quads)
-            .map_err(|e| KnowledgeError::Store(e.to_string()))?;
+        let fresh = Store::new()?;
+        let quads = store.iter().collect::<Result<Vec<Quad>, _>>()?;
+        fresh.extend(quads)?;
         *store = fresh;
         Ok(())
     }
@@ -485,7 +480,7 @@ impl Knowledge {
         }
         let prepared = SparqlEvaluator::new()
             .parse_update(sparql)
-            .map_err(|e| crate::query::syntax_error(origin, &e.to_string()))?;
+            .map_err(|e| crate::query::syntax_error(origin, e))?;
         {
             let store = self
                 .shared
@@ -495,9 +490,9 @@ impl Knowledge {
             prepared
                 .on_store(&store)
                 .execute()
-                .map_err(|e| KnowledgeError::Evaluation {
+                .map_err(|e| KnowledgeError::UpdateEvaluation {
                     location: Location::file(origin),
-                    message: e.to_string(),
+                    source: Box::new(e),
                 })?;
         }
         self.updated()
@@ -526,7 +521,7 @@ pub(crate) fn parse_turtle(
                 };
                 return Err(KnowledgeError::Turtle {
                     location,
-                    message: e.to_string(),
+                    source: Box::new(e),
                 });
             }
         }

@@ -273,6 +273,14 @@ fn a_kept_rows_file_that_cannot_be_written_does_not_fail_a_decision() {
         .with_journal(journal.clone());
     let rows = target_zone_query().run(&k, &[("target", "Cup")]).unwrap();
     assert!(!rows.is_empty());
-    let e = k.flush_kept_rows().unwrap_err().to_string();
-    assert!(e.contains("j.rows.json"), "{e}");
+    let e = k.flush_kept_rows().unwrap_err();
+    let said = e.to_string();
+    assert!(said.contains("j.rows.json"), "{said}");
+    // The write's own error is kept, not only its text.
+    let cause = std::error::Error::source(&e).map(|c| c.to_string());
+    assert_eq!(
+        cause.map(|c| format!("knowledge store: {c}")),
+        Some(said.clone()),
+        "{said}"
+    );
 }
