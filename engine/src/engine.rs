@@ -594,7 +594,6 @@ impl Engine {
                 (a.name.clone(), d as f64)
             })
             .collect();
-        self.window.push(obs.time, &obs.detections);
         let objects: Vec<(String, f32)> = detections
             .iter()
             .map(|d| (d.class.clone(), d.confidence as f32))

@@ -1,23 +1,24 @@
 //! Stream state between frames: the frame filter (newest frame wins,
-//! frames that arrive while a decision runs are dropped and counted) and an
-//! event-time window of recent detections and of the frames in which the
-//! target was seen (with the pose they were seen from and the track of
-//! [`crate::sightings`] each sighting joined). The rules see one consistent
+//! frames that arrive while a decision runs are dropped and counted; the ROS
+//! node's camera goes through it) and an event-time window of the frames in
+//! which the target was seen (with the pose they were seen from and the
+//! track of [`crate::sightings`] each sighting joined). The rules see one consistent
 //! snapshot per decision, the window as `recent_sighting` facts (how many
 //! frames ago, which track, from which pose), and confirm a target over the
 //! stream from them; what accumulates over time lives here and in the
 //! GeoSem map.
 
-use crate::types::Detection;
 use std::collections::VecDeque;
 
 /// Newest-wins frame slot. A producer (camera callback) `offer`s frames; the
 /// decision loop `take`s the newest when it is ready. Every frame replaced
-/// before it was taken is counted as dropped.
+/// or cleared before it was taken is counted as dropped.
 #[derive(Debug)]
 pub struct FrameFilter<T> {
     slot: Option<T>,
     busy: bool,
+    /// [`FrameFilter::dropping_while_busy`].
+    drop_while_busy: bool,
     received: u64,
     dropped: u64,
     processed: u64,
@@ -28,11 +29,24 @@ impl<T> Default for FrameFilter<T> {
         FrameFilter {
             slot: None,
             busy: false,
+            drop_while_busy: false,
             received: 0,
             dropped: 0,
             processed: 0,
         }
     }
+}
+
+/// What [`FrameFilter::offer`] did with a frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Offered {
+    /// It waits to be taken.
+    Waiting,
+    /// It waits to be taken; the frame that waited before it was dropped.
+    Superseded,
+    /// Dropped: a decision runs and the filter drops what arrives meanwhile
+    /// ([`FrameFilter::dropping_while_busy`]).
+    DroppedBusy,
 }
 
 /// Counters of a [`FrameFilter`].
@@ -48,11 +62,37 @@ impl<T> FrameFilter<T> {
         Self::default()
     }
 
-    /// A new frame arrived. While a decision runs (`begin` without `end`),
-    /// or when an untaken frame waits, the older one is dropped.
-    pub fn offer(&mut self, frame: T) {
+    /// A filter that also drops every frame offered while a decision runs
+    /// (between `take` and `done`), so the next decision sees a frame that
+    /// came after it: a robot whose decision moves the camera must not
+    /// decide on a view taken during the motion.
+    pub fn dropping_while_busy() -> Self {
+        FrameFilter {
+            drop_while_busy: true,
+            ..Self::default()
+        }
+    }
+
+    /// A new frame arrived. When an untaken frame waits, the older one is
+    /// dropped; while a decision runs, a filter
+    /// [`FrameFilter::dropping_while_busy`] drops the new one.
+    pub fn offer(&mut self, frame: T) -> Offered {
         self.received += 1;
+        if self.busy && self.drop_while_busy {
+            self.dropped += 1;
+            return Offered::DroppedBusy;
+        }
         if self.slot.replace(frame).is_some() {
+            self.dropped += 1;
+            return Offered::Superseded;
+        }
+        Offered::Waiting
+    }
+
+    /// Drop the frame that waits, if any (counted as dropped): what came
+    /// before, say, a new goal is not the view to decide on.
+    pub fn clear(&mut self) {
+        if self.slot.take().is_some() {
             self.dropped += 1;
         }
     }
@@ -86,7 +126,6 @@ impl<T> FrameFilter<T> {
     }
 }
 
-const MAX_ITEMS: usize = 4096;
 const MAX_FRAMES: usize = 256;
 
 /// One frame of the window: when, from where (map cell and heading), and
@@ -108,13 +147,12 @@ pub struct RecentSighting {
     pub pose: i64,
 }
 
-/// Detections and frames of the last `length` seconds of event time (at
-/// most 4096 detections and 256 frames).
+/// The frames of the last `length` seconds of event time (at most 256),
+/// each with the target tracks seen in it.
 #[derive(Debug, Clone)]
 pub struct DetectionWindow {
     length: f64,
     newest: f64,
-    items: VecDeque<(f64, Detection)>,
     frames: VecDeque<WindowFrame>,
 }
 
@@ -123,7 +161,6 @@ impl DetectionWindow {
         DetectionWindow {
             length,
             newest: f64::NEG_INFINITY,
-            items: VecDeque::new(),
             frames: VecDeque::new(),
         }
     }
@@ -184,57 +221,17 @@ impl DetectionWindow {
     fn expire(&mut self) {
         let newest = self.newest;
         let length = self.length;
-        self.items.retain(|(ti, _)| newest - ti <= length);
         self.frames.retain(|f| newest - f.time <= length);
         // A stalled clock must not grow the window without bound.
-        while self.items.len() > MAX_ITEMS {
-            self.items.pop_front();
-        }
         while self.frames.len() > MAX_FRAMES {
             self.frames.pop_front();
         }
-    }
-
-    /// Add a frame's detections at event time `t`, dropping what fell out of
-    /// the window. Frames out of order (older than the newest) are accepted
-    /// but expire by their own time.
-    pub fn push(&mut self, t: f64, detections: &[Detection]) {
-        for d in detections {
-            self.items.push_back((t, d.clone()));
-        }
-        // An empty frame advances event time too.
-        self.newest = self.newest.max(t);
-        self.expire();
-    }
-
-    pub fn iter(&self) -> impl Iterator<Item = &(f64, Detection)> {
-        self.items.iter()
-    }
-
-    /// The best confidence per class within the window.
-    pub fn best_per_class(&self) -> Vec<(String, f32)> {
-        let mut best: std::collections::BTreeMap<&str, f32> = Default::default();
-        for (_, d) in &self.items {
-            let e = best.entry(d.class.as_str()).or_insert(0.0);
-            if d.confidence > *e {
-                *e = d.confidence;
-            }
-        }
-        best.into_iter().map(|(k, v)| (k.to_string(), v)).collect()
-    }
-
-    pub fn len(&self) -> usize {
-        self.items.len()
-    }
-    pub fn is_empty(&self) -> bool {
-        self.items.is_empty()
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::types::BBox;
 
     #[test]
     fn newest_frame_wins_and_drops_are_counted() {
@@ -253,6 +250,49 @@ mod tests {
                 received: 4,
                 dropped: 2,
                 processed: 2
+            }
+        );
+    }
+
+    #[test]
+    fn a_filter_dropping_while_busy_gives_the_first_frame_after_the_decision() {
+        let mut f = FrameFilter::dropping_while_busy();
+        assert_eq!(f.offer(1), Offered::Waiting);
+        assert_eq!(f.offer(2), Offered::Superseded);
+        assert_eq!(f.take(), Some(2));
+        // Frames of the motion the decision commanded: not the view after it.
+        assert_eq!(f.offer(3), Offered::DroppedBusy);
+        assert_eq!(f.offer(4), Offered::DroppedBusy);
+        f.done();
+        assert_eq!(f.take(), None, "nothing that came during the decision");
+        assert_eq!(f.offer(5), Offered::Waiting);
+        assert_eq!(f.take(), Some(5));
+        assert_eq!(
+            f.stats(),
+            FilterStats {
+                received: 5,
+                dropped: 3,
+                processed: 2
+            }
+        );
+    }
+
+    #[test]
+    fn a_cleared_frame_is_never_taken_and_counts_as_dropped() {
+        let mut f = FrameFilter::new();
+        f.clear();
+        assert_eq!(f.stats().dropped, 0, "nothing waited");
+        f.offer(1);
+        f.clear();
+        assert_eq!(f.take(), None);
+        assert_eq!(f.offer(2), Offered::Waiting, "the slot is empty again");
+        assert_eq!(f.take(), Some(2));
+        assert_eq!(
+            f.stats(),
+            FilterStats {
+                received: 2,
+                dropped: 1,
+                processed: 1
             }
         );
     }
@@ -288,30 +328,5 @@ mod tests {
         assert_eq!(frames, vec![(0, 0), (1, 1), (2, 0)]);
         let poses: Vec<i64> = w.recent_sightings().iter().map(|s| s.pose).collect();
         assert_eq!(poses, vec![0, 0], "both sightings from the pose of frame 0");
-    }
-
-    #[test]
-    fn window_expires_by_event_time() {
-        let d = Detection {
-            class: "Cup".into(),
-            confidence: 0.5,
-            bbox: BBox::new(0.0, 0.0, 1.0, 1.0),
-        };
-        let mut w = DetectionWindow::new(2.0);
-        w.push(0.0, std::slice::from_ref(&d));
-        w.push(
-            1.0,
-            &[Detection {
-                confidence: 0.9,
-                ..d.clone()
-            }],
-        );
-        assert_eq!(w.best_per_class(), vec![("Cup".to_string(), 0.9)]);
-        w.push(2.5, &[]);
-        assert_eq!(
-            w.len(),
-            1,
-            "the detection at t=0 fell out of the 2 s window"
-        );
     }
 }
