@@ -15,8 +15,9 @@
 //! Threads: the ROS entities live in one async task set (`smol`), with the
 //! spinner spawned on smol's executor; the brain and the timed motions run
 //! on a control thread, so a slow decision never stalls the image reader.
-//! The frame filter between them keeps only the newest frame and drops (and
-//! counts) frames that arrive while a decision and its motion run. After a
+//! The frame filter between them (the engine's [`FrameFilter`], dropping
+//! while busy) keeps only the newest frame and drops (and counts) frames
+//! that arrive while a decision and its motion run. After a
 //! motion the control thread waits for the base's outcome report (when
 //! `outcome_timeout_s > 0`) and `settle_s`; only a frame that arrives after
 //! that is used, so each decision sees the view after the last action.
@@ -40,6 +41,7 @@ use crate::params::{NodeParams, Reliability};
 use crate::stats::{NodeStats, StatsSnapshot};
 use futures::stream::{FuturesUnordered, StreamExt};
 use futures::FutureExt;
+use geosem_engine::stream::{FrameFilter, Offered};
 use geosem_engine::{Action, Outcome, RgbImage, StopReason};
 use log::{debug, error, info, warn};
 use ros2_client::action::{
@@ -266,7 +268,7 @@ impl GeosemNode {
         }
         let spinner = node.spinner().map_err(dds_err)?;
         let spin_task = smol::spawn(spinner.spin());
-        let shared = Arc::new(Shared::default());
+        let shared = Arc::new(Shared::new());
         if !params.target.is_empty() {
             info!("starting at once: target {}", params.target);
             shared.start(0, params.target.clone());
@@ -364,7 +366,6 @@ enum GoalEvent {
 
 /// The frame filter and the commands between the ROS side and the control
 /// thread.
-#[derive(Default)]
 struct Shared {
     m: Mutex<State>,
     cv: Condvar,
@@ -372,10 +373,9 @@ struct Shared {
 
 #[derive(Default)]
 struct State {
-    /// The newest usable frame and when it arrived.
-    frame: Option<(RgbImage, Instant)>,
-    /// A decision or its motion is running.
-    busy: bool,
+    /// The newest usable frame and when it arrived; busy while a decision
+    /// or its motion runs, and what arrives meanwhile is dropped.
+    frames: FrameFilter<(RgbImage, Instant)>,
     /// A goal is being pursued.
     active: bool,
     start: Option<(u64, String)>,
@@ -390,6 +390,15 @@ struct State {
 }
 
 impl Shared {
+    fn new() -> Shared {
+        Shared {
+            m: Mutex::new(State {
+                frames: FrameFilter::dropping_while_busy(),
+                ..State::default()
+            }),
+            cv: Condvar::new(),
+        }
+    }
     fn lock(&self) -> MutexGuard<'_, State> {
         self.m.lock().unwrap_or_else(|p| p.into_inner())
     }
@@ -397,7 +406,7 @@ impl Shared {
         let mut s = self.lock();
         s.start = Some((seq, target));
         s.active = true;
-        s.frame = None;
+        s.frames.clear();
         self.cv.notify_all();
     }
     fn cancel(&self, seq: u64) {
@@ -430,7 +439,7 @@ fn on_image(shared: &Shared, stats: &NodeStats, msg: &Image) {
             NodeStats::inc(&stats.frames_idle);
             return;
         }
-        if s.busy {
+        if s.frames.is_busy() {
             NodeStats::inc(&stats.frames_dropped_busy);
             return;
         }
@@ -445,12 +454,17 @@ fn on_image(shared: &Shared, stats: &NodeStats, msg: &Image) {
         }
     };
     let mut s = shared.lock();
-    if s.busy || !s.active {
+    if !s.active {
         NodeStats::inc(&stats.frames_dropped_busy);
         return;
     }
-    if s.frame.replace((image, arrived)).is_some() {
-        NodeStats::inc(&stats.frames_superseded);
+    match s.frames.offer((image, arrived)) {
+        Offered::DroppedBusy => {
+            NodeStats::inc(&stats.frames_dropped_busy);
+            return;
+        }
+        Offered::Superseded => NodeStats::inc(&stats.frames_superseded),
+        Offered::Waiting => {}
     }
     shared.cv.notify_all();
 }
@@ -702,15 +716,15 @@ impl Control {
                 }
                 Wake::Frame(image, arrived) => {
                     self.step(&image, arrived);
-                    let mut s = self.shared.lock();
-                    s.busy = false;
-                    s.frame = None;
+                    // Nothing waits: the filter dropped what came meanwhile.
+                    self.shared.lock().frames.done();
                 }
             }
         }
     }
 
-    /// Sleep until something to do. Takes the frame and sets `busy`.
+    /// Sleep until something to do. Takes the frame (the filter is busy
+    /// until `done`).
     fn wait(&mut self) -> Wake {
         let shared = Arc::clone(&self.shared);
         let mut s = shared.lock();
@@ -725,8 +739,7 @@ impl Control {
                 return Wake::Start(seq, target);
             }
             if self.goal.is_some() {
-                if let Some((image, arrived)) = s.frame.take() {
-                    s.busy = true;
+                if let Some((image, arrived)) = s.frames.take() {
                     if self.warning.take().is_some() {
                         info!("camera frames arrive again on {}", self.params.camera_topic);
                     }
@@ -1229,7 +1242,7 @@ impl Control {
         if s.start.is_none() {
             s.active = false;
         }
-        s.frame = None;
+        s.frames.clear();
     }
 
     fn publish_status(&self, state: &str) {
