@@ -58,10 +58,15 @@ pub struct MapView {
 pub enum BrainError {
     #[error("perception: {0}")]
     Perception(#[from] geosem_engine::DetectError),
+    /// The engine could not be built (its knowledge or queries) or could
+    /// not decide.
     #[error("engine: {0}")]
-    Engine(String),
+    Engine(#[from] geosem_engine::EngineError),
     #[error("cannot set up the brain: {0}")]
     Setup(String),
+    /// `free_space: appearance` with a camera the estimator refuses.
+    #[error("cannot set up the brain: free_space: appearance: the camera (camera_height_m, camera_pitch_deg, camera_hfov_deg): {0}")]
+    Camera(#[source] geosem_freespace::FreeSpaceError),
     /// The ONNX detector could not be loaded (`detector: onnx`).
     #[cfg(feature = "onnx")]
     #[error("ONNX detector: {0}")]
@@ -224,12 +229,12 @@ impl EngineBrain {
         detector: Box<dyn geosem_engine::Detector>,
         free_space: Box<dyn geosem_engine::FreeSpaceEstimator>,
     ) -> Result<EngineBrain, BrainError> {
-        let e = |e: geosem_engine::EngineError| BrainError::Engine(e.to_string());
+        // The engine's error shows a knowledge error as it is.
         let knowledge = geosem_engine::knowledge::Knowledge::embedded()
-            .map_err(|x| BrainError::Engine(x.to_string()))?;
+            .map_err(geosem_engine::EngineError::from)?;
         let queries =
-            geosem_engine::QuerySet::embedded().map_err(|x| BrainError::Engine(x.to_string()))?;
-        let engine = geosem_engine::Engine::new(config, knowledge, queries, target).map_err(e)?;
+            geosem_engine::QuerySet::embedded().map_err(geosem_engine::EngineError::from)?;
+        let engine = geosem_engine::Engine::new(config, knowledge, queries, target)?;
         let layout = engine.layout().clone();
         Ok(EngineBrain {
             engine,
@@ -254,10 +259,7 @@ impl Brain for EngineBrain {
         let t0 = std::time::Instant::now();
         let (obs, floor) = self.perception.observe_floor(image, time)?;
         let perception_s = t0.elapsed().as_secs_f64();
-        let d = self
-            .engine
-            .decide_with_floor(&obs, &floor, last_outcome)
-            .map_err(|e| BrainError::Engine(e.to_string()))?;
+        let d = self.engine.decide_with_floor(&obs, &floor, last_outcome)?;
         let dets = &d.why.detections;
         let target = dets
             .iter()
@@ -414,11 +416,7 @@ pub fn free_space_factory(
                 params.camera_pitch_deg as f32,
                 params.camera_hfov_deg as f32,
             )
-            .map_err(|e| {
-                BrainError::Setup(format!(
-                    "free_space: appearance: the camera (camera_height_m, camera_pitch_deg, camera_hfov_deg): {e}"
-                ))
-            })?;
+            .map_err(BrainError::Camera)?;
             Ok(Box::new(move || {
                 Ok(Box::new(geosem_freespace::AppearanceFreeSpace::new(
                     camera,

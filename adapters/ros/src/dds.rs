@@ -23,6 +23,14 @@ pub enum RosError {
     Brain(#[from] crate::brain::BrainError),
     #[error("the control thread panicked")]
     ControlThread,
+    /// The node's control thread could not be started.
+    #[error("cannot start the control thread: {0}")]
+    Thread(#[source] std::io::Error),
+    /// The classes a goal may name could not be read from the knowledge.
+    #[error("cannot read the knowledge's classes: {0}")]
+    Knowledge(#[source] Box<geosem_engine::knowledge::KnowledgeError>),
+    #[error("cannot install the Ctrl-C handler: {0}")]
+    Signal(#[source] ctrlc::Error),
     #[error("{0}")]
     Other(String),
 }

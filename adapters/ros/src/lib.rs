@@ -63,7 +63,7 @@ pub mod process {
         ctrlc::set_handler(move || {
             let _ = tx.try_send(());
         })
-        .map_err(|e| crate::RosError::Other(format!("cannot install the Ctrl-C handler: {e}")))?;
+        .map_err(crate::RosError::Signal)?;
         Ok(async move {
             let _ = rx.recv().await;
         })

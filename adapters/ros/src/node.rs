@@ -259,7 +259,7 @@ impl GeosemNode {
         // knowledge, so a class it lacks is refused before anything moves.
         let known = geosem_engine::knowledge::Knowledge::embedded()
             .and_then(|k| k.object_classes())
-            .map_err(|e| RosError::Other(format!("cannot read the knowledge's classes: {e}")))?;
+            .map_err(|e| RosError::Knowledge(Box::new(e)))?;
         if let Some(why) = (!params.target.is_empty())
             .then(|| goal_refusal(&params.target, false, &known))
             .flatten()
@@ -303,7 +303,7 @@ impl GeosemNode {
                     c.run();
                     c.pubs
                 })
-                .map_err(|e| RosError::Other(format!("cannot start the control thread: {e}")))?
+                .map_err(RosError::Thread)?
         };
 
         smol::block_on(async {
