@@ -76,50 +76,7 @@ impl MotionProfile {
         };
         Some(Motion { twist, duration })
     }
-}
 
-/// A planar pose from odometry: metres and radians in the odometry frame.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Planar {
-    pub x: f64,
-    pub y: f64,
-    pub yaw: f64,
-}
-
-/// An angle in `(-pi, pi]`.
-pub fn wrap_angle(a: f64) -> f64 {
-    let t = std::f64::consts::TAU;
-    let r = a.rem_euclid(t);
-    if r > std::f64::consts::PI {
-        r - t
-    } else {
-        r
-    }
-}
-
-impl Planar {
-    /// `other` in this pose's frame.
-    pub fn relative(&self, other: &Planar) -> Planar {
-        let (s, c) = self.yaw.sin_cos();
-        let (dx, dy) = (other.x - self.x, other.y - self.y);
-        Planar {
-            x: c * dx + s * dy,
-            y: -s * dx + c * dy,
-            yaw: wrap_angle(other.yaw - self.yaw),
-        }
-    }
-    /// The inverse transform: where the frame's origin is, seen from here.
-    pub fn inverse(&self) -> Planar {
-        let (s, c) = self.yaw.sin_cos();
-        Planar {
-            x: -(c * self.x + s * self.y),
-            y: s * self.x - c * self.y,
-            yaw: -self.yaw,
-        }
-    }
-}
-
-impl MotionProfile {
     /// Headings of the lattice (8 for 45 degree turns, 4 for 90).
     pub fn headings(&self) -> u32 {
         (std::f64::consts::TAU / self.rotation_step)
@@ -161,6 +118,47 @@ impl MotionProfile {
             Action::Forward | Action::Backward => Some(self.step_at(yaw_from_start)),
             Action::RotateLeft | Action::RotateRight => Some(self.rotation_step),
             Action::Stop(_) => None,
+        }
+    }
+}
+
+/// A planar pose from odometry: metres and radians in the odometry frame.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Planar {
+    pub x: f64,
+    pub y: f64,
+    pub yaw: f64,
+}
+
+/// An angle in `(-pi, pi]`.
+pub fn wrap_angle(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    let r = a.rem_euclid(t);
+    if r > std::f64::consts::PI {
+        r - t
+    } else {
+        r
+    }
+}
+
+impl Planar {
+    /// `other` in this pose's frame.
+    pub fn relative(&self, other: &Planar) -> Planar {
+        let (s, c) = self.yaw.sin_cos();
+        let (dx, dy) = (other.x - self.x, other.y - self.y);
+        Planar {
+            x: c * dx + s * dy,
+            y: -s * dx + c * dy,
+            yaw: wrap_angle(other.yaw - self.yaw),
+        }
+    }
+    /// The inverse transform: where the frame's origin is, seen from here.
+    pub fn inverse(&self) -> Planar {
+        let (s, c) = self.yaw.sin_cos();
+        Planar {
+            x: -(c * self.x + s * self.y),
+            y: s * self.x - c * self.y,
+            yaw: -self.yaw,
         }
     }
 }

@@ -155,6 +155,12 @@ impl Quaternion {
             w: (yaw * 0.5).cos(),
         }
     }
+
+    /// The rotation about +z (a planar base's heading), radians.
+    pub fn yaw(&self) -> f64 {
+        let q = self;
+        (2.0 * (q.w * q.z + q.x * q.y)).atan2(1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    }
 }
 
 /// `geometry_msgs/Pose`.
@@ -358,14 +364,6 @@ impl Odometry {
     pub fn planar_pose(&self) -> (f64, f64, f64) {
         let p = &self.pose.pose;
         (p.position.x, p.position.y, p.orientation.yaw())
-    }
-}
-
-impl Quaternion {
-    /// The rotation about +z (a planar base's heading), radians.
-    pub fn yaw(&self) -> f64 {
-        let q = self;
-        (2.0 * (q.w * q.z + q.x * q.y)).atan2(1.0 - 2.0 * (q.y * q.y + q.z * q.z))
     }
 }
 

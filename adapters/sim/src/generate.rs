@@ -725,9 +725,7 @@ impl Generator {
             .map(|z| z.unwrap_or(Zone::Storage))
             .collect()
     }
-}
 
-impl Generator {
     /// Small objects on the supports the model allows, each with the
     /// model's probability per support instance.
     /// Classes in `skip` are not placed (a single target's class).
