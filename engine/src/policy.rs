@@ -1,6 +1,7 @@
-//! The compiled policy: `rules/policy.dl` wrapped into an ascent program by
-//! `build.rs`, plus the value types and helpers the rules use, and by-name
-//! access to every relation (for fixtures and knowledge queries).
+//! The compiled policy: `rules/policy.dl` compiled into an ascent program by
+//! `build.rs` (with geosem-dl), plus the value types and helpers the
+//! generated program uses, and by-name access to every relation (for
+//! fixtures and knowledge queries).
 
 use geosem_knowledge::Value;
 use std::cmp::Ordering;
@@ -91,6 +92,11 @@ pub fn fmt2(f: F) -> String {
     } else {
         format!("{:.2}", f.0)
     }
+}
+
+/// Integer division in rules: a division by zero is 0, not a panic.
+pub fn div_i64(a: i64, b: i64) -> i64 {
+    a.checked_div(b).unwrap_or(0)
 }
 
 /// How a column value is printed in fixtures and `rows`.
@@ -191,7 +197,7 @@ impl FromValue for i64 {
 
 #[allow(clippy::all, unused, non_snake_case, non_camel_case_types)]
 mod program {
-    use super::{fmt2, intern, Sym, Text, F};
+    use super::{fmt2, intern, FactFmt, FromValue, RowError, Sym, Text, F};
     use ascent::aggregators::{count, max, min, sum};
     include!(concat!(env!("OUT_DIR"), "/policy.rs"));
     include!(concat!(env!("OUT_DIR"), "/relations.rs"));

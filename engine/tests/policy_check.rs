@@ -1,63 +1,174 @@
-//! The checks build.rs runs on rules/policy.dl before the ascent macro: a
-//! malformed rules file gets its line and what is wrong, not a macro panic.
+//! rules/policy.dl against the engine: the contract build.rs compiles the
+//! rules with (engine/build_support/contract.rs) names what the engine
+//! knows, and a broken rule fails in the rules' terms at its line.
 
-include!("../build_support/policy_check.rs");
+use geosem_engine::map::Plan;
+use geosem_engine::policy::PolicyProgram;
+use geosem_engine::{Action, EngineConfig, Outcome, SceneLayout};
 
-#[test]
-fn the_shipped_policy_passes_the_checks() {
-    let rules = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../rules/policy.dl"))
-        .unwrap();
-    let rels = parse_relations(&rules).unwrap();
-    assert!(rels.iter().any(|(n, a, _)| n == "candidate" && *a == 5));
-    lint(&rules).unwrap();
+include!("../build_support/contract.rs");
+
+const SHIPPED: &str = include_str!("../../rules/policy.dl");
+
+fn queries() -> Vec<String> {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../rules/queries");
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| {
+            let name = e.unwrap().file_name().to_string_lossy().into_owned();
+            name.strip_suffix(".rq").map(str::to_string)
+        })
+        .collect();
+    names.sort();
+    names
 }
 
-#[test]
-fn a_nullary_relation_is_refused_with_its_line() {
-    let rules = "relation a(i64);\n\nrelation done();\n";
-    let (line, msg) = parse_relations(rules).unwrap_err();
-    assert_eq!(line, 3);
-    assert!(msg.contains("`done` has no columns"), "{msg}");
+fn compile(text: &str) -> Result<geosem_dl::Compiled, geosem_dl::CompileError> {
+    geosem_dl::compile("rules/policy.dl", text, &contract(queries()))
 }
 
-#[test]
-fn an_unbound_aggregated_variable_is_refused_with_its_line() {
-    let rules = "relation r(i64, i64);\nrelation s(i64);\ns(m) <-- agg m = max(x) in r(_, y);\n";
-    let (line, msg) = lint(rules).unwrap_err();
-    assert_eq!(line, 3);
-    assert!(msg.contains("`x` does not appear in `r(_, y)`"), "{msg}");
-}
-
-#[test]
-fn a_relation_declared_twice_is_refused() {
-    let rules = "relation r(i64);\nrelation r(i64, i64);\n";
-    let (line, msg) = parse_relations(rules).unwrap_err();
-    assert_eq!(line, 2);
-    assert!(msg.contains("declared twice"), "{msg}");
-}
-
-#[test]
-fn a_declaration_without_columns_is_refused() {
-    let (line, msg) = parse_relations("// x\nrelation broken;\n").unwrap_err();
-    assert_eq!(line, 2);
-    assert!(msg.contains("without a column list"), "{msg}");
-}
-
-#[test]
-fn the_rule_names_of_the_candidate_heads_are_read_literal_or_as_a_pattern() {
-    let rules = "candidate(100, \"stop_found\", \"target_found\", *c,\n    format!(\"x\")) <-- a(c);\n\
-                 candidate(70, *act, intern(&format!(\"continue_{plan}\")), F(0.0),\n\
-                 // candidate(1, \"forward\", \"commented_out\", F(0.0), \"\".into()) <-- b(1);\n\
-                 candidate(5, f(\"a, b\"), \"after_a_quoted_comma\", F(0.0), \"\".into()) <-- c(1);\n";
-    assert_eq!(
-        parse_rule_names(rules),
-        vec!["after_a_quoted_comma", "continue_*", "target_found"]
-    );
-    let shipped =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../rules/policy.dl"))
-            .unwrap();
-    let names = parse_rule_names(&shipped);
-    for rule in ["target_found", "free_space", "default_turn", "continue_*"] {
-        assert!(names.iter().any(|n| n == rule), "{rule} in {names:?}");
+/// The message of rules that must not compile.
+fn fails(text: &str) -> String {
+    match compile(text) {
+        Ok(_) => panic!("the edited rules compile"),
+        Err(e) => e.to_string(),
     }
+}
+
+/// The shipped rules with `from` replaced by `to` (once, where it is first).
+fn edited(from: &str, to: &str) -> String {
+    assert!(SHIPPED.contains(from), "{from:?} is in rules/policy.dl");
+    SHIPPED.replacen(from, to, 1)
+}
+
+/// The line and column of the first `what` after `after` in `text`.
+fn position(text: &str, after: &str, what: &str) -> String {
+    let start = text.find(after).unwrap();
+    let at = start + text[start..].find(what).unwrap();
+    let line = text[..at].matches('\n').count() + 1;
+    let col = text[..at].rfind('\n').map_or(at, |nl| at - nl - 1) + 1;
+    format!("rules/policy.dl:{line}:{col}:")
+}
+
+#[test]
+fn the_contract_names_the_engines_actions_outcomes_plans_areas_and_parameters() {
+    let mut actions: Vec<&str> = Action::ALL.iter().map(|a| a.name()).collect();
+    actions.extend(Plan::KINDS);
+    assert_eq!(ACTIONS.to_vec(), actions);
+    let outcomes: Vec<&str> = [Outcome::Start, Outcome::Moved, Outcome::Blocked]
+        .iter()
+        .map(|o| o.name())
+        .collect();
+    assert_eq!(OUTCOMES.to_vec(), outcomes);
+    assert_eq!(PLANS, Plan::KINDS);
+    let areas: Vec<String> = SceneLayout::default()
+        .areas
+        .iter()
+        .map(|a| a.name.clone())
+        .collect();
+    assert_eq!(AREAS.to_vec(), areas);
+    let config = EngineConfig::default();
+    let params: Vec<&str> = config.params.keys().map(String::as_str).collect();
+    assert_eq!(PARAMS.to_vec(), params);
+}
+
+#[test]
+fn the_built_program_is_the_shipped_rules_compiled() {
+    let c = compile(SHIPPED).unwrap();
+    let relations: Vec<(&str, usize)> = c
+        .relations
+        .iter()
+        .map(|r| (r.name.as_str(), r.columns.len()))
+        .collect();
+    assert_eq!(relations, PolicyProgram::RELATIONS);
+    assert_eq!(c.rules, PolicyProgram::RULES);
+    for rule in ["target_found", "free_space", "default_turn", "continue_*"] {
+        assert!(c.rules.iter().any(|n| n == rule), "{rule} in {:?}", c.rules);
+    }
+}
+
+#[test]
+fn the_rules_are_written_without_rust() {
+    for (i, line) in SHIPPED.lines().enumerate() {
+        for rust in [
+            "F(", "format!", "intern(", "<--", ".0 ", ".0)", "*c", "as f64",
+        ] {
+            assert!(!line.contains(rust), "line {}: {rust:?} in {line}", i + 1);
+        }
+    }
+}
+
+#[test]
+fn a_misspelt_action_fails_at_its_line_and_column_with_the_name() {
+    let text = edited(
+        "candidate(20, act, \"last_step\"",
+        "candidate(20, \"forwrd\", \"last_step\"",
+    );
+    let msg = fails(&text);
+    let at = position(&text, "candidate(20, \"forwrd\"", "\"forwrd\"");
+    assert!(msg.starts_with(&at), "{at} in {msg}");
+    assert!(
+        msg.contains("unknown action `forwrd` (did you mean `forward`?)"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_misspelt_relation_fails_at_its_line_and_column_with_the_name() {
+    let text = edited(
+        "target_memory(act), target_count(0)",
+        "target_memroy(act), target_count(0)",
+    );
+    let msg = fails(&text);
+    let at = position(&text, "target_memroy(act)", "target_memroy");
+    assert!(msg.starts_with(&at), "{at} in {msg}");
+    assert!(
+        msg.contains("unknown relation `target_memroy` (did you mean `target_memory`?)"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_relation_the_engine_reads_must_be_output() {
+    let msg = fails(&edited(".output best_area\n", ""));
+    assert!(
+        msg.contains("the engine reads relation `best_area`") && msg.contains(".output best_area"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_relation_the_engine_fills_must_keep_the_column_types_it_fills() {
+    let msg = fails(&edited(".decl spins(n: number)", ".decl spins(n: float)"));
+    assert!(
+        msg.contains("the engine has relation `spins` as (number); declared here as (float)"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn an_unknown_parameter_area_or_rule_name_is_named_with_the_nearest() {
+    let msg = fails(&edited("$glimpse_confidence", "$glimpse_confidense"));
+    assert!(
+        msg.contains(
+            "unknown parameter `$glimpse_confidense` (did you mean `$glimpse_confidence`?)"
+        ),
+        "{msg}"
+    );
+    let msg = fails(&edited(
+        "free(\"middle\", d), d >= $clearance",
+        "free(\"midle\", d), d >= $clearance",
+    ));
+    assert!(
+        msg.contains("unknown area `midle` (did you mean `middle`?)"),
+        "{msg}"
+    );
+    let msg = fails(&edited(
+        "last_rule(\"back_to_view\")",
+        "last_rule(\"back_to_veiw\")",
+    ));
+    assert!(
+        msg.contains("unknown rule `back_to_veiw` (did you mean `back_to_view`?)"),
+        "{msg}"
+    );
 }
