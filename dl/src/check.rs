@@ -270,8 +270,8 @@ fn against_contract(decls: &Decls, contract: &Contract, errs: &mut Vec<Diagnosti
         }
     }
     for r in &decls.list {
-        let filled = contract.fills.iter().any(|(n, _)| *n == r.name)
-            || contract.queries.iter().any(|n| *n == r.name);
+        let filled =
+            contract.fills.iter().any(|(n, _)| *n == r.name) || contract.queries.contains(&r.name);
         if r.input && !filled {
             missing.push((r.pos, Problem::NotFilled(r.name.clone())));
         }

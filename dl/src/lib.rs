@@ -33,8 +33,9 @@
 //!   with two decimals, `inf` for infinity), `{x:plain}` prints a float as
 //!   Rust does (`5`, `0.25`). A template in a symbol or rule column makes a
 //!   name (`"continue_{plan}"`; the rule names it makes read `continue_*`).
-//! - Integer arithmetic wraps on overflow and a division by 0 gives 0: no
-//!   input makes a decision panic.
+//! - A number divided by a number is a number (`7 / 2` is 3). Integer
+//!   arithmetic wraps on overflow and a division by 0 gives 0: no input
+//!   makes a decision panic.
 //!
 //! [ascent]: https://docs.rs/ascent
 

@@ -294,33 +294,34 @@ impl Parser<'_> {
     }
 
     fn primary(&mut self) -> Parsed<Expr> {
-        let t = self.bump();
-        Ok(match t.tok {
-            Tok::Int(n) => Expr::Int(n, t.pos),
-            Tok::Float(f) => Expr::Float(f, t.pos),
-            Tok::Str(chars) => Expr::Str(template(&chars, t.pos)?),
-            Tok::Param(text) => Expr::Param(Name { text, pos: t.pos }),
-            Tok::Ident(w) if w == "_" => Expr::Wildcard(t.pos),
-            Tok::Ident(w) if self.is("(") => {
+        let pos = self.pos();
+        let e = match self.peek().clone() {
+            Tok::Int(n) => Expr::Int(n, pos),
+            Tok::Float(f) => Expr::Float(f, pos),
+            Tok::Str(chars) => Expr::Str(template(&chars, pos)?),
+            Tok::Param(text) => Expr::Param(Name { text, pos }),
+            Tok::Ident(w) if w == "_" => Expr::Wildcard(pos),
+            Tok::Ident(w) if matches!(self.peek_at(1), Tok::Punct("(")) => {
                 if w != "abs" {
-                    return Err(Diagnostic::new(t.pos, Problem::UnknownFunction(w)));
+                    return Err(Diagnostic::new(pos, Problem::UnknownFunction(w)));
                 }
+                self.bump();
                 self.bump();
                 let e = self.expr()?;
                 self.expect(")", "`)` after the argument of `abs`")?;
-                Expr::Abs(Box::new(e), t.pos)
+                return Ok(Expr::Abs(Box::new(e), pos));
             }
-            Tok::Ident(text) => Expr::Var(Name { text, pos: t.pos }),
+            Tok::Ident(text) => Expr::Var(Name { text, pos }),
             Tok::Punct("(") => {
+                self.bump();
                 let e = self.expr()?;
                 self.expect(")", "`)`")?;
-                e
+                return Ok(e);
             }
-            _ => {
-                self.at -= 1;
-                return self.expected("a value (a variable, `_`, a number, a string or `$param`)");
-            }
-        })
+            _ => return self.expected("a value (a variable, `_`, a number, a string or `$param`)"),
+        };
+        self.bump();
+        Ok(e)
     }
 }
 

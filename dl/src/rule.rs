@@ -303,7 +303,7 @@ impl Lowering<'_, '_> {
 
     fn check_param(&mut self, p: &Name) -> bool {
         let params = &self.cx.contract.params;
-        if !params.iter().any(|k| *k == p.text) {
+        if !params.contains(&p.text) {
             let suggestion =
                 nearest(&p.text, params.iter().map(String::as_str)).map(|s| format!("${s}"));
             self.err(
@@ -730,7 +730,6 @@ impl Lowering<'_, '_> {
             Expr::Binary(op, a, b, _) => {
                 let (a, b) = (self.numeric(a), self.numeric(b));
                 let (a, b) = (a?, b?);
-                let what = "a computed value".to_string();
                 if a.ty == Type::Number && b.ty == Type::Number {
                     let f = match op {
                         BinOp::Add => "i64::wrapping_add",
@@ -742,14 +741,14 @@ impl Lowering<'_, '_> {
                         ty: Type::Number,
                         code: format!("{f}({}, {})", a.code, b.code),
                         text: None,
-                        what,
+                        what: "a number computed here".into(),
                     });
                 }
                 Some(Val {
                     ty: Type::Float,
                     code: format!("({} {} {})", to_f64(&a), op.rust(), to_f64(&b)),
                     text: None,
-                    what,
+                    what: "a float computed here".into(),
                 })
             }
         }

@@ -358,3 +358,46 @@ fn a_relation_declared_twice_is_refused_at_the_second() {
         "p.dl:10:7: relation `det` is declared twice (first at line 1)"
     );
 }
+
+#[test]
+fn any_edit_of_a_rules_file_is_an_error_or_a_program_never_a_panic() {
+    let small = format!(
+        "{HEAD}.decl s(c: symbol, v: float)\n.output s\n\
+         s(c, $turn * v / n) :- rel(c, _), v = sum p : {{ rel(c, p) }}, n = count : rel(c, _), v > 0.\n\
+         candidate(1, \"forward\", \"r_{{c}}\", v, \"{{c}} {{v:plain}} {{{{x}}}}\") :- s(c, v), !det(_, c, _, \"left\", _), abs(v - 1) < 2.\n"
+    );
+    let shipped = include_str!("../../rules/policy.dl");
+    let mut outcomes = (0, 0);
+    // Each character deleted, doubled, or replaced by a character of the
+    // language, and the file cut there: every character of a small file,
+    // every 211th of the shipped rules.
+    for (text, step) in [(small.as_str(), 1), (shipped, 211)] {
+        let chars: Vec<char> = text.chars().collect();
+        for i in (0..chars.len()).step_by(step) {
+            let with = |mid: &[char]| -> String {
+                chars[..i]
+                    .iter()
+                    .chain(mid)
+                    .chain(&chars[i + 1..])
+                    .collect()
+            };
+            let other = "(){}.,:-!$\"_0".chars().nth(i % 13).unwrap_or('x');
+            let edits = [
+                with(&[]),
+                with(&[chars[i], chars[i]]),
+                with(&[other]),
+                chars[..i].iter().collect(),
+            ];
+            for edit in edits {
+                match compile("p.dl", &edit, &contract()) {
+                    Ok(_) => outcomes.0 += 1,
+                    Err(e) => {
+                        assert!(!e.diagnostics.is_empty());
+                        outcomes.1 += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(outcomes.0 > 0 && outcomes.1 > 0, "{outcomes:?}");
+}
