@@ -86,14 +86,15 @@ pub fn check(file: &str, items: &[Item], contract: &Contract) -> Result<Compiled
             Item::Rule(r) => {
                 let head = r.head.rel.text.clone();
                 derived.insert(head.clone());
-                if let Some(l) = rule::lower(r, &cx, &mut errs) {
-                    code.push(format!("// {file}:{}\n{}", r.head.rel.pos.line, l.code));
-                    for (rel, neg, pos) in l.uses {
-                        read.insert(rel.clone());
-                        deps.entry(head.clone()).or_default().insert(rel.clone());
-                        if neg {
-                            negative.push((rel, head.clone(), pos));
-                        }
+                let l = rule::lower(r, &cx, &mut errs);
+                if let Some(c) = l.code {
+                    code.push(format!("// {file}:{}\n{c}", r.head.rel.pos.line));
+                }
+                for (rel, neg, pos) in l.uses {
+                    read.insert(rel.clone());
+                    deps.entry(head.clone()).or_default().insert(rel.clone());
+                    if neg {
+                        negative.push((rel, head.clone(), pos));
                     }
                 }
             }

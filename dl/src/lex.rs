@@ -149,7 +149,11 @@ pub fn lex(src: &str) -> Result<Vec<Token>, Diagnostic> {
             }
             let text: String = chars[start..i].iter().collect();
             let tok = if float {
-                text.parse().map(Tok::Float).ok()
+                // 1e999 reads as infinity, which no literal can be.
+                text.parse()
+                    .ok()
+                    .filter(|f: &f64| f.is_finite())
+                    .map(Tok::Float)
             } else {
                 text.parse().map(Tok::Int).ok()
             };
@@ -254,6 +258,14 @@ mod tests {
         let e = lex("f(\"abc\n").unwrap_err();
         assert_eq!(e.pos, Pos { line: 1, col: 3 });
         assert_eq!(e.problem, Problem::UnterminatedString);
+    }
+
+    #[test]
+    fn a_number_too_large_for_its_type_is_an_error() {
+        let e = lex("f(1e999).").unwrap_err();
+        assert_eq!(e.problem, Problem::BadNumber("1e999".into()));
+        let e = lex("f(99999999999999999999).").unwrap_err();
+        assert_eq!(e.pos, Pos { line: 1, col: 3 });
     }
 
     #[test]

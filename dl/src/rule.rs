@@ -17,9 +17,10 @@ pub struct Cx<'a> {
     pub rules: &'a [String],
 }
 
-/// A lowered rule: its ascent text and the relations it uses.
+/// A lowered rule: its ascent text (none when it has errors) and the
+/// relations it uses.
 pub struct Lowered {
-    pub code: String,
+    pub code: Option<String>,
     /// (relation, under `!` or in an aggregate, where).
     pub uses: Vec<(String, bool, Pos)>,
 }
@@ -80,7 +81,7 @@ fn int_lit(n: i64) -> String {
     }
 }
 
-pub fn lower(rule: &Rule, cx: &Cx, errs: &mut Vec<Diagnostic>) -> Option<Lowered> {
+pub fn lower(rule: &Rule, cx: &Cx, errs: &mut Vec<Diagnostic>) -> Lowered {
     let before = errs.len();
     singletons(rule, errs);
     let mut l = Lowering {
@@ -105,16 +106,14 @@ pub fn lower(rule: &Rule, cx: &Cx, errs: &mut Vec<Diagnostic>) -> Option<Lowered
     let head = l.head(&rule.head);
     let uses = std::mem::take(&mut l.uses);
     let items = std::mem::take(&mut l.items);
-    if errs.len() > before {
-        return None;
-    }
-    let head = head?;
-    let code = if items.is_empty() {
-        format!("{head};")
-    } else {
-        format!("{head} <--\n    {};", items.join(",\n    "))
-    };
-    Some(Lowered { code, uses })
+    let code = head.filter(|_| errs.len() == before).map(|head| {
+        if items.is_empty() {
+            format!("{head};")
+        } else {
+            format!("{head} <--\n    {};", items.join(",\n    "))
+        }
+    });
+    Lowered { code, uses }
 }
 
 /// A variable an atom binds and nothing else uses is most likely a

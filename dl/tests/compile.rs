@@ -352,6 +352,19 @@ fn every_problem_is_reported_in_file_order() {
 }
 
 #[test]
+fn a_rule_with_an_error_still_counts_as_reading_its_relations() {
+    let e = error(
+        ".decl seen(id: number)\nseen(i) :- det(i, _, _, _, _).\n\
+         candidate(1, \"forwrd\", \"r\", 0, \"x\") :- seen(_).\n",
+    );
+    assert_eq!(
+        e,
+        "p.dl:12:14: unknown action `forwrd` (did you mean `forward`?); the actions: forward, rotate_left",
+        "no second error saying nothing reads `seen`"
+    );
+}
+
+#[test]
 fn a_relation_declared_twice_is_refused_at_the_second() {
     assert_eq!(
         error(".decl det(id: number)\n"),
