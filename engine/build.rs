@@ -62,11 +62,10 @@ fn write(path: &Path, text: &str) {
     }
 }
 
-/// Each line of `msg` as a build error, then stop.
+/// Each line of `msg` as a build error (cargo shows them first), then stop.
 fn fail(msg: &str) -> ! {
     for line in msg.lines() {
         println!("cargo::error={line}");
     }
-    eprintln!("{msg}");
     std::process::exit(1);
 }
