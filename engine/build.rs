@@ -20,13 +20,21 @@ fn main() {
         ),
     };
     let queries_dir = manifest.join("../rules/queries");
+    let params_path = manifest.join("../rules/params.yaml");
     println!("cargo:rerun-if-changed={}", rules_path.display());
+    println!("cargo:rerun-if-changed={}", params_path.display());
     println!("cargo:rerun-if-changed={}", queries_dir.display());
     println!("cargo:rerun-if-env-changed=GEOSEM_POLICY");
     let rules = std::fs::read_to_string(&rules_path)
         .unwrap_or_else(|e| fail(&format!("{shown}: cannot read the rules: {e}")));
-    let compiled = geosem_dl::compile(&shown, &rules, &contract(query_names(&queries_dir)))
-        .unwrap_or_else(|e| fail(&e.to_string()));
+    let params = std::fs::read_to_string(&params_path).unwrap_or_else(|e| {
+        fail(&format!(
+            "rules/params.yaml: cannot read the parameters: {e}"
+        ))
+    });
+    let contract = contract(query_names(&queries_dir), param_names(&params));
+    let compiled =
+        geosem_dl::compile(&shown, &rules, &contract).unwrap_or_else(|e| fail(&e.to_string()));
 
     let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
     write(&out.join("policy.rs"), &compiled.ascent("PolicyProgram"));

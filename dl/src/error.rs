@@ -114,7 +114,7 @@ pub enum Problem {
         suggestion: Option<String>,
         known: Vec<String>,
     },
-    #[error("unknown parameter `${name}`{}: the parameters are the engine's (engine/src/config.rs)", hint(.suggestion))]
+    #[error("unknown parameter `${name}`{}: the parameters are those of rules/params.yaml", hint(.suggestion))]
     UnknownParam {
         name: String,
         suggestion: Option<String>,

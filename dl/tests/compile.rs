@@ -231,7 +231,7 @@ fn an_unknown_action_area_outcome_or_rule_name_is_an_error_with_the_nearest() {
 fn an_unknown_parameter_is_named_with_the_nearest() {
     assert_eq!(
         error("candidate(1, \"forward\", \"r\", c, \"x\") :- det(_, _, c, _, _), c > $fuond.\n"),
-        "p.dl:10:65: unknown parameter `$fuond` (did you mean `$found`?): the parameters are the engine's (engine/src/config.rs)"
+        "p.dl:10:65: unknown parameter `$fuond` (did you mean `$found`?): the parameters are those of rules/params.yaml"
     );
 }
 

@@ -24,35 +24,24 @@ const PLANS: [&str; 2] = ["bypass", "backtrack"];
 /// The areas of `SceneLayout::default()` (a configured layout must keep
 /// `middle`, engine/src/config.rs).
 const AREAS: [&str; 3] = ["left", "middle", "right"];
-/// `EngineConfig::default().params` (turn_threshold the engine sets from
-/// the rotation and the field of view).
-const PARAMS: [&str; 21] = [
-    "alpha",
-    "beta",
-    "clearance",
-    "confirm_k",
-    "confirm_n",
-    "confirm_poses",
-    "found_blocked",
-    "found_confidence",
-    "found_estimate",
-    "frontier_worth_s",
-    "glimpse_confidence",
-    "landmark_drop",
-    "landmark_min",
-    "landmark_window",
-    "loop_visits",
-    "max_spins",
-    "novelty_min",
-    "obstacle_near",
-    "turn_threshold",
-    "zone_low",
-    "zone_unknown",
-];
+/// The parameters: the names rules/params.yaml gives a value (its entries
+/// are the lines that start with a name and a colon; the engine's loader,
+/// engine/src/params.rs, checks the rest of the file at run time).
+fn param_names(params_yaml: &str) -> Vec<String> {
+    params_yaml
+        .lines()
+        .filter_map(|l| l.strip_suffix(':'))
+        .filter(|name| {
+            !name.is_empty() && name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+        })
+        .map(str::to_string)
+        .collect()
+}
 
 /// The engine's contract, with `queries` the relations a knowledge query
-/// file fills (rules/queries/<name>.rq).
-fn contract(queries: Vec<String>) -> geosem_dl::Contract {
+/// file fills (rules/queries/<name>.rq) and `params` the parameters of
+/// rules/params.yaml ([`param_names`]).
+fn contract(queries: Vec<String>, params: Vec<String>) -> geosem_dl::Contract {
     use geosem_dl::Type::{Action as A, Area, Float as F, Number as N, Outcome, Plan, Rule};
     use geosem_dl::Type::{Symbol as S, Text};
     let rel = |name: &str, cols: &[geosem_dl::Type]| (name.to_string(), cols.to_vec());
@@ -62,7 +51,7 @@ fn contract(queries: Vec<String>) -> geosem_dl::Contract {
         outcomes: names(&OUTCOMES),
         plans: names(&PLANS),
         areas: names(&AREAS),
-        params: names(&PARAMS),
+        params,
         // engine/src/facts.rs, evaluate_prepared
         fills: vec![
             rel("target", &[S]),

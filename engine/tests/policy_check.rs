@@ -23,8 +23,11 @@ fn queries() -> Vec<String> {
     names
 }
 
+const PARAMS: &str = include_str!("../../rules/params.yaml");
+
 fn compile(text: &str) -> Result<geosem_dl::Compiled, geosem_dl::CompileError> {
-    geosem_dl::compile("rules/policy.dl", text, &contract(queries()))
+    let contract = contract(queries(), param_names(PARAMS));
+    geosem_dl::compile("rules/policy.dl", text, &contract)
 }
 
 /// The message of rules that must not compile.
@@ -67,9 +70,14 @@ fn the_contract_names_the_engines_actions_outcomes_plans_areas_and_parameters() 
         .map(|a| a.name.clone())
         .collect();
     assert_eq!(AREAS.to_vec(), areas);
+    // The names the build reads off rules/params.yaml are those its loader
+    // gives the engine.
+    let mut names = param_names(PARAMS);
+    names.sort();
     let config = EngineConfig::default();
-    let params: Vec<&str> = config.params.keys().map(String::as_str).collect();
-    assert_eq!(PARAMS.to_vec(), params);
+    let params: Vec<String> = config.params.keys().cloned().collect();
+    assert_eq!(names, params);
+    assert!(names.len() >= 20, "{names:?}");
 }
 
 #[test]
