@@ -8,29 +8,38 @@
 //! relations that SPARQL queries (`rules/queries/*.rq`) read from the
 //! ontology. The engine knows nothing of simulators or ROS.
 
+mod camera;
 pub mod config;
+mod course;
+pub mod decision;
 pub mod engine;
+mod executor;
 pub mod facts;
 pub mod fixtures;
+mod frame;
 pub mod grid;
 pub mod learner;
 pub mod map;
 pub mod perception;
+mod planner;
 pub mod policy;
 pub mod queries;
 pub mod scene;
+mod scene_learning;
 pub mod sightings;
 pub mod stream;
+mod tracker;
 pub mod types;
 
 pub use config::{ConfigError, EngineConfig};
-pub use engine::{Decision, Engine, EngineError, Explanation, Perception};
+pub use decision::{Decision, ExplainedDetection, Explanation, ZoneBelief};
+pub use engine::{Engine, EngineError};
 pub use facts::{
     evaluate, evaluate_prepared, Candidate, Evaluation, KnowledgeRows, PreparedKnowledge, Snapshot,
 };
 pub use geosem_knowledge as knowledge;
 pub use map::GeoSemMap;
-pub use perception::{DetectError, Detector, DetectorChain, FreeSpaceEstimator};
+pub use perception::{DetectError, Detector, DetectorChain, FreeSpaceEstimator, Perception};
 pub use queries::QuerySet;
 pub use scene::{SceneArea, SceneLayout};
 pub use stream::{DetectionWindow, FilterStats, FrameFilter};

@@ -1,10 +1,11 @@
 //! The perception boundary: the [`Detector`] trait that turns an RGB image
 //! into detections, the [`FreeSpaceEstimator`] that reads free space from the
 //! same image, and the paper's detector chain (a fast primary detector, and a
-//! more robust fallback run only when the primary finds nothing).
+//! more robust fallback run only when the primary finds nothing), and
+//! [`Perception`], which runs both on a camera image.
 
 use crate::scene::SceneLayout;
-use crate::types::{Detection, FreeSpace, RgbImage};
+use crate::types::{Detection, FreeSpace, Observation, RgbImage};
 
 /// Why a detector could not process a frame.
 #[derive(Debug, thiserror::Error)]
@@ -84,6 +85,49 @@ impl Detector for DetectorChain {
             }
             None => Ok(found),
         }
+    }
+}
+
+/// Image to observation: the detector, the free-space estimator and the layout.
+pub struct Perception {
+    pub detector: Box<dyn Detector>,
+    pub free_space: Box<dyn FreeSpaceEstimator>,
+    pub layout: SceneLayout,
+}
+
+impl Perception {
+    pub fn new(
+        detector: Box<dyn Detector>,
+        free_space: Box<dyn FreeSpaceEstimator>,
+        layout: SceneLayout,
+    ) -> Self {
+        Perception {
+            detector,
+            free_space,
+            layout,
+        }
+    }
+
+    /// [`Perception::observe`] plus the free floor per image column (for
+    /// [`crate::Engine::decide_with_floor`]).
+    pub fn observe_floor(
+        &mut self,
+        image: &RgbImage,
+        time: f64,
+    ) -> Result<(Observation, Vec<f32>), DetectError> {
+        let obs = self.observe(image, time)?;
+        Ok((obs, self.free_space.columns(image)))
+    }
+
+    pub fn observe(&mut self, image: &RgbImage, time: f64) -> Result<Observation, DetectError> {
+        let detections = self.detector.detect(image)?;
+        let free_space = self.free_space.estimate(image, &self.layout);
+        Ok(Observation {
+            time,
+            image_size: image.dimensions(),
+            detections,
+            free_space,
+        })
     }
 }
 

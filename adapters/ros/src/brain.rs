@@ -261,18 +261,19 @@ impl Brain for EngineBrain {
         let dets = &d.why.detections;
         let target = dets
             .iter()
-            .filter(|x| x.0 == self.target)
-            .max_by(|a, b| a.1.total_cmp(&b.1));
+            .filter(|x| x.class == self.target)
+            .max_by(|a, b| a.confidence.total_cmp(&b.confidence));
         let best_candidate = target
             .or_else(|| {
                 dets.iter()
-                    .max_by(|a, b| (a.1 * a.3).total_cmp(&(b.1 * b.3)))
+                    .max_by(|a, b| a.evidence().total_cmp(&b.evidence()))
             })
-            .map(|(class, conf, area, rp)| {
+            .map(|d| {
+                let (class, conf, area) = (&d.class, d.confidence, &d.area);
                 if *class == self.target {
                     format!("{class} {conf:.2}@{area} (target)")
                 } else {
-                    format!("{class} {conf:.2}@{area} RP {rp:.2}")
+                    format!("{class} {conf:.2}@{area} RP {:.2}", d.rp)
                 }
             })
             .unwrap_or_default();
@@ -283,7 +284,7 @@ impl Brain for EngineBrain {
             best_candidate,
             detections: dets
                 .iter()
-                .map(|(class, conf, area, _)| format!("{class} {conf:.2}@{area}"))
+                .map(|d| format!("{} {:.2}@{}", d.class, d.confidence, d.area))
                 .collect(),
             perception_s,
         };

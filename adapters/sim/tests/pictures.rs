@@ -41,7 +41,7 @@ fn the_replay_sees_each_frame_and_detection_the_robot_saw() {
             .why
             .detections
             .iter()
-            .map(|d| d.0.as_str())
+            .map(|d| d.class.as_str())
             .collect();
         seen.sort_unstable();
         told.sort_unstable();

@@ -125,11 +125,11 @@ impl ViewStep {
             facts: w
                 .detections
                 .iter()
-                .map(|(class, confidence, area, rp)| FactView {
-                    class: class.clone(),
-                    confidence: *confidence,
-                    area: area.clone(),
-                    rp: *rp,
+                .map(|d| FactView {
+                    class: d.class.clone(),
+                    confidence: d.confidence,
+                    area: d.area.clone(),
+                    rp: d.rp,
                 })
                 .collect(),
             boxes: detections
@@ -154,9 +154,9 @@ impl ViewStep {
                     because: c.because.clone(),
                 })
                 .collect(),
-            zone: w.zone.as_ref().map(|(z, p)| ZoneView {
-                zone: z.clone(),
-                p: *p,
+            zone: w.zone.as_ref().map(|z| ZoneView {
+                zone: z.zone.clone(),
+                p: z.p,
             }),
             at,
             landmark: w.landmark,

@@ -1,0 +1,108 @@
+//! The episode's course so far, as the rules read it: the last action and
+//! the rule that chose it, rotations in a row, decisions taken (in all and
+//! per place and heading), and the semantic landmark scores of the recent
+//! path.
+
+use crate::grid::State;
+use crate::types::{Action, Outcome};
+use std::collections::{HashMap, VecDeque};
+
+/// The best semantic score seen at one location of the recent path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Landmark {
+    at: (i32, i32),
+    semantic: f64,
+}
+
+/// Counters of one episode.
+#[derive(Debug, Default)]
+pub(crate) struct Course {
+    last_action: Option<Action>,
+    last_rule: Option<String>,
+    /// Rotations in a row since the last move.
+    spins: i64,
+    /// Decisions so far.
+    steps: u64,
+    /// Semantic landmark scores of the recent path (one per new location).
+    history: VecDeque<Landmark>,
+    /// Decisions taken so far at each place and heading.
+    state_visits: HashMap<State, i64>,
+}
+
+impl Course {
+    pub fn last_action(&self) -> Option<Action> {
+        self.last_action
+    }
+
+    pub fn last_rule(&self) -> Option<&str> {
+        self.last_rule.as_deref()
+    }
+
+    pub fn spins(&self) -> i64 {
+        self.spins
+    }
+
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The last action ended with `outcome`: a turn adds a spin, a move
+    /// ends the spinning, and a new decision begins.
+    pub fn begin_decision(&mut self, outcome: Outcome) {
+        match (self.last_action, outcome) {
+            (Some(Action::RotateLeft | Action::RotateRight), _) => self.spins += 1,
+            (Some(Action::Forward | Action::Backward), Outcome::Moved) => self.spins = 0,
+            _ => {}
+        }
+    }
+
+    /// Count one more decision.
+    pub fn count_step(&mut self) {
+        self.steps += 1;
+    }
+
+    /// The decision taken: `action`, chosen by `rule`.
+    pub fn decided(&mut self, action: Action, rule: &str) {
+        self.last_action = Some(action);
+        self.last_rule = Some(rule.to_string());
+    }
+
+    /// Count a decision at `state`.
+    pub fn visit(&mut self, state: State) {
+        *self.state_visits.entry(state).or_insert(0) += 1;
+    }
+
+    /// Decisions taken at `state` so far.
+    pub fn visits(&self, state: State) -> i64 {
+        self.state_visits.get(&state).copied().unwrap_or(0)
+    }
+
+    /// The semantic score of a view at `at`: a new location joins the
+    /// recent path (at most `keep` locations), the same one keeps its best.
+    pub fn record_semantic(&mut self, at: (i32, i32), semantic: f64, keep: usize) {
+        if self.history.back().map(|l| l.at) != Some(at) {
+            self.history.push_back(Landmark { at, semantic });
+            while self.history.len() > keep {
+                self.history.pop_front();
+            }
+        } else if let Some(last) = self.history.back_mut() {
+            last.semantic = last.semantic.max(semantic);
+        }
+    }
+
+    /// The best semantic score of the recent path away from `here`.
+    pub fn recent_landmark(&self, here: (i32, i32)) -> Option<f64> {
+        self.history
+            .iter()
+            .filter(|l| l.at != here)
+            .map(|l| l.semantic)
+            .fold(None, |m: Option<f64>, s| Some(m.map_or(s, |m| m.max(s))))
+    }
+
+    /// The `last` fact: the last action and its outcome.
+    pub fn last_fact(&self, outcome: Outcome) -> Option<(String, String)> {
+        self.last_action
+            .map(|a| (a.name().to_string(), outcome.name().to_string()))
+    }
+}
+

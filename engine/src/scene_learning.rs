@@ -1,0 +1,107 @@
+//! The learner bridge: Algorithm 1's knowledge.updateRelations(objects, sa)
+//! from the decisions' frames. A scene is what is seen from one location
+//! (all headings looked at there), not one frame: the camera's narrow view
+//! would make two objects of one room look rarely "together". Each scene
+//! goes to the [`Learner`] worker, started at the first one, when the robot
+//! leaves its location or learning is flushed.
+
+use crate::engine::EngineError;
+use crate::learner::Learner;
+use geosem_knowledge::Knowledge;
+use std::collections::{BTreeMap, HashSet};
+
+/// The objects seen from one location: one scene for updateRelations.
+#[derive(Debug, Clone, PartialEq)]
+struct Scene {
+    at: (i32, i32),
+    /// Each class seen and its best confidence.
+    objects: BTreeMap<String, f32>,
+    zone: Option<String>,
+}
+
+/// The scene being collected and the worker the scenes go to.
+pub(crate) struct SceneLearning {
+    /// Object classes of the ontology outside `gs:Structure` (learning
+    /// ignores anything else: doors and walls are in every zone and next to
+    /// everything, and a detector may report labels the knowledge lacks).
+    known_classes: HashSet<String>,
+    /// The worker that writes scene evidence, started at the first scene.
+    learner: Option<Learner>,
+    /// What was seen from the current location so far.
+    scene: Option<Scene>,
+    /// A learning error found where it could not be returned, for the next
+    /// [`SceneLearning::flush`].
+    error: Option<EngineError>,
+}
+
+impl SceneLearning {
+    pub fn new(known_classes: HashSet<String>) -> SceneLearning {
+        SceneLearning {
+            known_classes,
+            learner: None,
+            scene: None,
+            error: None,
+        }
+    }
+
+    /// A frame at `here` saw `objects` (class, confidence) in the believed
+    /// `zone`: the scene of the last location is sent when this is another.
+    pub fn observe(
+        &mut self,
+        here: (i32, i32),
+        objects: &[(String, f32)],
+        zone: Option<&str>,
+        knowledge: &Knowledge,
+    ) {
+        if self.scene.as_ref().is_some_and(|sc| sc.at != here) {
+            self.send_scene(knowledge);
+        }
+        let sc = self.scene.get_or_insert_with(|| Scene {
+            at: here,
+            objects: Default::default(),
+            zone: None,
+        });
+        for (c, conf) in objects {
+            if self.known_classes.contains(c.as_str()) {
+                let e = sc.objects.entry(c.clone()).or_insert(0.0);
+                *e = e.max(*conf);
+            }
+        }
+        if let Some(z) = zone {
+            sc.zone = Some(z.to_string());
+        }
+    }
+
+    /// End the current scene and wait until the evidence of every scene is
+    /// in `knowledge`'s store.
+    pub fn flush(&mut self, knowledge: &Knowledge) -> Result<(), EngineError> {
+        self.send_scene(knowledge);
+        if let Some(e) = self.error.take() {
+            // Found by an earlier flush that could not report it.
+            let _ = self.learner.as_ref().map(Learner::flush);
+            return Err(e);
+        }
+        match &self.learner {
+            Some(l) => Ok(l.flush()?),
+            None => Ok(()),
+        }
+    }
+
+    /// Keep `e` for the next [`SceneLearning::flush`], which reports it.
+    pub fn keep_error(&mut self, e: EngineError) {
+        self.error = Some(e);
+    }
+
+    /// Send the current scene (one without known objects says nothing).
+    fn send_scene(&mut self, knowledge: &Knowledge) {
+        let Some(sc) = self.scene.take() else { return };
+        if sc.objects.is_empty() {
+            return;
+        }
+        let objects: Vec<(String, f32)> = sc.objects.into_iter().collect();
+        self.learner
+            .get_or_insert_with(|| Learner::start(knowledge.clone()))
+            .scene(objects, sc.zone);
+    }
+}
+
