@@ -57,3 +57,40 @@ impl Camera {
     }
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::types::{Action, Outcome};
+
+    const EPS: f64 = 1e-12;
+
+    #[test]
+    fn the_image_centre_is_straight_ahead_and_the_edges_half_the_view_off() {
+        let map = GeoSemMap::new(8, 0.25);
+        let camera = Camera::at(&map, 90.0);
+        assert!(camera.bearing_in_view(0.5).abs() < EPS);
+        assert!((camera.bearing_in_view(0.0) - 45f64.to_radians()).abs() < EPS);
+        assert!((camera.bearing_in_view(1.0) + 45f64.to_radians()).abs() < EPS);
+    }
+
+    #[test]
+    fn a_turned_robot_sees_along_its_heading() {
+        let mut map = GeoSemMap::new(8, 0.25);
+        map.apply(Action::RotateLeft, Outcome::Moved);
+        map.apply(Action::RotateLeft, Outcome::Moved);
+        let camera = Camera::at(&map, 60.0);
+        assert!((camera.view_bearing(0.5) - std::f64::consts::FRAC_PI_2).abs() < EPS);
+        // Two metres along its heading: left of the start, in the start frame.
+        let (x, y) = camera.point_at(0.5, 2.0);
+        assert!(x.abs() < 1e-9 && (y - 2.0).abs() < 1e-9, "({x}, {y})");
+    }
+
+    #[test]
+    fn a_step_forward_moves_the_camera_one_step() {
+        let mut map = GeoSemMap::new(8, 0.25);
+        map.apply(Action::Forward, Outcome::Moved);
+        let camera = Camera::at(&map, 60.0);
+        assert!((camera.position().x - 0.25).abs() < EPS);
+        assert!(camera.position().y.abs() < EPS);
+    }
+}

@@ -106,3 +106,69 @@ impl Course {
     }
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn turns_count_as_spins_until_a_move() {
+        let mut c = Course::default();
+        c.decided(Action::RotateLeft, "scan");
+        c.begin_decision(Outcome::Moved);
+        c.begin_decision(Outcome::Moved);
+        assert_eq!(c.spins(), 2);
+        c.decided(Action::Forward, "explore");
+        c.begin_decision(Outcome::Blocked);
+        assert_eq!(c.spins(), 2, "a blocked step is no move");
+        c.begin_decision(Outcome::Moved);
+        assert_eq!(c.spins(), 0);
+    }
+
+    #[test]
+    fn the_recent_landmark_leaves_out_the_current_location() {
+        let mut c = Course::default();
+        assert_eq!(c.recent_landmark((0, 0)), None);
+        c.record_semantic((0, 0), 0.2, 12);
+        c.record_semantic((0, 0), 0.6, 12);
+        c.record_semantic((0, 0), 0.4, 12);
+        c.record_semantic((1, 0), 0.9, 12);
+        assert_eq!(c.recent_landmark((1, 0)), Some(0.6));
+        assert_eq!(c.recent_landmark((2, 0)), Some(0.9));
+    }
+
+    #[test]
+    fn the_recent_path_keeps_only_the_last_locations() {
+        let mut c = Course::default();
+        for x in 0..5 {
+            c.record_semantic((x, 0), x as f64, 3);
+        }
+        // (0, 0) and (1, 0) fell out; (2, 0) is the oldest left.
+        assert_eq!(c.recent_landmark((4, 0)), Some(3.0));
+        c.record_semantic((5, 0), 0.0, 3);
+        c.record_semantic((6, 0), 0.0, 3);
+        assert_eq!(c.recent_landmark((6, 0)), Some(4.0));
+    }
+
+    #[test]
+    fn visits_are_counted_per_place_and_heading() {
+        let mut c = Course::default();
+        c.visit((0, 0, 0));
+        c.visit((0, 0, 0));
+        c.visit((0, 0, 1));
+        assert_eq!(c.visits((0, 0, 0)), 2);
+        assert_eq!(c.visits((0, 0, 1)), 1);
+        assert_eq!(c.visits((1, 0, 0)), 0);
+    }
+
+    #[test]
+    fn the_last_fact_names_the_action_and_its_outcome() {
+        let mut c = Course::default();
+        assert_eq!(c.last_fact(Outcome::Start), None);
+        c.decided(Action::Forward, "explore");
+        assert_eq!(
+            c.last_fact(Outcome::Blocked),
+            Some(("forward".into(), "blocked".into()))
+        );
+        assert_eq!(c.last_rule(), Some("explore"));
+    }
+}

@@ -118,3 +118,72 @@ impl fmt::Display for Decision {
     }
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn decision(zone: Option<ZoneBelief>, detections: Vec<ExplainedDetection>) -> Decision {
+        Decision {
+            action: Action::Forward,
+            rule: "go_toward_related".into(),
+            why: Explanation {
+                rule: "go_toward_related".into(),
+                priority: 50,
+                because: "Table is related to Cup".into(),
+                detections,
+                zone,
+                landmark: 0.0,
+                pose: Pose {
+                    x: 0,
+                    y: 0,
+                    heading: 0,
+                },
+                runners_up: Vec::new(),
+                plan: None,
+            },
+        }
+    }
+
+    fn seen(class: &str, confidence: f64, area: &str, rp: f64) -> ExplainedDetection {
+        ExplainedDetection {
+            class: class.into(),
+            confidence,
+            area: area.into(),
+            rp,
+        }
+    }
+
+    #[test]
+    fn a_decision_prints_action_rule_zone_and_detections_as_before() {
+        let d = decision(
+            Some(ZoneBelief {
+                zone: "Kitchen".into(),
+                p: 0.456,
+            }),
+            vec![
+                seen("Table", 0.9, "middle", 0.7),
+                seen("Chair", 0.333, "left", 0.0),
+            ],
+        );
+        assert_eq!(
+            d.to_string(),
+            "forward        [go_toward_related] Table is related to Cup; zone Kitchen \
+             (P 0.46); sees Table 0.90@middle RP 0.70, Chair 0.33@left RP 0.00"
+        );
+    }
+
+    #[test]
+    fn a_decision_without_zone_or_detections_prints_the_rule_alone() {
+        let d = decision(None, Vec::new());
+        assert_eq!(
+            d.to_string(),
+            "forward        [go_toward_related] Table is related to Cup"
+        );
+    }
+
+    #[test]
+    fn evidence_is_confidence_times_rp() {
+        assert_eq!(seen("Table", 0.5, "left", 0.8).evidence(), 0.4);
+        assert_eq!(seen("Table", 0.5, "left", 0.0).evidence(), 0.0);
+    }
+}

@@ -174,3 +174,225 @@ fn bypass(eval: &Evaluation, map: &GeoSemMap) -> Plan {
     map.bypass_plan(free_of("left") >= free_of("right"))
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::policy::{intern, PolicyProgram, F};
+    use crate::types::Outcome;
+
+    fn winner(rule: &str, action: &str, priority: i64) -> Candidate {
+        Candidate {
+            priority,
+            action: action.into(),
+            rule: rule.into(),
+            score: 0.0,
+            because: String::new(),
+        }
+    }
+
+    fn eval_with(program: PolicyProgram) -> Evaluation {
+        Evaluation {
+            program,
+            candidates: Vec::new(),
+        }
+    }
+
+    /// More free space on the right than on the left.
+    fn right_is_freer() -> Evaluation {
+        let mut program = PolicyProgram::default();
+        program.free.push((intern("left"), F(0.5)));
+        program.free.push((intern("right"), F(2.0)));
+        eval_with(program)
+    }
+
+    #[test]
+    fn a_bypass_plan_is_followed_by_the_continue_rule_step_by_step() {
+        let map = GeoSemMap::new(8, 0.25);
+        let distances = TravelledDistances::default();
+        let expected: Vec<Action> = map.bypass_plan(false).steps.into_iter().collect();
+        assert!(expected.len() > 2);
+        let mut ex = PlanExecutor::default();
+        let eval = right_is_freer();
+        let first = ex
+            .resolve(
+                &winner("bypass_obstacle", "bypass", 60),
+                &eval,
+                &map,
+                &distances,
+            )
+            .unwrap();
+        let mut taken = vec![first.action];
+        assert_eq!(first.plan.as_deref(), Some(Plan::BYPASS));
+        while let Some((next, kind)) = ex.plan_step() {
+            assert_eq!(kind, Plan::BYPASS);
+            let step = ex
+                .resolve(
+                    &winner("continue_bypass", &next, 95),
+                    &eval,
+                    &map,
+                    &distances,
+                )
+                .unwrap();
+            assert_eq!(step.plan.as_deref(), Some(Plan::BYPASS));
+            taken.push(step.action);
+        }
+        assert_eq!(taken, expected);
+    }
+
+    #[test]
+    fn a_higher_rule_ends_the_plan_and_its_own_action_is_taken() {
+        let map = GeoSemMap::new(8, 0.25);
+        let distances = TravelledDistances::default();
+        let mut ex = PlanExecutor::default();
+        let eval = right_is_freer();
+        ex.resolve(
+            &winner("bypass_obstacle", "bypass", 60),
+            &eval,
+            &map,
+            &distances,
+        )
+        .unwrap();
+        assert!(ex.plan_step().is_some());
+        let step = ex
+            .resolve(
+                &winner("found_target", "stop_found", 100),
+                &eval,
+                &map,
+                &distances,
+            )
+            .unwrap();
+        assert_eq!(
+            step,
+            Step {
+                action: Action::Stop(crate::types::StopReason::Found),
+                plan: None
+            }
+        );
+        assert_eq!(ex.plan_step(), None);
+    }
+
+    #[test]
+    fn a_continue_rule_without_a_plan_takes_the_action_it_names() {
+        let map = GeoSemMap::new(8, 0.25);
+        let mut ex = PlanExecutor::default();
+        let step = ex
+            .resolve(
+                &winner("continue_backtrack", "forward", 70),
+                &right_is_freer(),
+                &map,
+                &TravelledDistances::default(),
+            )
+            .unwrap();
+        assert_eq!(
+            step,
+            Step {
+                action: Action::Forward,
+                plan: None
+            }
+        );
+    }
+
+    #[test]
+    fn a_name_that_is_neither_an_action_nor_a_plan_is_an_error() {
+        let map = GeoSemMap::new(8, 0.25);
+        let mut ex = PlanExecutor::default();
+        let err = ex
+            .resolve(
+                &winner("odd_rule", "fly", 50),
+                &right_is_freer(),
+                &map,
+                &TravelledDistances::default(),
+            )
+            .unwrap_err();
+        assert!(
+            matches!(&err, EngineError::UnknownAction { rule, action } if rule == "odd_rule" && action == "fly"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn a_backtrack_goes_back_to_the_nearest_best_candidate_and_resets_the_count() {
+        let mut map = GeoSemMap::new(8, 0.25);
+        map.apply(Action::Forward, Outcome::Moved);
+        map.apply(Action::Forward, Outcome::Moved);
+        let mut program = PolicyProgram::default();
+        for (x, len) in [(0, 2), (1, 1)] {
+            program.best_backtrack.push((x, 0, 4, F(0.5)));
+            program.backtrack_candidate.push((x, 0, 4, F(0.5), len));
+        }
+        let eval = eval_with(program);
+        let mut ex = PlanExecutor::default();
+        ex.count_step();
+        ex.count_step();
+        assert_eq!(ex.steps_since_backtrack(), 2);
+        let distances = TravelledDistances::default();
+        let step = ex
+            .resolve(
+                &winner("backtrack", "backtrack", 40),
+                &eval,
+                &map,
+                &distances,
+            )
+            .unwrap();
+        assert_eq!(ex.steps_since_backtrack(), 0);
+        let expected = map.backtrack_plan((1, 0), 4).unwrap();
+        assert_eq!(step.action, expected.steps[0]);
+        assert_eq!(step.plan.as_deref(), Some(Plan::BACKTRACK));
+        let rest: Vec<Action> = std::iter::from_fn(|| {
+            let (next, _) = ex.plan_step()?;
+            let s = ex
+                .resolve(
+                    &winner("continue_backtrack", &next, 70),
+                    &eval,
+                    &map,
+                    &distances,
+                )
+                .ok()?;
+            Some(s.action)
+        })
+        .collect();
+        assert_eq!(
+            rest,
+            expected.steps.iter().skip(1).copied().collect::<Vec<_>>()
+        );
+    }
+
+    #[test]
+    fn a_backtrack_with_no_candidate_turns_and_looks_again() {
+        let map = GeoSemMap::new(8, 0.25);
+        let mut ex = PlanExecutor::default();
+        let step = ex
+            .resolve(
+                &winner("backtrack", "backtrack", 40),
+                &eval_with(PolicyProgram::default()),
+                &map,
+                &TravelledDistances::default(),
+            )
+            .unwrap();
+        assert_eq!(
+            step,
+            Step {
+                action: Action::RotateLeft,
+                plan: None
+            }
+        );
+        assert_eq!(ex.plan_step(), None);
+    }
+
+    #[test]
+    fn a_dropped_plan_is_not_continued() {
+        let map = GeoSemMap::new(8, 0.25);
+        let distances = TravelledDistances::default();
+        let mut ex = PlanExecutor::default();
+        let eval = right_is_freer();
+        ex.resolve(
+            &winner("bypass_obstacle", "bypass", 60),
+            &eval,
+            &map,
+            &distances,
+        )
+        .unwrap();
+        ex.drop_plan();
+        assert_eq!(ex.plan_step(), None);
+    }
+}

@@ -272,3 +272,143 @@ fn apparent_sizes(config: &EngineConfig, rows: &KnowledgeRows) -> HashMap<String
         .collect()
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::types::{Detection, FreeSpace};
+    use geosem_knowledge::Value;
+
+    const EPS: f64 = 1e-9;
+
+    fn sized(class: &str, dims: [f64; 3]) -> Vec<Value> {
+        let mut row = vec![Value::Name(class.into())];
+        row.extend(dims.iter().map(|&d| Value::Number(d)));
+        row
+    }
+
+    fn builder(config: &EngineConfig) -> FactBuilder {
+        let mut rows = KnowledgeRows::new();
+        rows.insert(
+            "object_size".into(),
+            vec![
+                sized("Cup", [0.1, 0.1, 0.1]),
+                sized("Table", [1.2, 0.75, 0.8]),
+            ],
+        );
+        FactBuilder::new(config, rows)
+    }
+
+    fn seen(class: &str, confidence: f32, bbox: BBox) -> Detection {
+        Detection {
+            class: class.into(),
+            confidence,
+            bbox,
+        }
+    }
+
+    fn observe(detections: Vec<Detection>, free: Vec<f32>) -> Observation {
+        Observation {
+            time: 0.0,
+            image_size: (300, 200),
+            detections,
+            free_space: FreeSpace { per_area: free },
+        }
+    }
+
+    #[test]
+    fn boxes_are_placed_in_their_area_and_non_finite_confidences_dropped() {
+        let config = EngineConfig::default();
+        let map = GeoSemMap::new(config.headings(), config.step_m);
+        let obs = observe(
+            vec![
+                seen("Cup", 0.8, BBox::new(20.0, 50.0, 40.0, 70.0)),
+                seen("Cup", f32::NAN, BBox::new(140.0, 50.0, 160.0, 70.0)),
+                seen("Table", f32::INFINITY, BBox::new(140.0, 50.0, 160.0, 70.0)),
+                seen("Table", 1.5, BBox::new(220.0, 0.0, 280.0, 70.0)),
+            ],
+            vec![1.0, 2.0, 3.0],
+        );
+        let frame = builder(&config).frame(&obs, &config, &map);
+        let placed: Vec<(&str, &str, f64)> = frame
+            .detections
+            .iter()
+            .map(|d| (d.class.as_str(), d.area.as_str(), d.confidence))
+            .collect();
+        assert_eq!(
+            placed,
+            vec![("Cup", "left", 0.8f32 as f64), ("Table", "right", 1.0)]
+        );
+        assert_eq!(frame.boxes.len(), 2);
+        assert!((frame.detections[0].x.unwrap() - 0.1).abs() < 1e-6);
+        assert!(!frame.detections[0].at_top);
+        assert!(
+            frame.detections[1].at_top,
+            "a box at y0 = 0 touches the top"
+        );
+        assert!(frame.detections[0].distance.is_some(), "Cup has a size");
+        assert_eq!(frame.objects()[1], ("Table".to_string(), 1.0));
+    }
+
+    #[test]
+    fn free_space_per_area_reads_nan_as_none_and_missing_as_open() {
+        let config = EngineConfig::default();
+        let map = GeoSemMap::new(config.headings(), config.step_m);
+        let frame = builder(&config).frame(&observe(vec![], vec![f32::NAN, -1.0]), &config, &map);
+        assert_eq!(frame.free["left"], 0.0);
+        assert_eq!(frame.free["middle"], 0.0);
+        assert_eq!(frame.free["right"], f64::INFINITY);
+        assert_eq!(frame.free_ahead(), 0.0);
+    }
+
+    #[test]
+    fn a_box_cut_at_the_top_reads_its_width_and_one_cut_at_a_side_its_height() {
+        let image = (320, 240);
+        let size = [0.5, 0.25];
+        // 40 x 80 pixels, focal length 100 pixels.
+        let whole = BBox::new(100.0, 10.0, 140.0, 90.0);
+        let cut_top = BBox::new(100.0, 0.0, 140.0, 80.0);
+        let cut_side = BBox::new(0.0, 10.0, 40.0, 90.0);
+        let d = |b: &BBox| box_distance(b, image, size, 100.0).unwrap();
+        assert!((d(&whole) - 100.0 * 0.5 / 80.0).abs() < EPS);
+        assert!((d(&cut_top) - 100.0 * 0.5 / 40.0).abs() < EPS);
+        assert!((d(&cut_side) - 100.0 * 0.25 / 80.0).abs() < EPS);
+        let flat = BBox::new(100.0, 10.0, 100.0, 10.0);
+        assert_eq!(box_distance(&flat, image, size, 100.0), None);
+    }
+
+    #[test]
+    fn sizes_that_are_not_three_positive_numbers_give_no_distance() {
+        let config = EngineConfig::default();
+        let mut rows = KnowledgeRows::new();
+        rows.insert(
+            "object_size".into(),
+            vec![
+                sized("Cup", [0.1, 0.1, 0.1]),
+                sized("Flat", [0.1, 0.0, 0.1]),
+                sized("Odd", [f64::NAN, 0.1, 0.1]),
+                vec![Value::Name("Short".into()), Value::Number(0.1)],
+            ],
+        );
+        let facts = FactBuilder::new(&config, rows);
+        let mut classes: Vec<&String> = facts.sizes().keys().collect();
+        classes.sort();
+        assert_eq!(classes, vec!["Cup"]);
+        assert_eq!(facts.sizes()["Cup"], config.apparent_size(0.1, 0.1, 0.1));
+    }
+
+    #[test]
+    fn classes_in_reads_the_first_column_and_new_rows_replace_the_sizes() {
+        let config = EngineConfig::default();
+        let mut facts = builder(&config);
+        assert!(facts.sizes().contains_key("Table"));
+        let mut rows = KnowledgeRows::new();
+        rows.insert(
+            "target_class".into(),
+            vec![vec![Value::Name("Cup".into())], vec![Value::Number(1.0)]],
+        );
+        facts.set_rows(&config, rows);
+        assert_eq!(facts.classes_in("target_class"), vec!["Cup"]);
+        assert!(facts.classes_in("passage_class").is_empty());
+        assert!(facts.sizes().is_empty(), "the sizes follow the rows");
+    }
+}

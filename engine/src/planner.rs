@@ -414,3 +414,198 @@ fn next_state(map: &GeoSemMap, at: State, action: Action) -> State {
     }
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::types::Outcome;
+
+    fn planner() -> Planner {
+        Planner::new(FloorGrid::new(8, 0.25, 0.2))
+    }
+
+    fn camera() -> Camera {
+        Camera::at(&GeoSemMap::new(8, 0.25), 70.0)
+    }
+
+    fn ahead(class: &str, distance: Option<f64>) -> AreaDetection {
+        AreaDetection {
+            class: class.into(),
+            confidence: 1.0,
+            area: "middle".into(),
+            x: Some(0.5),
+            novelty: None,
+            distance,
+            track: None,
+            at_top: false,
+        }
+    }
+
+    /// Table (furniture) and Door (a passage) stand on the floor; Cup is
+    /// related to the target by 0.8, Table by 0.6.
+    fn worth(low_zone: bool) -> Worth<'static> {
+        Worth {
+            targets: vec!["Mug"],
+            passages: vec!["Door"],
+            obstacles: vec!["Table"],
+            low_zone,
+            rp: [("Cup", 0.8), ("Table", 0.6)].into_iter().collect(),
+        }
+    }
+
+    fn marks(p: &Planner) -> Vec<((i32, i32), f64)> {
+        let mut m: Vec<_> = p.worth.marks.iter().map(|(&c, &w)| (c, w)).collect();
+        m.sort_by_key(|e| e.0);
+        m
+    }
+
+    #[test]
+    fn furniture_is_marked_on_the_floor_boundary_of_its_column() {
+        let mut p = planner();
+        let floor = vec![2.0f32; 16];
+        // Its box size says 5 m; the floor ends at 2 m in its column.
+        let dets = [ahead("Table", Some(5.0))];
+        p.remember_worth(&dets, &floor, &camera(), || worth(false));
+        assert_eq!(marks(&p), vec![((4, 0), 0.6)]);
+    }
+
+    #[test]
+    fn a_thing_above_the_floor_boundary_is_marked_at_most_a_metre_behind_it() {
+        let mut p = planner();
+        let floor = vec![2.0f32; 16];
+        p.remember_worth(&[ahead("Cup", Some(5.0))], &floor, &camera(), || {
+            worth(false)
+        });
+        p.remember_worth(&[ahead("Cup", Some(1.0))], &floor, &camera(), || {
+            worth(false)
+        });
+        // 3 m (2 m + 1 m behind) and 2 m (not nearer than the floor's end).
+        assert_eq!(marks(&p), vec![((4, 0), 0.8), ((6, 0), 0.8)]);
+    }
+
+    #[test]
+    fn nothing_is_marked_when_the_floor_is_not_seen() {
+        let mut p = planner();
+        let asked = std::cell::Cell::new(false);
+        p.remember_worth(&[ahead("Cup", Some(1.0))], &[], &camera(), || {
+            asked.set(true);
+            worth(false)
+        });
+        assert!(p.worth.marks.is_empty());
+        assert!(!asked.get(), "the worth is not asked for");
+    }
+
+    #[test]
+    fn nothing_is_marked_beyond_the_range_or_with_no_worth() {
+        let mut p = planner();
+        let far = vec![f32::INFINITY; 16];
+        p.remember_worth(&[ahead("Cup", Some(7.0))], &far, &camera(), || worth(false));
+        p.remember_worth(&[ahead("Chair", Some(1.0))], &far, &camera(), || {
+            worth(false)
+        });
+        assert!(p.worth.marks.is_empty());
+    }
+
+    #[test]
+    fn in_a_zone_of_low_relation_the_passages_out_are_worth_going_to() {
+        let mut p = planner();
+        let floor = vec![1.0f32; 16];
+        let dets = [ahead("Cup", Some(1.0)), ahead("Door", None)];
+        p.remember_worth(&dets, &floor, &camera(), || worth(true));
+        assert_eq!(marks(&p), vec![((2, 0), 1.0)]);
+        assert_eq!(worth(true).of("Mug"), 1.0, "the target always is");
+    }
+
+    #[test]
+    fn unseen_floor_near_a_mark_shares_its_worth_the_more_the_nearer() {
+        let mut m = WorthMarks::default();
+        m.mark((2.0, 0.0), 0.8);
+        m.mark((2.1, 0.1), 0.5);
+        assert_eq!(m.best(), 0.8, "a cell keeps its best");
+        assert!((m.near((2.0, 0.0)) - 0.8).abs() < 1e-12);
+        assert!((m.near((3.5, 0.0)) - 0.4).abs() < 1e-12);
+        assert_eq!(m.near((5.5, 0.0)), 0.0);
+    }
+
+    #[test]
+    fn many_marks_are_read_around_the_point_alone_with_the_same_worth() {
+        let mut m = WorthMarks::default();
+        for i in 0..40 {
+            for j in 0..40 {
+                m.mark((i as f64 * 0.5, j as f64 * 0.5), 0.1);
+            }
+        }
+        m.mark((3.0, 3.0), 0.9);
+        assert!(m.marks.len() > 13 * 13);
+        assert!((m.near((3.0, 4.5)) - 0.9 * 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn no_floor_seen_means_no_ways() {
+        let mut p = planner();
+        let pose = GeoSemMap::new(8, 0.25).pose();
+        assert!(!p.update_explore(pose, &BTreeMap::new(), 0.5, 0.5));
+        assert_eq!(p.explore_fact(), None);
+        assert!(!p.plan_approach(pose, None, (0.0, 1.0), &HashSet::new(), 0.5, 0.5));
+        assert_eq!(p.approach_fact(), None);
+    }
+
+    #[test]
+    fn the_way_to_unseen_floor_is_followed_step_by_step() {
+        let mut p = planner();
+        let map = GeoSemMap::new(8, 0.25);
+        let pose = map.pose();
+        // Open floor 1 m ahead across the view.
+        p.arrive(pose, &[1.0; 32], 70.0, 0.3);
+        assert!(p.update_explore(pose, &BTreeMap::new(), 0.5, 0.5));
+        let first = p.explore.clone().expect("a way to unseen floor");
+        let step = *first.plan.steps.front().unwrap();
+        assert_eq!(
+            p.explore_fact(),
+            Some((step.name().to_string(), first.plan.cost))
+        );
+        p.follow(step, &map);
+        let next = p.explore.as_ref().unwrap();
+        assert_eq!(next.plan.steps.len(), first.plan.steps.len() - 1);
+        assert_eq!(next.from, next_state(&map, first.from, step));
+        // Another action than the next step leaves the way as it is.
+        let other = if step == Action::Forward {
+            Action::Backward
+        } else {
+            Action::Forward
+        };
+        let before = p.explore.clone();
+        p.follow(other, &map);
+        assert_eq!(p.explore, before);
+    }
+
+    #[test]
+    fn the_next_state_turns_on_the_spot_and_steps_along_the_heading() {
+        let map = GeoSemMap::new(8, 0.25);
+        assert_eq!(next_state(&map, (0, 0, 7), Action::RotateLeft), (0, 0, 0));
+        assert_eq!(next_state(&map, (0, 0, 0), Action::RotateRight), (0, 0, 7));
+        assert_eq!(next_state(&map, (2, 3, 1), Action::Forward), (3, 4, 1));
+        assert_eq!(next_state(&map, (2, 3, 1), Action::Backward), (2, 3, 1));
+    }
+
+    #[test]
+    fn backtrack_candidates_are_the_reachable_ones_of_the_best_score() {
+        let p = planner();
+        let mut map = GeoSemMap::new(8, 0.25);
+        map.apply(Action::Forward, Outcome::Moved);
+        map.apply(Action::Forward, Outcome::Moved);
+        // (9, 9) was never travelled to: not reachable.
+        let frontier = [((0, 0), 4, 0.5), ((9, 9), 0, 0.9), ((1, 0), 2, 0.5)];
+        assert_eq!(
+            p.best_backtrack_candidates(&map, &frontier),
+            vec![(0, 0, 4, 0.5, 2), (1, 0, 2, 0.5, 1)]
+        );
+        let best = [((0, 0), 4, 0.5), ((1, 0), 2, 0.7)];
+        assert_eq!(
+            p.best_backtrack_candidates(&map, &best),
+            vec![(1, 0, 2, 0.7, 1)]
+        );
+        assert!(p
+            .best_backtrack_candidates(&map, &[((9, 9), 0, 0.9)])
+            .is_empty());
+    }
+}

@@ -105,3 +105,89 @@ impl SceneLearning {
     }
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bridge() -> SceneLearning {
+        SceneLearning::new(["Cup", "Table"].into_iter().map(String::from).collect())
+    }
+
+    fn objects(list: &[(&str, f32)]) -> Vec<(String, f32)> {
+        list.iter().map(|(c, p)| (c.to_string(), *p)).collect()
+    }
+
+    fn scenes(k: &Knowledge) -> f64 {
+        k.explain("Cup", "Table").unwrap().scenes
+    }
+
+    #[test]
+    fn a_scene_is_what_one_location_saw_at_its_best_confidence() {
+        let knowledge = Knowledge::embedded().unwrap();
+        let mut b = bridge();
+        b.observe(
+            (0, 0),
+            &objects(&[("Cup", 0.5), ("Table", 0.9)]),
+            None,
+            &knowledge,
+        );
+        b.observe(
+            (0, 0),
+            &objects(&[("Cup", 0.7), ("Xyzzy", 0.9)]),
+            Some("Kitchen"),
+            &knowledge,
+        );
+        b.observe((0, 0), &objects(&[("Cup", 0.6)]), None, &knowledge);
+        let sc = b.scene.clone().unwrap();
+        assert_eq!(sc.at, (0, 0));
+        let seen: Vec<(&str, f32)> = sc.objects.iter().map(|(c, p)| (c.as_str(), *p)).collect();
+        assert_eq!(seen, vec![("Cup", 0.7), ("Table", 0.9)]);
+        assert_eq!(
+            sc.zone.as_deref(),
+            Some("Kitchen"),
+            "a zone once believed stays"
+        );
+        assert!(
+            b.learner.is_none(),
+            "nothing sent before the robot moves on"
+        );
+    }
+
+    #[test]
+    fn one_scene_per_location_reaches_the_store() {
+        let knowledge = Knowledge::embedded().unwrap();
+        let before = scenes(&knowledge);
+        let mut b = bridge();
+        for at in [(0, 0), (0, 0), (0, 0), (1, 0), (1, 0)] {
+            b.observe(
+                at,
+                &objects(&[("Cup", 0.8), ("Table", 0.8)]),
+                None,
+                &knowledge,
+            );
+        }
+        b.flush(&knowledge).unwrap();
+        assert_eq!(scenes(&knowledge), before + 2.0);
+    }
+
+    #[test]
+    fn a_location_without_known_objects_sends_no_scene() {
+        let knowledge = Knowledge::embedded().unwrap();
+        let before = scenes(&knowledge);
+        let mut b = bridge();
+        b.observe((0, 0), &objects(&[("Xyzzy", 0.8)]), None, &knowledge);
+        b.observe((1, 0), &[], None, &knowledge);
+        b.flush(&knowledge).unwrap();
+        assert!(b.learner.is_none(), "no worker for nothing");
+        assert_eq!(scenes(&knowledge), before);
+    }
+
+    #[test]
+    fn an_error_kept_for_later_is_reported_by_the_next_flush_once() {
+        let knowledge = Knowledge::embedded().unwrap();
+        let mut b = bridge();
+        b.keep_error(EngineError::NoCandidate);
+        assert!(matches!(b.flush(&knowledge), Err(EngineError::NoCandidate)));
+        assert!(b.flush(&knowledge).is_ok());
+    }
+}

@@ -329,3 +329,249 @@ impl TargetTracker {
     }
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::policy::intern;
+
+    const HFOV: f64 = 70.0;
+    const IMAGE: (u32, u32) = (300, 200);
+
+    fn sizes() -> HashMap<String, [f64; 2]> {
+        [("Cup".to_string(), [0.1, 0.1])].into_iter().collect()
+    }
+
+    /// A Cup straight ahead, `distance` metres away by its box size.
+    fn cup_ahead(distance: Option<f64>) -> AreaDetection {
+        AreaDetection {
+            class: "Cup".into(),
+            confidence: 0.9,
+            area: "middle".into(),
+            x: Some(0.5),
+            novelty: None,
+            distance,
+            track: None,
+            at_top: false,
+        }
+    }
+
+    /// A square box in the middle of the image, cut by no edge.
+    fn middle_box() -> BBox {
+        BBox::new(140.0, 90.0, 160.0, 110.0)
+    }
+
+    fn glimpse_of_first() -> Vec<(i64, Sym, F)> {
+        vec![(0, intern("middle"), F(0.9))]
+    }
+
+    fn state(map: &GeoSemMap) -> State {
+        let p = map.pose();
+        (p.x, p.y, p.heading)
+    }
+
+    #[test]
+    fn two_sightings_from_two_poses_fuse_into_one_track_and_a_belief() {
+        let mut tracker = TargetTracker::default();
+        let mut map = GeoSemMap::new(8, 0.25);
+        let mut tracks = Vec::new();
+        for distance in [2.0, 1.75] {
+            let camera = Camera::at(&map, HFOV);
+            let mut dets = vec![cup_ahead(Some(distance))];
+            let seen = tracker.fuse(
+                &mut dets,
+                &[middle_box()],
+                IMAGE,
+                &camera,
+                &["Cup"],
+                &sizes(),
+            );
+            assert_eq!(seen.len(), 1);
+            assert_eq!(dets[0].track, Some(seen[0] as i64));
+            assert!((dets[0].distance.unwrap() - distance).abs() < 0.05);
+            tracks.extend(seen);
+            tracker.glimpsed(&glimpse_of_first(), &dets, &camera, state(&map), 1);
+            map.apply(Action::Forward, Outcome::Moved);
+        }
+        assert_eq!(tracks[0], tracks[1], "one object, one track");
+        let at = tracker.estimate().expect("a belief");
+        assert!((at.0 - 2.0).abs() < 0.05 && at.1.abs() < 0.05, "{at:?}");
+        assert_eq!(tracker.belief.and_then(|b| b.track), Some(tracks[0]));
+    }
+
+    #[test]
+    fn detections_of_other_classes_are_not_tracked() {
+        let mut tracker = TargetTracker::default();
+        let camera = Camera::at(&GeoSemMap::new(8, 0.25), HFOV);
+        let mut dets = vec![AreaDetection {
+            class: "Table".into(),
+            ..cup_ahead(Some(2.0))
+        }];
+        let seen = tracker.fuse(
+            &mut dets,
+            &[middle_box()],
+            IMAGE,
+            &camera,
+            &["Cup"],
+            &sizes(),
+        );
+        assert!(seen.is_empty());
+        assert_eq!(dets[0].track, None);
+        assert_eq!(dets[0].distance, Some(2.0), "its own distance is kept");
+    }
+
+    #[test]
+    fn a_box_cut_at_a_side_joins_no_track_and_loses_its_distance() {
+        let mut tracker = TargetTracker::default();
+        let camera = Camera::at(&GeoSemMap::new(8, 0.25), HFOV);
+        let mut dets = vec![cup_ahead(Some(2.0))];
+        let cut = BBox::new(0.0, 90.0, 20.0, 110.0);
+        let seen = tracker.fuse(&mut dets, &[cut], IMAGE, &camera, &["Cup"], &sizes());
+        assert!(seen.is_empty());
+        assert_eq!(dets[0].distance, None);
+    }
+
+    #[test]
+    fn a_glimpse_without_a_distance_gives_no_belief_but_is_remembered() {
+        let mut tracker = TargetTracker::default();
+        let mut map = GeoSemMap::new(8, 0.25);
+        let camera = Camera::at(&map, HFOV);
+        let dets = vec![cup_ahead(None)];
+        tracker.glimpsed(&glimpse_of_first(), &dets, &camera, state(&map), 3);
+        assert_eq!(tracker.estimate(), None);
+        // Turned away from where it was glimpsed: the memory turns back.
+        map.apply(Action::RotateLeft, Outcome::Moved);
+        assert_eq!(
+            tracker.target_memory(&map, 5, 8).as_deref(),
+            Some("rotate_right")
+        );
+        assert_eq!(tracker.target_memory(&map, 12, 8), None, "too long ago");
+    }
+
+    #[test]
+    fn a_glimpse_without_a_track_is_believed_where_this_view_puts_it() {
+        let mut tracker = TargetTracker::default();
+        let map = GeoSemMap::new(8, 0.25);
+        let camera = Camera::at(&map, HFOV);
+        tracker.glimpsed(
+            &glimpse_of_first(),
+            &[cup_ahead(Some(1.5))],
+            &camera,
+            state(&map),
+            1,
+        );
+        let at = tracker.estimate().unwrap();
+        assert!((at.0 - 1.5).abs() < 1e-9 && at.1.abs() < 1e-9, "{at:?}");
+        assert!(
+            tracker.target_memory(&map, 1, 8).is_none(),
+            "facing it already"
+        );
+    }
+
+    #[test]
+    fn a_step_forward_that_loses_the_target_over_the_top_hides_its_track() {
+        let mut tracker = TargetTracker::default();
+        let here = (0, 0, 0);
+        let dets = vec![AreaDetection {
+            track: Some(7),
+            at_top: true,
+            ..cup_ahead(Some(0.9))
+        }];
+        tracker.acted(Action::Forward, None, &glimpse_of_first(), &dets, here);
+        let lost = tracker.lost_above(here, Some(Action::Forward), Outcome::Moved);
+        assert_eq!(
+            lost,
+            Some(LostAbove {
+                from: here,
+                distance: 0.9
+            })
+        );
+        assert_eq!(tracker.hidden_nearer(), vec![(7, 0.9)]);
+        // Backed up there once: the same loss does not ask for it again.
+        tracker.acted(Action::Backward, lost, &glimpse_of_first(), &dets, here);
+        tracker.acted(Action::Forward, None, &glimpse_of_first(), &dets, here);
+        assert_eq!(
+            tracker.lost_above(here, Some(Action::Forward), Outcome::Moved),
+            None
+        );
+    }
+
+    #[test]
+    fn a_blocked_step_or_a_box_below_the_top_loses_nothing() {
+        let mut tracker = TargetTracker::default();
+        let here = (0, 0, 0);
+        let top = vec![AreaDetection {
+            at_top: true,
+            ..cup_ahead(Some(0.9))
+        }];
+        tracker.acted(Action::Forward, None, &glimpse_of_first(), &top, here);
+        assert_eq!(
+            tracker.lost_above(here, Some(Action::Forward), Outcome::Blocked),
+            None
+        );
+        let below = vec![cup_ahead(Some(0.9))];
+        tracker.acted(Action::Forward, None, &glimpse_of_first(), &below, here);
+        assert_eq!(
+            tracker.lost_above(here, Some(Action::Forward), Outcome::Moved),
+            None
+        );
+        assert!(tracker.hidden_nearer().is_empty());
+    }
+
+    #[test]
+    fn a_target_hidden_nearer_is_viewed_from_no_nearer_than_it_was_lost() {
+        let params: BTreeMap<String, f64> = [("found_estimate", 1.2), ("found_blocked", 1.4)]
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .collect();
+        let mut tracker = TargetTracker::default();
+        let (lo, hi) = tracker.view_range(&params);
+        assert_eq!(lo, 0.0);
+        assert!((hi - 1.14).abs() < 1e-9);
+        tracker.belief = Some(TargetBelief {
+            at: (1.0, 0.0),
+            track: Some(3),
+        });
+        tracker.hidden.insert(3, 0.8);
+        let (lo, hi) = tracker.view_range(&params);
+        assert!(
+            (lo - 0.75).abs() < 1e-9 && (hi - 1.33).abs() < 1e-9,
+            "{lo} {hi}"
+        );
+    }
+
+    #[test]
+    fn a_belief_without_a_fix_is_given_up_after_four_views_that_miss_it() {
+        let mut tracker = TargetTracker::default();
+        let grid = FloorGrid::new(8, 0.25, 0.2);
+        tracker.belief = Some(TargetBelief {
+            at: (1.0, 0.0),
+            track: None,
+        });
+        let range = (0.0, 1.14);
+        let mut map = GeoSemMap::new(8, 0.25);
+        for k in 0..4 {
+            assert!(tracker.estimate().is_some(), "given up after {k} views");
+            let camera = Camera::at(&map, HFOV);
+            // The same view twice counts once.
+            tracker.count_missed_view(&grid, map.pose(), range, &camera);
+            tracker.count_missed_view(&grid, map.pose(), range, &camera);
+            assert_eq!(tracker.view_misses().len(), k + 1);
+            map.apply(Action::Forward, Outcome::Moved);
+        }
+        assert_eq!(tracker.estimate(), None);
+    }
+
+    #[test]
+    fn a_view_facing_away_from_the_belief_is_no_miss() {
+        let mut tracker = TargetTracker::default();
+        let grid = FloorGrid::new(8, 0.25, 0.2);
+        tracker.belief = Some(TargetBelief {
+            at: (-1.0, 0.0),
+            track: None,
+        });
+        let map = GeoSemMap::new(8, 0.25);
+        let camera = Camera::at(&map, HFOV);
+        tracker.count_missed_view(&grid, map.pose(), (0.0, 1.14), &camera);
+        assert!(tracker.view_misses().is_empty());
+    }
+}
