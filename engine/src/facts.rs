@@ -224,6 +224,23 @@ pub fn evaluate_prepared(
     params: &BTreeMap<String, f64>,
 ) -> Result<Evaluation, FactError> {
     let mut p = PolicyProgram::default();
+    load_frame(&mut p, snap);
+    load_state(&mut p, snap, params);
+    for relation in &knowledge.relations {
+        // Every relation here was pushed into `knowledge.program` by name.
+        p.copy_rows(&knowledge.program, relation);
+    }
+    p.run();
+    let candidates = ranked(&p);
+    Ok(Evaluation {
+        program: p,
+        candidates,
+    })
+}
+
+/// The frame's facts: the target, the detections, the areas and their
+/// free space.
+fn load_frame(p: &mut PolicyProgram, snap: &Snapshot) {
     let s = |x: &str| intern(x);
     p.target.push((s(&snap.target),));
     let n_areas = snap.areas.len().max(1) as f64;
@@ -255,6 +272,12 @@ pub fn evaluate_prepared(
     for (a, d) in &snap.free {
         p.free.push((s(a), F(*d)));
     }
+}
+
+/// The facts of the robot's state: the last action, the parameters, the
+/// map, the plans and the stream window.
+fn load_state(p: &mut PolicyProgram, snap: &Snapshot, params: &BTreeMap<String, f64>) {
+    let s = |x: &str| intern(x);
     if let Some((a, o)) = &snap.last {
         p.last.push((s(a), s(o)));
     }
@@ -303,11 +326,10 @@ pub fn evaluate_prepared(
     if let Some((a, cost)) = &snap.explore {
         p.explore_step.push((s(a), F(*cost)));
     }
-    for relation in &knowledge.relations {
-        // Every relation here was pushed into `knowledge.program` by name.
-        p.copy_rows(&knowledge.program, relation);
-    }
-    p.run();
+}
+
+/// The candidates the rules proposed, best first.
+fn ranked(p: &PolicyProgram) -> Vec<Candidate> {
     let mut candidates: Vec<Candidate> = p
         .candidate
         .iter()
@@ -328,10 +350,7 @@ pub fn evaluate_prepared(
             .then(a.rule.cmp(&b.rule))
             .then(a.action.cmp(&b.action))
     });
-    Ok(Evaluation {
-        program: p,
-        candidates,
-    })
+    candidates
 }
 
 /// Parse a rule's action name; pseudo-actions are not actions.

@@ -555,24 +555,16 @@ impl FloorGrid {
         is_goal: impl Fn(State) -> bool + Copy,
         choice: Choice<impl Fn(State) -> f64 + Copy>,
     ) -> (Option<ExplorePlan>, bool) {
-        let n = self.headings;
         let start: State = (pose.x, pose.y, pose.heading);
-        let (x0, y0, x1, y1) = self.node_domain();
-        let (w, h) = (x1 - x0, y1 - y0);
-        let node = |p: (i32, i32)| {
-            let (i, j) = (p.0 - x0, p.1 - y0);
-            (i >= 0 && j >= 0 && i < w && j < h).then(|| (j * w + i) as usize)
-        };
-        let index = |st: State| node((st.0, st.1)).map(|k| k * n as usize + st.2 as usize);
+        let domain = Domain::new(self.node_domain(), self.headings);
         let mut tables = self.scratch.borrow_mut();
-        let t = tables.begin((w * h) as usize, n as usize);
-        let Some(start_index) = index(start) else {
+        let t = tables.begin(domain.nodes(), self.headings as usize);
+        let Some(start_index) = domain.index(start) else {
             return (None, false);
         };
         t.set_best(start_index, 0, None);
         let mut heap = BinaryHeap::new();
         heap.push(Reverse((0u64, start)));
-        let ms = |s: f64| (s * 1000.0).round() as u64;
         let horizon = choice.horizon_s.max(0.0);
         // The best goal so far: (cost less worth in seconds, state, cost).
         let mut chosen: Option<(f64, State, u64)> = None;
@@ -584,7 +576,7 @@ impl FloorGrid {
                 complete = false;
                 break;
             }
-            let k = index(st).expect("queued states are in the domain");
+            let k = domain.index(st).expect("queued states are in the domain");
             if t.best(k).is_some_and(|b| b < cost) {
                 continue;
             }
@@ -605,31 +597,14 @@ impl FloorGrid {
                 }
                 continue;
             }
-            let (dx, dy) = self.delta(st.2);
-            let next = (st.0 + dx, st.1 + dy);
-            let diagonal = dx != 0 && dy != 0;
-            let mut edges = [
-                Some(((st.0, st.1, (st.2 + 1) % n), Action::RotateLeft, ms(turn_s))),
-                Some((
-                    (st.0, st.1, (st.2 + n - 1) % n),
-                    Action::RotateRight,
-                    ms(turn_s),
-                )),
-                None,
-            ];
-            if !self.blocked.contains(&((st.0, st.1), next))
-                && node(next).is_some_and(|m| t.traversable(m, || self.traversable(next, radius)))
-            {
-                let c = if diagonal {
-                    move_s * std::f64::consts::SQRT_2
-                } else {
-                    move_s
-                };
-                edges[2] = Some(((next.0, next.1, st.2), Action::Forward, ms(c)));
-            }
-            for (to, a, c) in edges.into_iter().flatten() {
+            let moves = Moves {
+                radius,
+                turn_ms: millis(turn_s),
+                move_s,
+            };
+            for (to, a, c) in self.edges(st, t, domain, moves).into_iter().flatten() {
                 let nc = cost + c;
-                let kt = index(to).expect("moves stay in the domain");
+                let kt = domain.index(to).expect("moves stay in the domain");
                 if t.best(kt).is_none_or(|b| nc < b) {
                     t.set_best(kt, nc, Some((st, a)));
                     heap.push(Reverse((nc, to)));
@@ -639,23 +614,125 @@ impl FloorGrid {
         let Some((_, goal, cost)) = chosen else {
             return (None, complete);
         };
-        let mut actions = Vec::new();
-        let mut cur = goal;
-        while cur != start {
-            let Some((p, a)) = index(cur).and_then(|k| t.prev(k)) else {
-                return (None, false);
-            };
-            actions.push(a);
-            cur = p;
+        match trace_back(t, domain, start, goal) {
+            Some(steps) => {
+                let plan = ExplorePlan {
+                    steps,
+                    goal,
+                    cost: cost as f64 / 1000.0,
+                };
+                (Some(plan), complete)
+            }
+            None => (None, false),
         }
-        actions.reverse();
-        let plan = ExplorePlan {
-            steps: actions.into(),
-            goal,
-            cost: cost as f64 / 1000.0,
-        };
-        (Some(plan), complete)
     }
+
+    /// The moves out of `st` and their costs (milliseconds): the two turns,
+    /// and the step forward when it is not blocked and its node is
+    /// traversable for `moves.radius` (`t` keeps that per node).
+    fn edges(
+        &self,
+        st: State,
+        t: &mut Scratch,
+        domain: Domain,
+        moves: Moves,
+    ) -> [Option<(State, Action, u64)>; 3] {
+        let n = self.headings;
+        let (dx, dy) = self.delta(st.2);
+        let next = (st.0 + dx, st.1 + dy);
+        let diagonal = dx != 0 && dy != 0;
+        let mut edges = [
+            Some((
+                (st.0, st.1, (st.2 + 1) % n),
+                Action::RotateLeft,
+                moves.turn_ms,
+            )),
+            Some((
+                (st.0, st.1, (st.2 + n - 1) % n),
+                Action::RotateRight,
+                moves.turn_ms,
+            )),
+            None,
+        ];
+        if !self.blocked.contains(&((st.0, st.1), next))
+            && domain
+                .node(next)
+                .is_some_and(|m| t.traversable(m, || self.traversable(next, moves.radius)))
+        {
+            let c = if diagonal {
+                moves.move_s * std::f64::consts::SQRT_2
+            } else {
+                moves.move_s
+            };
+            edges[2] = Some(((next.0, next.1, st.2), Action::Forward, millis(c)));
+        }
+        edges
+    }
+}
+
+/// Seconds as whole milliseconds (search costs are integers).
+fn millis(s: f64) -> u64 {
+    (s * 1000.0).round() as u64
+}
+
+/// What a move costs in one search and how far from obstacles it keeps.
+#[derive(Debug, Clone, Copy)]
+struct Moves {
+    radius: f64,
+    turn_ms: u64,
+    /// Seconds per straight step (sqrt 2 of it per diagonal).
+    move_s: f64,
+}
+
+/// The lattice nodes a search can reach (`FloorGrid::node_domain`), and
+/// the index of each node and state in the scratch tables.
+#[derive(Debug, Clone, Copy)]
+struct Domain {
+    x0: i32,
+    y0: i32,
+    w: i32,
+    h: i32,
+    headings: u8,
+}
+
+impl Domain {
+    fn new((x0, y0, x1, y1): (i32, i32, i32, i32), headings: u8) -> Domain {
+        Domain {
+            x0,
+            y0,
+            w: x1 - x0,
+            h: y1 - y0,
+            headings,
+        }
+    }
+
+    fn nodes(&self) -> usize {
+        (self.w * self.h) as usize
+    }
+
+    fn node(&self, p: (i32, i32)) -> Option<usize> {
+        let (i, j) = (p.0 - self.x0, p.1 - self.y0);
+        (i >= 0 && j >= 0 && i < self.w && j < self.h).then(|| (j * self.w + i) as usize)
+    }
+
+    fn index(&self, st: State) -> Option<usize> {
+        self.node((st.0, st.1))
+            .map(|k| k * self.headings as usize + st.2 as usize)
+    }
+}
+
+/// The actions from `start` to `goal` along the steps a search recorded
+/// (none: the record is broken).
+fn trace_back(t: &Scratch, domain: Domain, start: State, goal: State) -> Option<VecDeque<Action>> {
+    let mut actions = Vec::new();
+    let mut cur = goal;
+    while cur != start {
+        let (p, a) = domain.index(cur).and_then(|k| t.prev(k))?;
+        actions.push(a);
+        cur = p;
+    }
+    actions.reverse();
+    Some(actions.into())
 }
 
 /// Which goal a search takes: the least cost less `worth` (seconds, at

@@ -319,6 +319,30 @@ impl Sightings {
                 DISTANCE_SD
             },
         };
+        let i = match self.choose_track(&mut s, distance, cut, loose) {
+            Some(i) => i,
+            None => self.new_track(from, bearing, distance),
+        };
+        let t = &mut self.tracks[i];
+        t.sightings.push(s);
+        if t.sightings.len() > MAX_SIGHTINGS {
+            t.sightings.remove(0);
+        }
+        t.solve();
+        (t.id, (t.at - from).norm())
+    }
+
+    /// The track sighting `s` (its `distance` estimated, the box `cut` at
+    /// the top or bottom, the distance `loose`) joins, and whether its
+    /// distance counts (`s.distance`); none: it starts a track.
+    fn choose_track(
+        &self,
+        s: &mut Sighting,
+        distance: f64,
+        cut: bool,
+        loose: bool,
+    ) -> Option<usize> {
+        let (from, bearing) = (s.from, s.bearing);
         let fits = |t: &Track| t.misfit(from, bearing, distance);
         let best = self
             .tracks
@@ -341,47 +365,39 @@ impl Sightings {
         };
         // A loose distance only stands in while the track has no trusted one:
         // beside trusted views it would pull the fix off (a partly hidden box).
-        let best = match best.or_else(|| loose.then(bearing_only).flatten()) {
+        match best.or_else(|| loose.then(bearing_only).flatten()) {
             Some(i) if loose && self.tracks[i].has_trusted_distance() => {
                 s.distance = None;
                 Some(i)
             }
             b => b.filter(|&i| !loose || fits(&self.tracks[i]).is_some_and(|m| m.1 < 1.0)),
-        };
-        let i = match best {
-            Some(i) => i,
-            None => {
-                if self.tracks.len() >= MAX_TRACKS {
-                    // The track seen least (of those, the oldest) makes room:
-                    // a false detection's track has one sighting, the
-                    // target's many, however early it was started.
-                    let fewest = self
-                        .tracks
-                        .iter()
-                        .enumerate()
-                        .min_by_key(|(i, t)| (t.sightings.len(), *i))
-                        .map(|(i, _)| i);
-                    if let Some(i) = fewest {
-                        self.tracks.remove(i);
-                    }
-                }
-                self.next_id += 1;
-                self.tracks.push(Track {
-                    id: self.next_id,
-                    sightings: Vec::new(),
-                    at: from + Vector2::new(bearing.cos(), bearing.sin()) * distance,
-                    information: Matrix2::zeros(),
-                });
-                self.tracks.len() - 1
-            }
-        };
-        let t = &mut self.tracks[i];
-        t.sightings.push(s);
-        if t.sightings.len() > MAX_SIGHTINGS {
-            t.sightings.remove(0);
         }
-        t.solve();
-        (t.id, (t.at - from).norm())
+    }
+
+    /// Start a track at `distance` along `bearing` from `from`; its index.
+    fn new_track(&mut self, from: Point2<f64>, bearing: f64, distance: f64) -> usize {
+        if self.tracks.len() >= MAX_TRACKS {
+            // The track seen least (of those, the oldest) makes room:
+            // a false detection's track has one sighting, the
+            // target's many, however early it was started.
+            let fewest = self
+                .tracks
+                .iter()
+                .enumerate()
+                .min_by_key(|(i, t)| (t.sightings.len(), *i))
+                .map(|(i, _)| i);
+            if let Some(i) = fewest {
+                self.tracks.remove(i);
+            }
+        }
+        self.next_id += 1;
+        self.tracks.push(Track {
+            id: self.next_id,
+            sightings: Vec::new(),
+            at: from + Vector2::new(bearing.cos(), bearing.sin()) * distance,
+            information: Matrix2::zeros(),
+        });
+        self.tracks.len() - 1
     }
 }
 
