@@ -25,7 +25,7 @@
 mod spans;
 mod vocab;
 
-use crate::facts::{evaluate, KnowledgeRows, Snapshot};
+use crate::facts::{evaluate, Evaluation, KnowledgeRows, Snapshot};
 use crate::queries::QuerySet;
 use crate::EngineConfig;
 use geosem_knowledge::{Knowledge, Value};
@@ -281,17 +281,7 @@ pub fn run_text(
             }
         };
         let start = std::time::Instant::now();
-        // A store of its own for a case with more Turtle, so the override
-        // cannot leak into other cases.
-        let own = match &case.knowledge.turtle {
-            Some(ttl) => {
-                let mut k = ctx.knowledge()?;
-                k.load_turtle(&path.with_extension("yaml#knowledge.turtle"), ttl)
-                    .map_err(|e| case_err(e.to_string()))?;
-                Some(k)
-            }
-            None => None,
-        };
+        let own = own_store(&case, ctx, path, &case_err)?;
         let own_classes = match &own {
             Some(k) => Some(k.object_classes()?),
             None => None,
@@ -308,134 +298,18 @@ pub fn run_text(
                 message: format!("the case at line {first} has this name already"),
             }));
         }
-        let mut rows = match &own {
-            Some(k) => queries
-                .rows_for(k, &case.facts.target)
-                .map_err(|e| case_err(e.to_string()))?,
-            None => match rows_cache.get(&case.facts.target) {
-                Some(r) => r.clone(),
-                None => {
-                    let r = queries
-                        .rows_for(&base, &case.facts.target)
-                        .map_err(|e| case_err(e.to_string()))?;
-                    rows_cache.insert(case.facts.target.clone(), r.clone());
-                    r
-                }
-            },
-        };
-        for (rel, given) in &case.knowledge.rows {
-            rows.insert(
-                rel.clone(),
-                given
-                    .iter()
-                    .map(|r| r.iter().map(Cell::value).collect())
-                    .collect(),
-            );
-        }
+        let rows = case_rows(
+            &case,
+            own.as_ref(),
+            &base,
+            &queries,
+            &mut rows_cache,
+            &case_err,
+        )?;
         let mut params = ctx.config.params.clone();
-        for (k, v) in &case.params {
-            params.insert(k.clone(), *v);
-        }
+        params.extend(case.params.iter().map(|(k, v)| (k.clone(), *v)));
         let eval = evaluate(&case.facts, &rows, &params).map_err(|e| case_err(e.to_string()))?;
-        let mut mismatches = Vec::new();
-        let winner = eval.winner();
-        if let Some(a) = &case.expect.action {
-            let got = winner
-                .map(|w| w.action.clone())
-                .unwrap_or_else(|| "(none)".into());
-            if *a != got {
-                mismatches.push(Mismatch {
-                    what: "action".into(),
-                    expected: vec![a.clone()],
-                    actual: vec![format!(
-                        "{got}  (rule {})",
-                        winner.map(|w| w.rule.as_str()).unwrap_or("-")
-                    )],
-                });
-            }
-        }
-        if let Some(r) = &case.expect.rule {
-            let got = winner
-                .map(|w| w.rule.clone())
-                .unwrap_or_else(|| "(none)".into());
-            if *r != got {
-                mismatches.push(Mismatch {
-                    what: "rule".into(),
-                    expected: vec![r.clone()],
-                    actual: vec![format!(
-                        "{got}: {}",
-                        winner.map(|w| w.because.as_str()).unwrap_or("")
-                    )],
-                });
-            }
-        }
-        let relation_rows = |name: &str| -> Result<Vec<Vec<String>>, FixtureError> {
-            eval.program
-                .rows(name)
-                .ok_or_else(|| case_err(format!("expect: no relation `{name}` in rules/policy.dl")))
-        };
-        for (name, want) in &case.expect.relations {
-            let mut got = relation_rows(name)?;
-            got.sort();
-            let mut want_txt: Vec<Vec<String>> = want
-                .iter()
-                .map(|r| r.iter().map(Cell::text).collect())
-                .collect();
-            want_txt.sort();
-            let same = got.len() == want_txt.len()
-                && want_txt
-                    .iter()
-                    .all(|w| got.iter().any(|g| row_matches(w, g)));
-            if !same {
-                mismatches.push(Mismatch {
-                    what: format!("relation {name}"),
-                    expected: want_txt.iter().map(|r| fmt_row(r)).collect(),
-                    actual: got.iter().map(|r| fmt_row(r)).collect(),
-                });
-            }
-        }
-        for (name, want) in &case.expect.contains {
-            let got = relation_rows(name)?;
-            let missing: Vec<Vec<String>> = want
-                .iter()
-                .map(|r| r.iter().map(Cell::text).collect::<Vec<_>>())
-                .filter(|w| !got.iter().any(|g| row_matches(w, g)))
-                .collect();
-            if !missing.is_empty() {
-                let mut actual: Vec<String> = got.iter().map(|r| fmt_row(r)).collect();
-                actual.sort();
-                mismatches.push(Mismatch {
-                    what: format!("relation {name} contains"),
-                    expected: missing.iter().map(|r| fmt_row(r)).collect(),
-                    actual,
-                });
-            }
-        }
-        for (name, banned) in &case.expect.absent {
-            let got = relation_rows(name)?;
-            let present: Vec<String> = got
-                .iter()
-                .filter(|g| {
-                    banned
-                        .iter()
-                        .any(|b| row_matches(&b.iter().map(Cell::text).collect::<Vec<_>>(), g))
-                })
-                .map(|r| fmt_row(r))
-                .collect();
-            if !present.is_empty() {
-                mismatches.push(Mismatch {
-                    what: format!("relation {name} must not contain"),
-                    expected: banned
-                        .iter()
-                        .map(|r| fmt_row(&r.iter().map(Cell::text).collect::<Vec<_>>()))
-                        .collect(),
-                    actual: present,
-                });
-            }
-        }
-        let mut fired: Vec<String> = eval.candidates.iter().map(|c| c.rule.clone()).collect();
-        fired.sort();
-        fired.dedup();
+        let mismatches = mismatches(&case.expect, &eval, &case_err)?;
         results.push(CaseResult {
             file: path.to_path_buf(),
             line,
@@ -443,10 +317,184 @@ pub fn run_text(
             mismatches,
             micros: start.elapsed().as_micros(),
             winner: eval.winner().map(|w| w.rule.clone()),
-            fired,
+            fired: fired(&eval),
         });
     }
     Ok(results)
+}
+
+/// A store of its own for a case with more Turtle, so the override cannot
+/// leak into other cases (none: the case uses the shared store).
+fn own_store(
+    case: &Case,
+    ctx: &FixtureContext,
+    path: &Path,
+    case_err: &dyn Fn(String) -> FixtureError,
+) -> Result<Option<Knowledge>, FixtureError> {
+    let Some(ttl) = &case.knowledge.turtle else {
+        return Ok(None);
+    };
+    let mut k = ctx.knowledge()?;
+    k.load_turtle(&path.with_extension("yaml#knowledge.turtle"), ttl)
+        .map_err(|e| case_err(e.to_string()))?;
+    Ok(Some(k))
+}
+
+/// The rules that proposed a candidate, each once, by name.
+fn fired(eval: &Evaluation) -> Vec<String> {
+    let mut fired: Vec<String> = eval.candidates.iter().map(|c| c.rule.clone()).collect();
+    fired.sort();
+    fired.dedup();
+    fired
+}
+
+/// The knowledge rows of `case`: its own store's (`own`) or the shared
+/// store's (`base`, queried once per target through `cache`), with the
+/// case's rows put over them.
+fn case_rows(
+    case: &Case,
+    own: Option<&Knowledge>,
+    base: &Knowledge,
+    queries: &QuerySet,
+    cache: &mut BTreeMap<String, KnowledgeRows>,
+    case_err: &dyn Fn(String) -> FixtureError,
+) -> Result<KnowledgeRows, FixtureError> {
+    let mut rows = match own {
+        Some(k) => queries
+            .rows_for(k, &case.facts.target)
+            .map_err(|e| case_err(e.to_string()))?,
+        None => match cache.get(&case.facts.target) {
+            Some(r) => r.clone(),
+            None => {
+                let r = queries
+                    .rows_for(base, &case.facts.target)
+                    .map_err(|e| case_err(e.to_string()))?;
+                cache.insert(case.facts.target.clone(), r.clone());
+                r
+            }
+        },
+    };
+    for (rel, given) in &case.knowledge.rows {
+        rows.insert(
+            rel.clone(),
+            given
+                .iter()
+                .map(|r| r.iter().map(Cell::value).collect())
+                .collect(),
+        );
+    }
+    Ok(rows)
+}
+
+/// What `eval` got wrong of `expect`.
+fn mismatches(
+    expect: &Expect,
+    eval: &Evaluation,
+    case_err: &dyn Fn(String) -> FixtureError,
+) -> Result<Vec<Mismatch>, FixtureError> {
+    let mut mismatches = winner_mismatches(expect, eval);
+    let relation_rows = |name: &str| -> Result<Vec<Vec<String>>, FixtureError> {
+        eval.program
+            .rows(name)
+            .ok_or_else(|| case_err(format!("expect: no relation `{name}` in rules/policy.dl")))
+    };
+    for (name, want) in &expect.relations {
+        let mut got = relation_rows(name)?;
+        got.sort();
+        let mut want_txt: Vec<Vec<String>> = want
+            .iter()
+            .map(|r| r.iter().map(Cell::text).collect())
+            .collect();
+        want_txt.sort();
+        let same = got.len() == want_txt.len()
+            && want_txt
+                .iter()
+                .all(|w| got.iter().any(|g| row_matches(w, g)));
+        if !same {
+            mismatches.push(Mismatch {
+                what: format!("relation {name}"),
+                expected: want_txt.iter().map(|r| fmt_row(r)).collect(),
+                actual: got.iter().map(|r| fmt_row(r)).collect(),
+            });
+        }
+    }
+    for (name, want) in &expect.contains {
+        let got = relation_rows(name)?;
+        let missing: Vec<Vec<String>> = want
+            .iter()
+            .map(|r| r.iter().map(Cell::text).collect::<Vec<_>>())
+            .filter(|w| !got.iter().any(|g| row_matches(w, g)))
+            .collect();
+        if !missing.is_empty() {
+            let mut actual: Vec<String> = got.iter().map(|r| fmt_row(r)).collect();
+            actual.sort();
+            mismatches.push(Mismatch {
+                what: format!("relation {name} contains"),
+                expected: missing.iter().map(|r| fmt_row(r)).collect(),
+                actual,
+            });
+        }
+    }
+    for (name, banned) in &expect.absent {
+        let got = relation_rows(name)?;
+        let present: Vec<String> = got
+            .iter()
+            .filter(|g| {
+                banned
+                    .iter()
+                    .any(|b| row_matches(&b.iter().map(Cell::text).collect::<Vec<_>>(), g))
+            })
+            .map(|r| fmt_row(r))
+            .collect();
+        if !present.is_empty() {
+            mismatches.push(Mismatch {
+                what: format!("relation {name} must not contain"),
+                expected: banned
+                    .iter()
+                    .map(|r| fmt_row(&r.iter().map(Cell::text).collect::<Vec<_>>()))
+                    .collect(),
+                actual: present,
+            });
+        }
+    }
+    Ok(mismatches)
+}
+
+/// The winner's action and rule against `expect`'s.
+fn winner_mismatches(expect: &Expect, eval: &Evaluation) -> Vec<Mismatch> {
+    let mut mismatches = Vec::new();
+    let winner = eval.winner();
+    if let Some(a) = &expect.action {
+        let got = winner
+            .map(|w| w.action.clone())
+            .unwrap_or_else(|| "(none)".into());
+        if *a != got {
+            mismatches.push(Mismatch {
+                what: "action".into(),
+                expected: vec![a.clone()],
+                actual: vec![format!(
+                    "{got}  (rule {})",
+                    winner.map(|w| w.rule.as_str()).unwrap_or("-")
+                )],
+            });
+        }
+    }
+    if let Some(r) = &expect.rule {
+        let got = winner
+            .map(|w| w.rule.clone())
+            .unwrap_or_else(|| "(none)".into());
+        if *r != got {
+            mismatches.push(Mismatch {
+                what: "rule".into(),
+                expected: vec![r.clone()],
+                actual: vec![format!(
+                    "{got}: {}",
+                    winner.map(|w| w.because.as_str()).unwrap_or("")
+                )],
+            });
+        }
+    }
+    mismatches
 }
 
 /// A YAML error as `file:line:column: message`: the parser's message
