@@ -14,6 +14,7 @@ use crate::facts::{Evaluation, FactError, KnowledgeRows};
 use crate::frame::{FactBuilder, FrameFacts, Sources};
 use crate::grid::FloorGrid;
 use crate::map::GeoSemMap;
+use crate::params::EngineParams;
 use crate::planner::{Planner, Worth};
 use crate::queries::QuerySet;
 use crate::scene::SceneLayout;
@@ -44,6 +45,8 @@ pub enum EngineError {
 /// The reasoning core of one episode.
 pub struct Engine {
     config: EngineConfig,
+    /// The parameters the engine reads itself, from `config`.
+    params: EngineParams,
     knowledge: Knowledge,
     queries: QuerySet,
     target: String,
@@ -86,6 +89,8 @@ impl Engine {
         config
             .params
             .insert("turn_threshold".into(), half_turn.min(0.45));
+        let params = EngineParams::from_values("engine config", &config.params)
+            .map_err(crate::config::ConfigError::from)?;
         let rows = queries.rows_for(&knowledge, target)?;
         let structure = knowledge.structure_classes()?;
         let known_classes = knowledge
@@ -104,6 +109,7 @@ impl Engine {
             learning: SceneLearning::new(known_classes),
             course: Course::default(),
             measured: None,
+            params,
             config,
             knowledge,
             queries,
@@ -321,11 +327,11 @@ impl Engine {
         let (turn_s, move_s) = (self.config.turn_s, self.config.move_s);
         if !self
             .planner
-            .update_explore(pose, &self.config.params, turn_s, move_s)
+            .update_explore(pose, self.params.frontier_worth_s, turn_s, move_s)
         {
             return;
         }
-        let range = self.tracker.view_range(&self.config.params);
+        let range = self.tracker.view_range(&self.params);
         let camera = Camera::at(&self.map, self.config.hfov_deg);
         let grid = self.planner.grid();
         self.tracker.count_missed_view(grid, pose, range, &camera);
@@ -347,6 +353,7 @@ impl Engine {
         let sources = Sources {
             target: &self.target,
             config: &self.config,
+            params: &self.params,
             map: &self.map,
             window: &self.window,
             course: &self.course,

@@ -12,6 +12,7 @@ use crate::facts::{
     PreparedKnowledge, Snapshot,
 };
 use crate::map::GeoSemMap;
+use crate::params::EngineParams;
 use crate::planner::Planner;
 use crate::stream::DetectionWindow;
 use crate::tracker::TargetTracker;
@@ -59,6 +60,7 @@ impl FrameFacts {
 pub(crate) struct Sources<'a> {
     pub target: &'a str,
     pub config: &'a EngineConfig,
+    pub params: &'a EngineParams,
     pub map: &'a GeoSemMap,
     pub window: &'a DetectionWindow,
     pub course: &'a Course,
@@ -187,8 +189,7 @@ pub(crate) fn snapshot(
     let (map, config) = (src.map, src.config);
     let pose = map.pose();
     let here = (pose.x, pose.y);
-    let clearance = config.params.get("clearance").copied().unwrap_or(0.5);
-    let frontier = map.frontier(clearance);
+    let frontier = map.frontier(src.params.clearance);
     let scan = map.scan_state(config.scan_radius_m);
     let best_heading = if scan.0 == scan.1 {
         map.best_heading_here()

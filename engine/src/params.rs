@@ -201,6 +201,43 @@ impl ParamFile {
     }
 }
 
+/// The parameters the engine reads itself (the rules read every parameter
+/// as a `param` fact), taken once from a checked configuration: no part of
+/// the engine looks one up by name or writes a value of its own for it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EngineParams {
+    /// Free floor that makes a visited heading worth coming back to (m).
+    pub clearance: f64,
+    /// Seconds of driving a frontier next to a thing worth 1 is worth.
+    pub frontier_worth_s: f64,
+    /// How near a target counts as found when blocked or hidden (m).
+    pub found_blocked: f64,
+    /// How near a target's estimated distance counts as found (m).
+    pub found_estimate: f64,
+}
+
+impl EngineParams {
+    /// The values of `values` (a configuration's `params`, checked by
+    /// [`crate::EngineConfig::validate`]); a missing one is an error.
+    pub fn from_values(path: &str, values: &BTreeMap<String, f64>) -> Result<Self, ParamsError> {
+        let get = |name: &str| {
+            values
+                .get(name)
+                .copied()
+                .ok_or_else(|| ParamsError::Missing {
+                    path: path.to_string(),
+                    name: name.to_string(),
+                })
+        };
+        Ok(EngineParams {
+            clearance: get("clearance")?,
+            frontier_worth_s: get("frontier_worth_s")?,
+            found_blocked: get("found_blocked")?,
+            found_estimate: get("found_estimate")?,
+        })
+    }
+}
+
 /// The parameters file of the checkout this binary was built in
 /// (rules/params.yaml beside the rules file it was built from), when it is
 /// there: inside the checkout it is read instead of the copy built in.

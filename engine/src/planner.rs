@@ -10,7 +10,7 @@ use crate::map::{Distances, GeoSemMap};
 use crate::policy::F;
 use crate::types::{Action, Pose};
 use std::cell::{Ref, RefCell};
-use std::collections::{BTreeMap, HashMap, HashSet};
+use std::collections::{HashMap, HashSet};
 
 /// Things worth going to are marked on a grid of this cell (metres), up
 /// to this many marks, when seen within this range (metres).
@@ -220,19 +220,12 @@ impl Planner {
     /// Keep the way to unseen floor current: a new one when the robot left
     /// it, reached its goal, the goal is seen now, or the next step looks
     /// blocked. False when no floor was seen yet (no ways at all).
-    pub fn update_explore(
-        &mut self,
-        pose: Pose,
-        params: &BTreeMap<String, f64>,
-        turn_s: f64,
-        move_s: f64,
-    ) -> bool {
+    pub fn update_explore(&mut self, pose: Pose, worth_s: f64, turn_s: f64, move_s: f64) -> bool {
         if self.grid.is_empty() {
             self.explore = None;
             return false;
         }
         let here: State = (pose.x, pose.y, pose.heading);
-        let worth_s = params.get("frontier_worth_s").copied().unwrap_or(0.0);
         // Worth at most the best mark's: the search stops the sooner.
         let horizon = worth_s * self.worth.best();
         let marks = &self.worth;
@@ -543,7 +536,7 @@ mod tests {
     fn no_floor_seen_means_no_ways() {
         let mut p = planner();
         let pose = GeoSemMap::new(8, 0.25).pose();
-        assert!(!p.update_explore(pose, &BTreeMap::new(), 0.5, 0.5));
+        assert!(!p.update_explore(pose, 0.0, 0.5, 0.5));
         assert_eq!(p.explore_fact(), None);
         assert!(!p.plan_approach(pose, None, (0.0, 1.0), &HashSet::new(), 0.5, 0.5));
         assert_eq!(p.approach_fact(), None);
@@ -556,7 +549,7 @@ mod tests {
         let pose = map.pose();
         // Open floor 1 m ahead across the view.
         p.arrive(pose, &[1.0; 32], 70.0, 0.3);
-        assert!(p.update_explore(pose, &BTreeMap::new(), 0.5, 0.5));
+        assert!(p.update_explore(pose, 0.0, 0.5, 0.5));
         let first = p.explore.clone().expect("a way to unseen floor");
         let step = *first.plan.steps.front().unwrap();
         assert_eq!(

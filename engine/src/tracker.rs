@@ -8,10 +8,11 @@ use crate::camera::Camera;
 use crate::facts::AreaDetection;
 use crate::grid::{FloorGrid, State};
 use crate::map::GeoSemMap;
+use crate::params::EngineParams;
 use crate::policy::{Sym, F};
 use crate::sightings::Sightings;
 use crate::types::{Action, BBox, Outcome, Pose};
-use std::collections::{BTreeMap, HashMap, HashSet};
+use std::collections::{HashMap, HashSet};
 
 /// Views of a target's estimated place that may miss it before it is given up.
 const MAX_VIEW_MISSES: usize = 4;
@@ -257,15 +258,14 @@ impl TargetTracker {
     /// The distances (metres) to view the believed place from: no nearer
     /// than where a step nearer lost it over the top (and then as far as a
     /// stop there allows).
-    pub fn view_range(&self, params: &BTreeMap<String, f64>) -> (f64, f64) {
-        let param = |name: &str| params.get(name).copied().unwrap_or(0.0);
+    pub fn view_range(&self, params: &EngineParams) -> (f64, f64) {
         let track = self.belief.and_then(|b| b.track);
         match track.and_then(|t| self.hidden.get(&t)) {
             Some(&lost) => (
-                (lost - 0.05).min(param("found_blocked") * 0.9),
-                param("found_blocked") * 0.95,
+                (lost - 0.05).min(params.found_blocked * 0.9),
+                params.found_blocked * 0.95,
             ),
-            None => (0.0, param("found_estimate") * 0.95),
+            None => (0.0, params.found_estimate * 0.95),
         }
     }
 
@@ -519,10 +519,12 @@ mod tests {
 
     #[test]
     fn a_target_hidden_nearer_is_viewed_from_no_nearer_than_it_was_lost() {
-        let params: BTreeMap<String, f64> = [("found_estimate", 1.2), ("found_blocked", 1.4)]
-            .into_iter()
-            .map(|(k, v)| (k.to_string(), v))
-            .collect();
+        let params = EngineParams {
+            clearance: 0.5,
+            frontier_worth_s: 0.0,
+            found_estimate: 1.2,
+            found_blocked: 1.4,
+        };
         let mut tracker = TargetTracker::default();
         let (lo, hi) = tracker.view_range(&params);
         assert_eq!(lo, 0.0);
