@@ -367,7 +367,7 @@ pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Resu
         result.sim_time
     );
     say!("wall time:     {:.2} s", result.wall_time.as_secs_f64());
-    if let Some(d) = result.distance_to_goal {
+    if let Some(d) = result.distance_to_target {
         say!("to the target: {d:.2} m");
     }
     say_degraded(&store, &mut said_degraded);

@@ -45,7 +45,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             r.declared_found,
             r.steps,
             r.spl(),
-            r.distance_to_goal.unwrap_or(f64::NAN),
+            r.distance_to_target.unwrap_or(f64::NAN),
             "",
             percentiles(&mut lat),
             "",

@@ -6,6 +6,9 @@
 //! detector ([`detector`]) and a floor-boundary free-space estimator
 //! ([`freespace`]) implementing the engine's perception traits, and a
 //! top-down picture of an episode ([`topdown`]). [`Sim`] ties them together.
+//! One episode loop ([`episode::drive`]) runs whatever decides (a
+//! [`Driver`]: geosem's engine in [`run::run_episode`], the bench's
+//! policies), and one set of metrics scores it ([`metrics`]).
 //!
 //! The engine sees only what a robot would: the rendered image and the
 //! outcome of each action. Ground truth ([`Sim::is_success_pose`],
@@ -29,12 +32,14 @@ pub mod episode;
 pub mod freespace;
 pub mod generate;
 pub mod geometry;
+pub mod metrics;
 pub mod noise;
 pub mod palette;
 pub mod physics;
 pub mod reach;
 pub mod render;
 pub mod replay;
+pub mod run;
 pub mod scene;
 pub mod sim;
 pub mod surface;
@@ -46,15 +51,20 @@ pub use actuation::{Actuation, ActuationError};
 pub use annotate::{annotate, Annotation};
 pub use detector::{ColourKeyDetector, ColourKeyOptions};
 pub use episode::{
-    engine_config_for, run_episode, spl, top_down_of, EpisodeError, EpisodeOptions, EpisodeResult,
-    FreeSpaceFactory, StepRecord,
+    drive, top_down_of, Aborted, Choice, Clock, Decided, DriveOptions, Driver, EgoView,
+    EpisodeResult, StepRecord,
 };
 pub use freespace::FloorFreeSpace;
 pub use generate::{GenerateError, GenerateOptions, Generator};
+pub use metrics::{spl, Standing};
 pub use noise::{Noise, NoiseError};
 pub use palette::{Palette, PaletteError, Rgb};
 pub use render::{Frame, Renderer};
 pub use replay::Replay;
+pub use run::{
+    engine_config_for, run_episode, EngineDriver, EpisodeError, EpisodeOptions, Floor, FloorSense,
+    FreeSpaceFactory,
+};
 pub use scene::{Piece, PieceKind, Scene};
 pub use sim::{Grid, Sim, SimError, MIN_VISIBLE_PIXELS};
 pub use surface::{FloorMaterial, Surfaces};
