@@ -4,7 +4,8 @@
 //! [`Episode`]s: a world (embedded, a file, or generated on the fly by
 //! geosem-sim's generator), a target, a start pose, and the shortest lattice
 //! path to a success pose. Every [`PolicyKind`] runs exactly these episodes in
-//! one loop ([`run::run_episode`]), in parallel over threads
+//! the simulator's one loop ([`geosem_sim::drive`], through
+//! [`run::run_policy`]), in parallel over threads
 //! ([`run::run_suite`]), and [`report`] turns the rows into a Markdown
 //! table, a CSV with one row per episode and an SVG plot.
 //!
@@ -25,5 +26,5 @@ pub mod suite;
 pub use policy::{
     EgoView, EpisodeStart, FreeSpaceSource, FreeSpaceSourceError, Policy, PolicyError, PolicyKind,
 };
-pub use run::{run_episode, run_suite, run_suite_with, EndReason, EpisodeRow};
+pub use run::{run_policy, run_suite, run_suite_with, EndReason, EpisodeRow};
 pub use suite::{Episode, Plan, Suite, SuiteError, DEFAULT_SUITE_YAML};

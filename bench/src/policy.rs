@@ -1,5 +1,6 @@
 //! Policies behind one trait, so every one runs the same episodes in the
-//! same loop ([`crate::run::run_episode`]).
+//! same loop (the simulator's [`geosem_sim::drive`], through
+//! [`crate::run::run_policy`]).
 //!
 //! A policy sees what geosem sees: the rendered RGB ego view and the outcome
 //! of its last action, plus the robot's own calibration from the world file
@@ -18,20 +19,24 @@
 //! `frontier` and `random` stop the way geosem's rules did before the stop
 //! was confirmed over the stream: when the target is detected with
 //! confidence >= `found_confidence` (0.5) and the floor free space toward it
-//! is at most 0.9 m (or the move toward it is blocked); a glimpse of it (>= `glimpse_confidence`) makes them turn to it
-//! and drive toward it first.
+//! is at most 0.9 m (or the move toward it is blocked); a glimpse of it
+//! (>= `glimpse_confidence`) makes them turn to it and drive toward it
+//! first. The rules' own stop (a size-based distance, confirmed over the
+//! stream) lives in rules/policy.dl and is evaluated only inside the engine;
+//! the baselines keep the rule they were measured with (`Approach`).
 
 use geosem_engine::grid::{FloorGrid, State};
 use geosem_engine::knowledge::{Knowledge, KnowledgeError, Value};
 use geosem_engine::{
     Action, DetectError, Detection, Detector, Engine, EngineError, FreeSpace, FreeSpaceEstimator,
-    KnowledgeRows, Observation, Outcome, Pose, QuerySet, RgbImage, SceneLayout, StopReason,
+    KnowledgeRows, Outcome, Pose, QuerySet, SceneLayout, StopReason,
 };
 use geosem_freespace::{AppearanceFreeSpace, CameraGeometry};
 use geosem_sim::physics::Lattice;
+pub use geosem_sim::EgoView;
 use geosem_sim::{
-    engine_config_for, ColourKeyDetector, ColourKeyOptions, FloorFreeSpace, Palette, Sim, SimError,
-    World,
+    engine_config_for, ColourKeyDetector, ColourKeyOptions, Driver, EngineDriver, EpisodeError,
+    FloorSense, Palette, Sim, SimError, World,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -55,6 +60,21 @@ pub enum PolicyError {
     Detect(#[from] DetectError),
     #[error("policy {0}: decide called before start")]
     NotStarted(&'static str),
+    #[error(transparent)]
+    Episode(EpisodeError),
+}
+
+/// The engine driver's errors as the policy's own, with the messages they
+/// had before the engine's perception moved into the simulator's driver.
+impl From<EpisodeError> for PolicyError {
+    fn from(e: EpisodeError) -> PolicyError {
+        match e {
+            EpisodeError::Detect { source, .. } => PolicyError::Detect(source),
+            EpisodeError::Engine(e) => PolicyError::Engine(e),
+            EpisodeError::Sim(e) => PolicyError::Sim(e),
+            other => PolicyError::Episode(other),
+        }
+    }
 }
 
 /// What a policy is told when an episode starts. `world` is for the robot's
@@ -67,17 +87,6 @@ pub struct EpisodeStart<'a> {
     pub seed: u64,
     /// Where the free floor comes from (`--free-space`).
     pub free_space: FreeSpaceSource,
-}
-
-/// One frame as the robot sees it.
-pub struct EgoView<'a> {
-    pub image: &'a RgbImage,
-    /// Event time of the frame, simulated seconds since the start.
-    pub time: f64,
-    /// The simulator's ground-truth free floor per image column (its owner
-    /// buffer, [`Sim::floor_truth`]): read only with
-    /// [`FreeSpaceSource::Truth`].
-    pub floor_truth: &'a [f32],
 }
 
 /// Where the ego-view policies' free floor comes from (`--free-space`).
@@ -114,6 +123,24 @@ impl FreeSpaceSource {
     pub fn textured(&self) -> bool {
         !matches!(self, FreeSpaceSource::Truth)
     }
+
+    /// The estimator on the image for `world`'s camera; `None` for the
+    /// ground truth (or a camera the estimator cannot model, which
+    /// [`World::validate`] refuses).
+    pub fn estimator(&self, world: &World) -> Option<Box<dyn FreeSpaceEstimator>> {
+        let c = world.camera;
+        match self {
+            FreeSpaceSource::Truth => None,
+            FreeSpaceSource::Appearance => {
+                CameraGeometry::new(c.height, c.pitch, c.hfov)
+                    .ok()
+                    .map(|g| {
+                        Box::new(AppearanceFreeSpace::new(g, Default::default()))
+                            as Box<dyn FreeSpaceEstimator>
+                    })
+            }
+        }
+    }
 }
 
 impl FromStr for FreeSpaceSource {
@@ -133,44 +160,6 @@ impl FromStr for FreeSpaceSource {
 impl fmt::Display for FreeSpaceSource {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
-    }
-}
-
-/// A policy's free floor: the ground truth handed in with each frame, or
-/// an estimator on the image. `geometry` gives the per-area percentile and
-/// the blind zone either way.
-struct FloorSense {
-    geometry: FloorFreeSpace,
-    estimator: Option<AppearanceFreeSpace>,
-}
-
-impl FloorSense {
-    fn new(world: &World, source: FreeSpaceSource) -> FloorSense {
-        let c = world.camera;
-        let estimator = match source {
-            FreeSpaceSource::Truth => None,
-            FreeSpaceSource::Appearance => CameraGeometry::new(c.height, c.pitch, c.hfov)
-                .ok()
-                .map(|g| AppearanceFreeSpace::new(g, Default::default())),
-        };
-        FloorSense {
-            geometry: FloorFreeSpace::new(c, Palette::default().floor),
-            estimator,
-        }
-    }
-
-    /// Per-area free space and free floor per column of this frame.
-    fn sense(&self, view: &EgoView<'_>, layout: &SceneLayout) -> (FreeSpace, Vec<f32>) {
-        match &self.estimator {
-            None => {
-                let cols = view.floor_truth.to_vec();
-                (
-                    self.geometry.per_area(&cols, view.image.width(), layout),
-                    cols,
-                )
-            }
-            Some(e) => (e.estimate(view.image, layout), e.columns(view.image)),
-        }
     }
 }
 
@@ -308,7 +297,7 @@ pub struct GeosemPolicy {
     /// The store every episode starts from, when learning lasts across
     /// episodes; each episode starts from the embedded prior otherwise.
     lasting: Option<Option<Knowledge>>,
-    state: Option<(Engine, Box<dyn Detector>, FloorSense)>,
+    state: Option<EngineDriver>,
 }
 
 impl GeosemPolicy {
@@ -371,43 +360,41 @@ impl Policy for GeosemPolicy {
             let rows = flatten_probabilities(engine.knowledge_rows(), p);
             engine.set_knowledge_rows(rows);
         }
-        let (detector, free) = ego_perception(ep.world, ep.seed, ep.free_space);
-        self.state = Some((engine, Box::new(detector), free));
+        self.state = Some(EngineDriver::new(
+            engine,
+            detector_options(ep.world, ep.seed),
+            FloorSense::new(ep.world, ep.free_space.estimator(ep.world)),
+        ));
         Ok(())
     }
 
     fn decide(&mut self, view: &EgoView<'_>, outcome: Outcome) -> Result<Action, PolicyError> {
-        let (engine, detector, free) = self
+        let driver = self
             .state
             .as_mut()
             .ok_or(PolicyError::NotStarted("geosem"))?;
-        // What Perception::observe_floor does, with the floor from `free`.
-        let detections = detector.detect(view.image)?;
-        let (free_space, floor) = free.sense(view, engine.layout());
-        let obs = Observation {
-            time: view.time,
-            image_size: view.image.dimensions(),
-            detections,
-            free_space,
-        };
-        Ok(engine.decide_with_floor(&obs, &floor, outcome)?.action)
+        Ok(driver.decide(view, outcome)?.decision.action)
     }
 }
 
-/// The detector and free floor every ego-view policy uses: the same as
-/// `geosem run` (colour key, default palette), with the world's detector
-/// noise (the suite's or `--noise`, set on the episode's world) drawn from
-/// the episode's seed, and the free floor of `source`.
+/// The colour-key detector's options every ego-view policy uses: the same
+/// as `geosem run`'s, with the world's detector noise (the suite's or
+/// `--noise`, set on the episode's world) drawn from the episode's seed.
+fn detector_options(world: &World, seed: u64) -> ColourKeyOptions {
+    ColourKeyOptions::default().with_noise(&world.noise.unwrap_or_default(), seed)
+}
+
+/// The detector and free floor of the baselines: the engine's perception
+/// ([`EngineDriver`]), the colour key on the default palette and the free
+/// floor of `source`.
 fn ego_perception(
     world: &World,
     seed: u64,
     source: FreeSpaceSource,
 ) -> (ColourKeyDetector, FloorSense) {
-    let palette = Palette::default();
-    let options = ColourKeyOptions::default().with_noise(&world.noise.unwrap_or_default(), seed);
     (
-        ColourKeyDetector::new(palette, options),
-        FloorSense::new(world, source),
+        ColourKeyDetector::new(Palette::default(), detector_options(world, seed)),
+        FloorSense::new(world, source.estimator(world)),
     )
 }
 
@@ -420,7 +407,11 @@ fn ego_perception(
 const FOUND_FLOOR_M: f32 = 0.9;
 
 /// Turn to a glimpsed target, drive to it, stop when it is seen and near:
-/// the stopping rule of rules/policy.dl, in Rust, for the baselines.
+/// the stopping rule rules/policy.dl had before its stop was confirmed over
+/// the stream, kept for the baselines. It shares the engine's thresholds
+/// (`found_confidence`, `glimpse_confidence` of the one configuration) and
+/// scene layout; the rules' present stop needs the engine's tracks and
+/// size-based distances, and would change the baselines' actions.
 struct Approach {
     target: String,
     /// Classes that count as the target (the world's `kinds`).
@@ -598,25 +589,26 @@ impl Frontier {
         self.pose = reckon(self.pose, self.last, outcome);
         self.grid.arrive(pose_of(self.pose));
         let dets = self.detector.detect(image)?;
-        let (fs, columns) = self.free.sense(view, &self.approach.layout);
+        let floor = self.free.sense(view, &self.approach.layout);
         let (w, h) = image.dimensions();
-        let blind = self.free.geometry.blind_distance(w, h) as f64;
+        let blind = self.free.geometry().blind_distance(w, h) as f64;
         self.grid
-            .integrate(pose_of(self.pose), &columns, self.hfov_deg, blind);
+            .integrate(pose_of(self.pose), &floor.columns, self.hfov_deg, blind);
         let here = (self.pose.i, self.pose.j);
         let ahead = self.pose.moved(1);
         let blocked_ahead = self.bumped.contains(&(here, (ahead.i, ahead.j)));
-        let action = match self
-            .approach
-            .decide(&dets, &fs, image.dimensions(), blocked_ahead)
-        {
-            Some(a) => {
-                self.plan.clear();
-                self.goal = None;
-                a
-            }
-            None => self.explore(),
-        };
+        let action =
+            match self
+                .approach
+                .decide(&dets, &floor.per_area, image.dimensions(), blocked_ahead)
+            {
+                Some(a) => {
+                    self.plan.clear();
+                    self.goal = None;
+                    a
+                }
+                None => self.explore(),
+            };
         self.last = Some(action);
         Ok(action)
     }
@@ -705,7 +697,7 @@ impl Policy for RandomPolicy {
             .as_mut()
             .ok_or(PolicyError::NotStarted("random"))?;
         let dets = s.detector.detect(view.image)?;
-        let (fs, _) = s.free.sense(view, &s.approach.layout);
+        let fs = s.free.sense(view, &s.approach.layout).per_area;
         let blocked = s.last == Some(Action::Forward) && outcome == Outcome::Blocked;
         let action = if let Some(a) =
             s.approach

@@ -1,24 +1,19 @@
-//! The episode loop every policy runs in, and the parallel runner.
+//! Every policy through the simulator's one episode loop
+//! ([`geosem_sim::drive`]), scored by its metrics ([`geosem_sim::metrics`]),
+//! and the parallel runner.
 //!
-//! One loop for all policies: render the ego view, let the policy decide
-//! (its perception included: detector and free space are part of the
-//! decision time), execute, until a stop or the step limit. The ground truth
-//! is read only to score: success (stopped declaring "found" at a success
-//! pose), the geodesic distance left to a success pose, whether the target
-//! was ever in view.
-//!
-//! The event time given to policies is the simulated motion time, not the
-//! motion plus the measured decision time, so that a run is reproducible
-//! (decision time is under 1% of it); `sim_seconds` in the results adds the
-//! measured decision time, as docs/design.md defines simulated time.
+//! The event time given to policies is the simulated motion time
+//! ([`Clock::Motion`]), not the motion plus the measured decision time, so
+//! that a run is reproducible (decision time is under 1% of it);
+//! `sim_seconds` in the results adds the measured decision time, as
+//! docs/design.md defines simulated time.
 
 use crate::policy::{EgoView, EpisodeStart, FreeSpaceSource, Policy, PolicyError, PolicyKind};
 use crate::suite::Episode;
 use geosem_engine::{Action, Outcome, StopReason};
-use geosem_sim::{PieceKind, Sim, StartPose, MIN_VISIBLE_PIXELS};
+use geosem_sim::{metrics, Clock, Decided, DriveOptions, Driver, Sim, StartPose};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
-use std::time::Instant;
 
 /// How an episode ended, for failure analysis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -99,25 +94,24 @@ pub fn action_letter(action: Action) -> char {
 }
 
 impl EpisodeRow {
+    /// Success weighted by path length ([`metrics::spl`]).
     pub fn spl(&self) -> f64 {
-        if self.success {
-            self.shortest / self.path_length.max(self.shortest).max(1e-9)
-        } else {
-            0.0
-        }
+        metrics::spl(self.success, Some(self.shortest), self.path_length)
     }
-    /// Progress toward the goal weighted by path efficiency.
+    /// Progress toward the goal weighted by path efficiency
+    /// ([`metrics::soft_spl`]).
     pub fn soft_spl(&self) -> f64 {
-        if self.shortest <= 0.0 {
-            return if self.success { 1.0 } else { 0.0 };
-        }
-        let progress = (1.0 - self.distance_to_goal / self.shortest).clamp(0.0, 1.0);
-        progress * self.shortest / self.path_length.max(self.shortest)
+        metrics::soft_spl(
+            self.success,
+            Some(self.shortest),
+            Some(self.distance_to_goal),
+            self.path_length,
+        )
     }
 }
 
 /// Runs one episode with a fresh policy of `kind`.
-pub fn run_episode(kind: PolicyKind, episode: &Episode) -> EpisodeRow {
+pub fn run_policy(kind: PolicyKind, episode: &Episode) -> EpisodeRow {
     run_with(kind, kind.build().as_mut(), episode, FreeSpaceSource::Truth)
 }
 
@@ -158,6 +152,27 @@ fn run_with(
     row
 }
 
+/// A policy as the loop's [`Driver`].
+struct Driving<'a>(&'a mut dyn Policy);
+
+impl Driver for Driving<'_> {
+    type Decision = Action;
+    type Error = PolicyError;
+
+    fn decide(
+        &mut self,
+        view: &EgoView<'_>,
+        outcome: Outcome,
+    ) -> Result<Decided<Action>, PolicyError> {
+        Ok(Decided {
+            decision: self.0.decide(view, outcome)?,
+            engine_time: None,
+        })
+    }
+}
+
+/// Runs the episode, filling `row` as it goes: the steps taken so far stay
+/// in it when the policy fails.
 fn drive(
     policy: &mut dyn Policy,
     episode: &Episode,
@@ -174,66 +189,43 @@ fn drive(
         seed: episode.seed,
         free_space,
     })?;
-    let target_pieces: Vec<usize> = sim
-        .scene()
-        .pieces
-        .iter()
-        .enumerate()
-        .filter(|(_, p)| matches!(p.kind, PieceKind::Object(i) if world.counts_as(&world.objects[i].class, target)))
-        .map(|(k, _)| k)
-        .collect();
-    let n_pieces = sim.scene().pieces.len();
-    let mut outcome = Outcome::Start;
-    let mut stop = None;
-    let mut decision_s = 0.0;
-    for _ in 0..world.max_steps {
-        let frame = sim.render_frame();
-        if !row.target_seen {
-            let counts = frame.pixel_counts(n_pieces);
-            row.target_seen = target_pieces
-                .iter()
-                .any(|&k| counts[k] >= MIN_VISIBLE_PIXELS);
-        }
-        let floor_truth = sim.floor_truth(&frame);
-        let t0 = Instant::now();
-        let action = policy.decide(
-            &EgoView {
-                image: &frame.image,
-                time: sim.sim_time(),
-                floor_truth: &floor_truth,
-            },
-            outcome,
-        )?;
-        let dt = t0.elapsed();
-        decision_s += dt.as_secs_f64();
-        row.latencies_us
-            .push(dt.as_micros().min(u32::MAX as u128) as u32);
-        row.steps += 1;
-        row.actions.push(action_letter(action));
-        if let Action::Stop(reason) = action {
-            stop = Some(reason);
-            break;
-        }
-        outcome = sim.execute(action);
-    }
-    row.path_length = sim.path_length();
-    row.motion_seconds = sim.sim_time();
-    row.sim_seconds = sim.sim_time() + decision_s;
-    let at_goal = sim.is_success_pose(target);
-    row.success = stop == Some(StopReason::Found) && at_goal;
-    row.distance_to_goal = if at_goal {
-        0.0
-    } else {
-        sim.shortest_success_path(target)
-            .or_else(|| sim.distance_to_target(target).map(f64::from))
-            .unwrap_or(episode.shortest)
+    let options = DriveOptions {
+        target: target.to_string(),
+        max_steps: None,
+        shortest: Some(episode.shortest),
+        clock: Clock::Motion,
     };
-    row.end = match stop {
-        Some(StopReason::Found) if row.success => EndReason::Success,
-        Some(StopReason::Found) => EndReason::FalseFound,
-        Some(StopReason::NotFound) => EndReason::GaveUp,
-        None if row.target_seen => EndReason::StepLimitSeen,
-        None => EndReason::StepLimitNeverSeen,
+    let result = geosem_sim::drive(&mut sim, &options, &mut Driving(policy), |r| {
+        row.latencies_us
+            .push(r.decision_time.as_micros().min(u32::MAX as u128) as u32);
+        row.steps += 1;
+        row.actions.push(action_letter(r.decision));
+    });
+    let result = match result {
+        Ok(r) => r,
+        Err(aborted) => {
+            row.target_seen = aborted.target_seen;
+            return Err(aborted.error);
+        }
+    };
+    row.target_seen = result.target_seen;
+    row.path_length = result.path_length;
+    row.motion_seconds = result.motion_time;
+    row.sim_seconds = result.sim_time;
+    row.success = result.success;
+    row.distance_to_goal = result.distance_to_goal.unwrap_or(episode.shortest);
+    row.end = if result.declared_found {
+        if result.success {
+            EndReason::Success
+        } else {
+            EndReason::FalseFound
+        }
+    } else if result.declared_not_found {
+        EndReason::GaveUp
+    } else if result.target_seen {
+        EndReason::StepLimitSeen
+    } else {
+        EndReason::StepLimitNeverSeen
     };
     Ok(())
 }

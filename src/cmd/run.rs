@@ -176,21 +176,17 @@ pub fn load_world(spec: &str) -> Result<World> {
 pub fn free_space_factory(
     source: geosem_bench::FreeSpaceSource,
 ) -> Option<geosem_sim::FreeSpaceFactory> {
-    use geosem_freespace::{AppearanceFreeSpace, CameraGeometry};
-    match source {
-        geosem_bench::FreeSpaceSource::Appearance => Some(geosem_sim::FreeSpaceFactory(
-            std::sync::Arc::new(|world: &World| {
-                let c = world.camera;
-                match CameraGeometry::new(c.height, c.pitch, c.hfov) {
-                    Ok(g) => Box::new(AppearanceFreeSpace::new(g, Default::default()))
-                        as Box<dyn geosem_engine::FreeSpaceEstimator>,
-                    // World::validate checks the camera; nothing is known otherwise.
-                    Err(_) => Box::new(geosem_sim::FloorFreeSpace::new(c, [0, 0, 0])),
-                }
-            }),
-        )),
-        _ => None,
+    if source == geosem_bench::FreeSpaceSource::Truth {
+        return None;
     }
+    Some(geosem_sim::FreeSpaceFactory(std::sync::Arc::new(
+        move |world: &World| {
+            // World::validate checks the camera; nothing is known otherwise.
+            source.estimator(world).unwrap_or_else(|| {
+                Box::new(geosem_sim::FloorFreeSpace::new(world.camera, [0, 0, 0]))
+            })
+        },
+    )))
 }
 
 /// Something that follows an episode of `geosem run` as it happens (the
