@@ -11,7 +11,7 @@ use geosem_ros::params::{DetectorKind, NodeParams};
 /// colour-key detector and floor free-space estimator (`colour-key`, with
 /// the camera of `sim_world`), or the ONNX detector (`onnx`).
 pub fn factory(params: &NodeParams) -> Result<BrainFactory, BrainError> {
-    let config = engine_config(params)?;
+    let config = node_config(params)?;
     match params.detector {
         DetectorKind::ColourKey => colour_key_factory(params, config),
         DetectorKind::Onnx => geosem_ros::brain::onnx_factory(
@@ -55,10 +55,12 @@ fn sim_world(params: &NodeParams) -> Result<geosem_sim::World, BrainError> {
         .map_err(|e| BrainError::Setup(format!("sim_world {}: {e}", params.sim_world)))
 }
 
-/// The engine configuration for the node's robot
-/// ([`geosem_ros::brain::engine_config`]), or `sim_world`'s when set. A
-/// mismatch between the parameters' lattice and `sim_world`'s is an error.
-pub fn engine_config(params: &NodeParams) -> Result<geosem_engine::EngineConfig, BrainError> {
+/// Which engine configuration the node's brains get: the simulator's for
+/// `sim_world`'s robot and camera ([`geosem_sim::engine_config_for`], the
+/// one builder from a world), else the one of the node's parameters
+/// ([`geosem_ros::brain::engine_config`]). A mismatch between the
+/// parameters' lattice and `sim_world`'s is an error.
+fn node_config(params: &NodeParams) -> Result<geosem_engine::EngineConfig, BrainError> {
     let config = geosem_ros::brain::engine_config(params)?;
     if params.sim_world.is_empty() {
         return Ok(config);

@@ -4,7 +4,8 @@
 //! the commanded distance or angle reaches a step, `Sim::execute`; a timed
 //! command of one step is one action), reports
 //! each action's outcome (`moved` / `blocked`) on the outcome topic and a
-//! JSON status (pose, steps, whether the target is reached) on
+//! JSON status (pose, steps, whether the target is reached and how far it
+//! is: [`geosem_sim::Standing`], the episode metrics' ground truth) on
 //! `sim_status_topic`. It publishes the odometry (`nav_msgs/Odometry` on
 //! `odom_topic`, and `odom_frame -> base_frame` on `tf_topic`) every tick:
 //! the simulator's odometry pose from the start, plus the part of a running
@@ -40,7 +41,7 @@ use geosem_ros::msg::{
     self, Header, Image, Odometry, StringMsg, TFMessage, TransformStamped, Twist,
 };
 use geosem_ros::params::BridgeParams;
-use geosem_sim::{Actuation, Sim, World};
+use geosem_sim::{Actuation, Sim, Standing, World};
 use log::{info, warn};
 use ros2_client::{Context, Node, NodeName, NodeOptions, Publisher, Subscription};
 use std::future::Future;
@@ -342,14 +343,16 @@ fn step_of(twist: &Twist) -> Option<Action> {
 impl Core {
     fn status(&self, last_outcome: Option<Outcome>) -> serde_json::Value {
         let (x, y, yaw) = self.sim.pose();
+        // Scored as an episode's end is (geosem_sim::metrics).
+        let standing = Standing::of(&self.sim, &self.target);
         serde_json::json!({
             "world": self.params.world,
             "target": self.target,
             "steps": self.sim.steps(),
             "sim_time_s": self.sim.sim_time(),
             "pose": [x, y, yaw],
-            "distance_to_target": self.sim.distance_to_target(&self.target),
-            "target_reached": self.sim.is_success_pose(&self.target),
+            "distance_to_target": standing.distance_to_target,
+            "target_reached": standing.at_goal,
             "last_outcome": last_outcome.map(|o| o.name()),
         })
     }

@@ -453,7 +453,7 @@ pub fn factory(params: &crate::params::NodeParams) -> Result<BrainFactory, Brain
 
 /// The engine configuration for the node's robot: the GeoSem lattice is the
 /// motion's step sizes, the field of view the camera's. (`sim_world`, the
-/// simulator's camera and lattice, is geosem-ros-sim's `engine_config`.)
+/// simulator's camera and lattice, is geosem-ros-sim's brain factory's.)
 pub fn engine_config(
     params: &crate::params::NodeParams,
 ) -> Result<geosem_engine::EngineConfig, BrainError> {
