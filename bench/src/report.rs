@@ -172,67 +172,71 @@ pub fn summary_table(summaries: &[PolicySummary]) -> String {
 
 /// SR / SPL per world group (rows) and policy (columns).
 pub fn group_table(rows: &[EpisodeRow]) -> String {
-    let policies: Vec<String> = summarize(rows).into_iter().map(|p| p.policy).collect();
-    let mut groups: BTreeMap<&str, usize> = BTreeMap::new();
-    for r in rows.iter().filter(|r| Some(&r.policy) == policies.first()) {
-        *groups.entry(&r.group).or_insert(0) += 1;
-    }
-    let mut s = String::from("| world | episodes |");
-    for p in &policies {
-        let _ = write!(s, " {p} SR / SPL |");
-    }
-    s.push('\n');
-    s.push_str(&"|---".repeat(policies.len() + 2));
-    s.push_str("|\n");
-    for (g, n) in &groups {
-        let _ = write!(s, "| {g} | {n} |");
-        for p in &policies {
-            let rs: Vec<&EpisodeRow> = rows
-                .iter()
-                .filter(|r| &r.policy == p && r.group == *g)
-                .collect();
-            let _ = write!(
-                s,
+    breakdown(
+        rows,
+        "world",
+        "SR / SPL",
+        |r| &r.group,
+        |rs| {
+            format!(
                 " {:.2} / {:.2} |",
                 mean(rs.iter().map(|r| r.success as u8 as f64)),
                 mean(rs.iter().map(|r| r.spl()))
-            );
-        }
-        s.push('\n');
-    }
-    s
+            )
+        },
+    )
 }
 
 /// SR (with its Wilson interval) and SPL per target class (rows) and
 /// policy (columns).
 pub fn class_table(rows: &[EpisodeRow]) -> String {
+    breakdown(
+        rows,
+        "target",
+        "SR [95% CI] / SPL",
+        |r| &r.target,
+        |rs| {
+            let k = rs.iter().filter(|r| r.success).count();
+            let (lo, hi) = wilson(k, rs.len());
+            format!(
+                " {:.2} [{lo:.2}, {hi:.2}] / {:.2} |",
+                mean(rs.iter().map(|r| r.success as u8 as f64)),
+                mean(rs.iter().map(|r| r.spl()))
+            )
+        },
+    )
+}
+
+/// A table with a row per value of `key` (named `head`, in sorted order,
+/// with the first policy's episode count) and a column `cells` per policy,
+/// each cell `cell` of that policy's episodes with that value.
+fn breakdown(
+    rows: &[EpisodeRow],
+    head: &str,
+    cells: &str,
+    key: impl Fn(&EpisodeRow) -> &str,
+    cell: impl Fn(&[&EpisodeRow]) -> String,
+) -> String {
     let policies: Vec<String> = summarize(rows).into_iter().map(|p| p.policy).collect();
-    let mut classes: BTreeMap<&str, usize> = BTreeMap::new();
+    let mut values: BTreeMap<&str, usize> = BTreeMap::new();
     for r in rows.iter().filter(|r| Some(&r.policy) == policies.first()) {
-        *classes.entry(&r.target).or_insert(0) += 1;
+        *values.entry(key(r)).or_insert(0) += 1;
     }
-    let mut s = String::from("| target | episodes |");
+    let mut s = format!("| {head} | episodes |");
     for p in &policies {
-        let _ = write!(s, " {p} SR [95% CI] / SPL |");
+        let _ = write!(s, " {p} {cells} |");
     }
     s.push('\n');
     s.push_str(&"|---".repeat(policies.len() + 2));
     s.push_str("|\n");
-    for (c, n) in &classes {
-        let _ = write!(s, "| {c} | {n} |");
+    for (v, n) in &values {
+        let _ = write!(s, "| {v} | {n} |");
         for p in &policies {
             let rs: Vec<&EpisodeRow> = rows
                 .iter()
-                .filter(|r| &r.policy == p && r.target == *c)
+                .filter(|r| &r.policy == p && key(r) == *v)
                 .collect();
-            let k = rs.iter().filter(|r| r.success).count();
-            let (lo, hi) = wilson(k, rs.len());
-            let _ = write!(
-                s,
-                " {:.2} [{lo:.2}, {hi:.2}] / {:.2} |",
-                mean(rs.iter().map(|r| r.success as u8 as f64)),
-                mean(rs.iter().map(|r| r.spl()))
-            );
+            s.push_str(&cell(&rs));
         }
         s.push('\n');
     }
