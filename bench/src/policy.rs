@@ -27,6 +27,7 @@
 
 use geosem_engine::grid::{FloorGrid, State};
 use geosem_engine::knowledge::{Knowledge, KnowledgeError, Value};
+use geosem_engine::map::turns_between;
 use geosem_engine::{
     Action, DetectError, Detection, Detector, Engine, EngineError, FreeSpace, FreeSpaceEstimator,
     KnowledgeRows, Outcome, Pose, QuerySet, SceneLayout, StopReason,
@@ -485,17 +486,6 @@ fn reckon(pose: Lattice, last: Option<Action>, outcome: Outcome) -> Lattice {
     }
 }
 
-/// Rotations from heading `from` to `to` the short way round.
-fn turns(from: u8, to: u8, headings: u8) -> Vec<Action> {
-    let n = headings as i32;
-    let d = (to as i32 - from as i32).rem_euclid(n);
-    if d <= n / 2 {
-        vec![Action::RotateLeft; d as usize]
-    } else {
-        vec![Action::RotateRight; (n - d) as usize]
-    }
-}
-
 // ---------------------------------------------------------------- frontier
 
 /// Nearest-frontier exploration (Yamauchi 1997) on the engine's own floor
@@ -831,11 +821,11 @@ impl Oracle {
                 .moved(1);
                 (l.i, l.j) == w[1]
             })?;
-            actions.extend(turns(heading, want, headings));
+            actions.extend(turns_between(heading, want, headings));
             actions.push_back(Action::Forward);
             heading = want;
         }
-        actions.extend(turns(heading, gh, headings));
+        actions.extend(turns_between(heading, gh, headings));
         actions.push_back(Action::Stop(StopReason::Found));
         Some(actions)
     }

@@ -648,13 +648,7 @@ impl GeoSemMap {
 
     /// Turns (shortest way) from heading `from` to `to`.
     pub fn turns(&self, from: u8, to: u8) -> Vec<Action> {
-        let n = self.headings as i32;
-        let d = ((to as i32 - from as i32) % n + n) % n;
-        if d <= n / 2 {
-            vec![Action::RotateLeft; d as usize]
-        } else {
-            vec![Action::RotateRight; (n - d) as usize]
-        }
+        turns_between(from, to, self.headings)
     }
 
     /// The first turn toward heading `to`, or `Forward` when facing it.
@@ -735,9 +729,34 @@ impl GeoSemMap {
     }
 }
 
+/// The rotations from heading `from` to `to` the short way round (left on
+/// a tie), with `headings` headings on the lattice: what a robot on the
+/// engine's lattice turns, whoever plans it (the map, the bench's oracle).
+pub fn turns_between(from: u8, to: u8, headings: u8) -> Vec<Action> {
+    let n = headings.max(1) as i32;
+    let d = (to as i32 - from as i32).rem_euclid(n);
+    if d <= n / 2 {
+        vec![Action::RotateLeft; d as usize]
+    } else {
+        vec![Action::RotateRight; (n - d) as usize]
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn turns_go_the_short_way_round_and_left_on_a_tie() {
+        use Action::{RotateLeft as L, RotateRight as R};
+        assert_eq!(turns_between(0, 2, 8), vec![L, L]);
+        assert_eq!(turns_between(1, 7, 8), vec![R, R]);
+        assert_eq!(turns_between(3, 3, 8), vec![]);
+        assert_eq!(turns_between(0, 2, 4), vec![L, L]);
+        assert_eq!(turns_between(0, 3, 4), vec![R]);
+        // No headings is no lattice: no turn, no panic.
+        assert_eq!(turns_between(1, 2, 0), vec![]);
+    }
 
     #[test]
     fn a_blocked_turn_keeps_the_heading_and_a_measured_pose_replaces_dead_reckoning() {
