@@ -128,64 +128,42 @@ impl SimBridge {
                 NodeOptions::new().enable_rosout(true),
             )
             .map_err(dds_err)?;
-        let it = node
-            .create_topic(
-                &dds::name(&params.camera_topic)?,
-                msg::types::image(),
-                &dds::reliable(1),
-            )
-            .map_err(dds_err)?;
-        let image_pub = node.create_publisher::<Image>(&it, None).map_err(dds_err)?;
-        let ot = node
-            .create_topic(
-                &dds::name(&params.outcome_topic)?,
-                msg::types::string(),
-                &dds::reliable(10),
-            )
-            .map_err(dds_err)?;
-        let outcome_pub = node
-            .create_publisher::<StringMsg>(&ot, None)
-            .map_err(dds_err)?;
-        let st = node
-            .create_topic(
-                &dds::name(&params.sim_status_topic)?,
-                msg::types::string(),
-                &dds::latched(),
-            )
-            .map_err(dds_err)?;
-        let status_pub = node
-            .create_publisher::<StringMsg>(&st, None)
-            .map_err(dds_err)?;
-        let odt = node
-            .create_topic(
-                &dds::name(&params.odom_topic)?,
-                msg::types::odometry(),
-                &dds::reliable(10),
-            )
-            .map_err(dds_err)?;
-        let odom_pub = node
-            .create_publisher::<Odometry>(&odt, None)
-            .map_err(dds_err)?;
-        let tft = node
-            .create_topic(
-                &dds::name(&params.tf_topic)?,
-                msg::types::tf(),
-                &dds::reliable(100),
-            )
-            .map_err(dds_err)?;
-        let tf_pub = node
-            .create_publisher::<TFMessage>(&tft, None)
-            .map_err(dds_err)?;
-        let ct = node
-            .create_topic(
-                &dds::name(&params.cmd_vel_topic)?,
-                msg::types::twist(),
-                &dds::reliable(10),
-            )
-            .map_err(dds_err)?;
-        let cmd_sub = node
-            .create_subscription::<Twist>(&ct, None)
-            .map_err(dds_err)?;
+        let image_pub = dds::advertise::<Image>(
+            &mut node,
+            &params.camera_topic,
+            msg::types::image(),
+            &dds::reliable(1),
+        )?;
+        let outcome_pub = dds::advertise::<StringMsg>(
+            &mut node,
+            &params.outcome_topic,
+            msg::types::string(),
+            &dds::reliable(10),
+        )?;
+        let status_pub = dds::advertise::<StringMsg>(
+            &mut node,
+            &params.sim_status_topic,
+            msg::types::string(),
+            &dds::latched(),
+        )?;
+        let odom_pub = dds::advertise::<Odometry>(
+            &mut node,
+            &params.odom_topic,
+            msg::types::odometry(),
+            &dds::reliable(10),
+        )?;
+        let tf_pub = dds::advertise::<TFMessage>(
+            &mut node,
+            &params.tf_topic,
+            msg::types::tf(),
+            &dds::reliable(100),
+        )?;
+        let cmd_sub = dds::subscribe::<Twist>(
+            &mut node,
+            &params.cmd_vel_topic,
+            msg::types::twist(),
+            &dds::reliable(10),
+        )?;
         let step_m = world.robot.step as f64;
         let rotation_step = (world.robot.rotation_step as f64).to_radians();
         info!(

@@ -1,9 +1,9 @@
 //! The DDS side shared by the node, the sim bridge (geosem-ros-sim) and the
-//! goal client: the context (domain id, loopback-only), QoS presets and the
-//! error type.
+//! goal client: the context (domain id, loopback-only), QoS presets, topic
+//! subscriptions and publishers, and the error type.
 
 use ros2_client::qos::{Durability, History, WhenFull};
-use ros2_client::{Context, Name, QosProfile};
+use ros2_client::{Context, MessageTypeName, Name, Node, Publisher, QosProfile, Subscription};
 use std::net::{IpAddr, Ipv4Addr};
 use std::time::Duration;
 
@@ -30,6 +30,32 @@ pub enum RosError {
 /// A ros2-client / RustDDS error as a [`RosError::Dds`].
 pub fn dds_err(e: impl std::fmt::Debug) -> RosError {
     RosError::Dds(format!("{e:?}"))
+}
+
+/// A subscription to `topic` (a ROS name from the parameters).
+pub fn subscribe<T: 'static>(
+    node: &mut Node,
+    topic: &str,
+    type_name: MessageTypeName,
+    qos: &QosProfile,
+) -> Result<Subscription<T>, RosError> {
+    let topic = node
+        .create_topic(&name(topic)?, type_name, qos)
+        .map_err(dds_err)?;
+    node.create_subscription::<T>(&topic, None).map_err(dds_err)
+}
+
+/// A publisher on `topic` (a ROS name from the parameters).
+pub fn advertise<T: serde::Serialize>(
+    node: &mut Node,
+    topic: &str,
+    type_name: MessageTypeName,
+    qos: &QosProfile,
+) -> Result<Publisher<T>, RosError> {
+    let topic = node
+        .create_topic(&name(topic)?, type_name, qos)
+        .map_err(dds_err)?;
+    node.create_publisher::<T>(&topic, None).map_err(dds_err)
 }
 
 /// Where and how to join the DDS domain.

@@ -27,7 +27,7 @@
 //! are dropped, in that order.
 
 use crate::brain::{Brain, BrainDecision, BrainFactory};
-use crate::dds::{self, dds_err, Network, RosError};
+use crate::dds::{self, advertise, dds_err, subscribe, Network, RosError};
 use crate::image as img;
 use crate::markers::map_markers;
 use crate::motion::{MotionProfile, Planar};
@@ -1263,32 +1263,6 @@ impl Control {
             warn!("cannot publish status: {e:?}");
         }
     }
-}
-
-/// A subscription to `topic` (a ROS name from the parameters).
-fn subscribe<T: 'static>(
-    node: &mut Node,
-    topic: &str,
-    type_name: ros2_client::MessageTypeName,
-    qos: &ros2_client::QosProfile,
-) -> Result<Subscription<T>, RosError> {
-    let topic = node
-        .create_topic(&dds::name(topic)?, type_name, qos)
-        .map_err(dds_err)?;
-    node.create_subscription::<T>(&topic, None).map_err(dds_err)
-}
-
-/// A publisher on `topic` (a ROS name from the parameters).
-fn advertise<T: serde::Serialize>(
-    node: &mut Node,
-    topic: &str,
-    type_name: ros2_client::MessageTypeName,
-    qos: &ros2_client::QosProfile,
-) -> Result<Publisher<T>, RosError> {
-    let topic = node
-        .create_topic(&dds::name(topic)?, type_name, qos)
-        .map_err(dds_err)?;
-    node.create_publisher::<T>(&topic, None).map_err(dds_err)
 }
 
 #[cfg(test)]
