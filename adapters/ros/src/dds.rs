@@ -2,6 +2,7 @@
 //! goal client: the context (domain id, loopback-only), QoS presets, topic
 //! subscriptions and publishers, and the error type.
 
+use ros2_client::dds::rustdds::Topic;
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{Context, MessageTypeName, Name, Node, Publisher, QosProfile, Subscription};
 use std::net::{IpAddr, Ipv4Addr};
@@ -39,9 +40,7 @@ pub fn subscribe<T: 'static>(
     type_name: MessageTypeName,
     qos: &QosProfile,
 ) -> Result<Subscription<T>, RosError> {
-    let topic = node
-        .create_topic(&name(topic)?, type_name, qos)
-        .map_err(dds_err)?;
+    let topic = create_topic(node, topic, type_name, qos)?;
     node.create_subscription::<T>(&topic, None).map_err(dds_err)
 }
 
@@ -52,10 +51,18 @@ pub fn advertise<T: serde::Serialize>(
     type_name: MessageTypeName,
     qos: &QosProfile,
 ) -> Result<Publisher<T>, RosError> {
-    let topic = node
-        .create_topic(&name(topic)?, type_name, qos)
-        .map_err(dds_err)?;
+    let topic = create_topic(node, topic, type_name, qos)?;
     node.create_publisher::<T>(&topic, None).map_err(dds_err)
+}
+
+fn create_topic(
+    node: &mut Node,
+    topic: &str,
+    type_name: MessageTypeName,
+    qos: &QosProfile,
+) -> Result<Topic, RosError> {
+    node.create_topic(&name(topic)?, type_name, qos)
+        .map_err(dds_err)
 }
 
 /// Where and how to join the DDS domain.
