@@ -738,45 +738,9 @@ impl Oracle {
         let dist = sim.lattice_distances(200_000);
         let world = sim.world();
         let pose = sim.lattice_pose();
-        let headings = if world.robot.rotation_step >= 90.0 {
-            4
-        } else {
-            8
-        };
-        let targets: Vec<(f32, f32)> = world
-            .instances_of(target)
-            .map(|i| (world.objects[i].at[0], world.objects[i].at[1]))
-            .collect();
-        let mut cells: Vec<(&(i32, i32), &f64)> = dist.iter().collect();
-        cells.sort_by(|a, b| a.1.total_cmp(b.1).then(a.0.cmp(b.0)));
-        let mut goal = None;
-        'cells: for (&(i, j), _) in cells {
-            let (x, y, _) = sim.lattice_to_world(Pose {
-                x: i,
-                y: j,
-                heading: 0,
-            });
-            if !targets
-                .iter()
-                .any(|t| ((t.0 - x).powi(2) + (t.1 - y).powi(2)).sqrt() <= world.success_distance)
-            {
-                continue;
-            }
-            for h in 0..headings {
-                if sim.is_success_at(
-                    sim.lattice_to_world(Pose {
-                        x: i,
-                        y: j,
-                        heading: h,
-                    }),
-                    target,
-                ) {
-                    goal = Some((i, j, h));
-                    break 'cells;
-                }
-            }
-        }
-        let (gi, gj, gh) = goal?;
+        let headings = Lattice::new(world.robot.rotation_step).headings;
+        let goal = sim.nearest_success_pose(&dist, target)?.pose;
+        let (gi, gj, gh) = (goal.x, goal.y, goal.heading);
         // Walk back along cells whose distances add up.
         let step = world.robot.step as f64;
         let mut path = vec![(gi, gj)];

@@ -66,7 +66,7 @@ pub use run::{
     FreeSpaceFactory,
 };
 pub use scene::{Piece, PieceKind, Scene};
-pub use sim::{Grid, Sim, SimError, MIN_VISIBLE_PIXELS};
+pub use sim::{Grid, Sim, SimError, SuccessPose, MIN_VISIBLE_PIXELS};
 pub use surface::{FloorMaterial, Surfaces};
 pub use topdown::{top_down, top_down_map, MapTransform, Overlay};
 pub use world::{

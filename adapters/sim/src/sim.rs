@@ -33,6 +33,15 @@ pub enum SimError {
     },
 }
 
+/// A pose that counts as found ([`Sim::nearest_success_pose`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SuccessPose {
+    /// Lattice cell from the start and heading index.
+    pub pose: Pose,
+    /// The lattice path to it, metres.
+    pub distance: f64,
+}
+
 /// A running simulation. Cheap queries, no interior mutability; `execute`
 /// is the only way the robot moves.
 pub struct Sim {
@@ -500,7 +509,19 @@ impl Sim {
     /// `shortest` of SPL in the robot's own action space; `None` when no
     /// reachable pose is a success pose.
     pub fn shortest_success_path(&self, class: &str) -> Option<f64> {
-        let dist = self.lattice_distances(200_000);
+        self.nearest_success_pose(&self.lattice_distances(200_000), class)
+            .map(|s| s.distance)
+    }
+
+    /// The nearest lattice pose (cell and heading, from the start) that
+    /// counts as found, over `dist` ([`Sim::lattice_distances`] from the
+    /// current cell), with its distance: nearest cell first (ties by cell),
+    /// then the first heading from which the target shows.
+    pub fn nearest_success_pose(
+        &self,
+        dist: &HashMap<(i32, i32), f64>,
+        class: &str,
+    ) -> Option<SuccessPose> {
         let targets: Vec<Vec2> = self
             .world
             .instances_of(class)
@@ -526,7 +547,14 @@ impl Sim {
             for h in 0..self.lattice.headings {
                 let yaw = self.start.2 + Lattice { heading: h, ..l }.heading_angle();
                 if self.is_success_at((p.x, p.y, yaw), class) {
-                    return Some(d);
+                    return Some(SuccessPose {
+                        pose: Pose {
+                            x: i,
+                            y: j,
+                            heading: h,
+                        },
+                        distance: d,
+                    });
                 }
             }
         }
