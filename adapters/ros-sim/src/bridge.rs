@@ -4,7 +4,8 @@
 //! the commanded distance or angle reaches a step, `Sim::execute`; a timed
 //! command of one step is one action), reports
 //! each action's outcome (`moved` / `blocked`) on the outcome topic and a
-//! JSON status (pose, steps, whether the target is reached) on
+//! JSON status (pose, steps, whether the target is reached and how far it
+//! is: [`geosem_sim::Standing`], the episode metrics' ground truth) on
 //! `sim_status_topic`. It publishes the odometry (`nav_msgs/Odometry` on
 //! `odom_topic`, and `odom_frame -> base_frame` on `tf_topic`) every tick:
 //! the simulator's odometry pose from the start, plus the part of a running
@@ -40,7 +41,7 @@ use geosem_ros::msg::{
     self, Header, Image, Odometry, StringMsg, TFMessage, TransformStamped, Twist,
 };
 use geosem_ros::params::BridgeParams;
-use geosem_sim::{Actuation, Sim, World};
+use geosem_sim::{Actuation, Sim, Standing, World};
 use log::{info, warn};
 use ros2_client::{Context, Node, NodeName, NodeOptions, Publisher, Subscription};
 use std::future::Future;
@@ -127,64 +128,42 @@ impl SimBridge {
                 NodeOptions::new().enable_rosout(true),
             )
             .map_err(dds_err)?;
-        let it = node
-            .create_topic(
-                &dds::name(&params.camera_topic)?,
-                msg::types::image(),
-                &dds::reliable(1),
-            )
-            .map_err(dds_err)?;
-        let image_pub = node.create_publisher::<Image>(&it, None).map_err(dds_err)?;
-        let ot = node
-            .create_topic(
-                &dds::name(&params.outcome_topic)?,
-                msg::types::string(),
-                &dds::reliable(10),
-            )
-            .map_err(dds_err)?;
-        let outcome_pub = node
-            .create_publisher::<StringMsg>(&ot, None)
-            .map_err(dds_err)?;
-        let st = node
-            .create_topic(
-                &dds::name(&params.sim_status_topic)?,
-                msg::types::string(),
-                &dds::latched(),
-            )
-            .map_err(dds_err)?;
-        let status_pub = node
-            .create_publisher::<StringMsg>(&st, None)
-            .map_err(dds_err)?;
-        let odt = node
-            .create_topic(
-                &dds::name(&params.odom_topic)?,
-                msg::types::odometry(),
-                &dds::reliable(10),
-            )
-            .map_err(dds_err)?;
-        let odom_pub = node
-            .create_publisher::<Odometry>(&odt, None)
-            .map_err(dds_err)?;
-        let tft = node
-            .create_topic(
-                &dds::name(&params.tf_topic)?,
-                msg::types::tf(),
-                &dds::reliable(100),
-            )
-            .map_err(dds_err)?;
-        let tf_pub = node
-            .create_publisher::<TFMessage>(&tft, None)
-            .map_err(dds_err)?;
-        let ct = node
-            .create_topic(
-                &dds::name(&params.cmd_vel_topic)?,
-                msg::types::twist(),
-                &dds::reliable(10),
-            )
-            .map_err(dds_err)?;
-        let cmd_sub = node
-            .create_subscription::<Twist>(&ct, None)
-            .map_err(dds_err)?;
+        let image_pub = dds::advertise::<Image>(
+            &mut node,
+            &params.camera_topic,
+            msg::types::image(),
+            &dds::reliable(1),
+        )?;
+        let outcome_pub = dds::advertise::<StringMsg>(
+            &mut node,
+            &params.outcome_topic,
+            msg::types::string(),
+            &dds::reliable(10),
+        )?;
+        let status_pub = dds::advertise::<StringMsg>(
+            &mut node,
+            &params.sim_status_topic,
+            msg::types::string(),
+            &dds::latched(),
+        )?;
+        let odom_pub = dds::advertise::<Odometry>(
+            &mut node,
+            &params.odom_topic,
+            msg::types::odometry(),
+            &dds::reliable(10),
+        )?;
+        let tf_pub = dds::advertise::<TFMessage>(
+            &mut node,
+            &params.tf_topic,
+            msg::types::tf(),
+            &dds::reliable(100),
+        )?;
+        let cmd_sub = dds::subscribe::<Twist>(
+            &mut node,
+            &params.cmd_vel_topic,
+            msg::types::twist(),
+            &dds::reliable(10),
+        )?;
         let step_m = world.robot.step as f64;
         let rotation_step = (world.robot.rotation_step as f64).to_radians();
         info!(
@@ -342,14 +321,16 @@ fn step_of(twist: &Twist) -> Option<Action> {
 impl Core {
     fn status(&self, last_outcome: Option<Outcome>) -> serde_json::Value {
         let (x, y, yaw) = self.sim.pose();
+        // Scored as an episode's end is (geosem_sim::metrics).
+        let standing = Standing::of(&self.sim, &self.target);
         serde_json::json!({
             "world": self.params.world,
             "target": self.target,
             "steps": self.sim.steps(),
             "sim_time_s": self.sim.sim_time(),
             "pose": [x, y, yaw],
-            "distance_to_target": self.sim.distance_to_target(&self.target),
-            "target_reached": self.sim.is_success_pose(&self.target),
+            "distance_to_target": standing.distance_to_target,
+            "target_reached": standing.at_goal,
             "last_outcome": last_outcome.map(|o| o.name()),
         })
     }
