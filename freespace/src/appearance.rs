@@ -29,7 +29,7 @@
 //! floor until it leaves the reference.
 
 use crate::geometry::{per_area, CameraGeometry};
-use crate::FreeSpaceError;
+use crate::{floor_top, frame_key, FreeSpaceError};
 use geosem_engine::{FreeSpace, FreeSpaceEstimator, RgbImage, SceneLayout};
 use std::sync::Mutex;
 
@@ -367,25 +367,11 @@ impl AppearanceFreeSpace {
         let Some(model) = state.model.as_ref() else {
             return Ok(vec![h; w as usize]);
         };
-        let run = self.config.min_run.max(1);
         Ok((0..w)
             .map(|u| {
-                let mut top = h;
-                let mut misses = 0;
-                let mut v = h;
-                while v > 0 {
-                    v -= 1;
-                    if self.is_floor(model, &self.features(image, u, v)) {
-                        misses = 0;
-                        top = v;
-                    } else {
-                        misses += 1;
-                        if misses >= run {
-                            break;
-                        }
-                    }
-                }
-                top
+                floor_top(h, self.config.min_run, |v| {
+                    self.is_floor(model, &self.features(image, u, v))
+                })
             })
             .collect())
     }
@@ -393,7 +379,7 @@ impl AppearanceFreeSpace {
     /// Free floor per column, metres along the column's bearing (0: no floor
     /// at the bottom, INFINITY: floor to the top or the horizon).
     pub fn try_columns(&self, image: &RgbImage) -> Result<Vec<f32>, FreeSpaceError> {
-        let key = fingerprint(image);
+        let key = frame_key(image);
         if let Ok(s) = self.state.lock() {
             if let Some((k, cols)) = &s.last {
                 if *k == key {
@@ -426,21 +412,6 @@ impl FreeSpaceEstimator for AppearanceFreeSpace {
     fn columns(&self, image: &RgbImage) -> Vec<f32> {
         self.try_columns(image).unwrap_or_default()
     }
-}
-
-/// FNV-1a over the image's size and bytes.
-fn fingerprint(image: &RgbImage) -> u64 {
-    let mut h = 0xcbf2_9ce4_8422_2325u64;
-    let (w, ht) = image.dimensions();
-    for b in w
-        .to_le_bytes()
-        .iter()
-        .chain(&ht.to_le_bytes())
-        .chain(image.as_raw().iter())
-    {
-        h = (h ^ *b as u64).wrapping_mul(0x0100_0000_01b3);
-    }
-    h
 }
 
 fn smooth_2d(h: &[f32]) -> Vec<f32> {

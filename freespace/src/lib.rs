@@ -12,6 +12,8 @@
 //! - [`AppearanceFreeSpace`]: model-free; the floor is what looks like a
 //!   reference region at the bottom of the image (colour and texture
 //!   statistics), remembered across frames.
+//! - geosem-onnx's `OnnxFreeSpace`: a semantic-segmentation model's label
+//!   map, through the same [`floor_top`] and [`CameraGeometry`].
 //!
 //! ```
 //! use geosem_freespace::{AppearanceFreeSpace, CameraGeometry};
@@ -26,7 +28,49 @@ pub mod appearance;
 pub mod geometry;
 
 pub use appearance::{AppearanceConfig, AppearanceFreeSpace};
-pub use geometry::CameraGeometry;
+pub use geometry::{per_area, CameraGeometry};
+
+/// The floor boundary of one column of `h` rows: the top floor row seen
+/// from the bottom up, where `min_run` (at least 1) non-floor rows in a row
+/// begin (shorter runs are grout lines, noise or a thin cable); `h` when
+/// the bottom rows are not floor, 0 when the floor reaches the top. Every
+/// estimator decides the boundary this way, whatever `is_floor(v)` reads.
+pub fn floor_top(h: u32, min_run: u32, mut is_floor: impl FnMut(u32) -> bool) -> u32 {
+    let run = min_run.max(1);
+    let mut top = h;
+    let mut misses = 0;
+    let mut v = h;
+    while v > 0 {
+        v -= 1;
+        if is_floor(v) {
+            misses = 0;
+            top = v;
+        } else {
+            misses += 1;
+            if misses >= run {
+                break;
+            }
+        }
+    }
+    top
+}
+
+/// A key of an image's size and bytes (FNV-1a): estimators keep the last
+/// frame's columns under it, since the engine asks for the per-area free
+/// space and the columns of the same frame one after the other.
+pub fn frame_key(image: &geosem_engine::RgbImage) -> u64 {
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    let (w, ht) = image.dimensions();
+    for b in w
+        .to_le_bytes()
+        .iter()
+        .chain(&ht.to_le_bytes())
+        .chain(image.as_raw().iter())
+    {
+        h = (h ^ *b as u64).wrapping_mul(0x0100_0000_01b3);
+    }
+    h
+}
 
 /// Why free space could not be read from an image or set up.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -57,4 +101,20 @@ pub enum FreeSpaceError {
         value: f32,
         why: &'static str,
     },
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_boundary_skips_runs_shorter_than_min_run() {
+        // Rows 0..10, bottom up: floor 9..6, a one-row gap at 5, floor 4..3, wall 2..0.
+        let floor = |v: u32| (3..=9).contains(&v) && v != 5;
+        assert_eq!(floor_top(10, 2, floor), 3);
+        assert_eq!(floor_top(10, 1, floor), 6);
+        assert_eq!(floor_top(10, 2, |_| false), 10, "no floor at the bottom");
+        assert_eq!(floor_top(10, 2, |_| true), 0, "floor to the top");
+        assert_eq!(floor_top(0, 2, |_| true), 0, "no rows");
+    }
 }
