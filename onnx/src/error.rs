@@ -3,7 +3,8 @@
 
 use std::path::PathBuf;
 
-/// Why the ONNX detector could not be built or could not process a frame.
+/// Why an ONNX detector or segmentation model could not be built or could
+/// not process a frame.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum OnnxError {
@@ -89,4 +90,26 @@ pub enum OnnxError {
     /// A configuration value is out of range.
     #[error("invalid detector configuration: {0}")]
     Config(String),
+    /// The model loads but its input or output is not one the segmentation
+    /// free-space estimator reads.
+    #[error("model {path} is not a segmentation model geosem-onnx can read: {reason} (found inputs {inputs}, outputs {outputs})")]
+    UnsupportedSegmenter {
+        path: PathBuf,
+        reason: String,
+        inputs: String,
+        outputs: String,
+    },
+    /// A run gave a label map (or logits) this crate cannot read.
+    #[error("model {model} gave an output of shape {shape}: {reason}")]
+    LabelMap {
+        model: PathBuf,
+        shape: String,
+        reason: String,
+    },
+    /// A segmentation setting is out of range or does not fit the model.
+    #[error("invalid segmentation configuration: {0}")]
+    SegmentationConfig(String),
+    /// The floor rows could not become distances (the camera geometry).
+    #[error("free space: {0}")]
+    FreeSpace(#[from] geosem_freespace::FreeSpaceError),
 }

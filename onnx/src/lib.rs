@@ -1,10 +1,17 @@
-//! geosem-onnx: object detectors on ONNX Runtime for geosem's perception.
+//! geosem-onnx: object detectors and a segmentation free-space estimator
+//! on ONNX Runtime for geosem's perception.
 //!
 //! [`OnnxDetector`] runs YOLOX (raw grid output, like the YOLOX-nano COCO
 //! export) and Ultralytics YOLOv8/YOLO11 detection exports through the `ort`
 //! crate, and implements the engine's [`Detector`](geosem_engine::perception::Detector)
 //! trait, so it drops into a [`DetectorChain`](geosem_engine::perception::DetectorChain)
 //! as primary or fallback.
+//!
+//! [`OnnxFreeSpace`] reads the floor from a semantic-segmentation model
+//! (ADE20K-style logits or label maps; which labels are floor is
+//! configuration) and implements the engine's
+//! [`FreeSpaceEstimator`](geosem_engine::FreeSpaceEstimator), with
+//! geosem-freespace's camera geometry.
 //!
 //! ONNX Runtime is loaded at run time from `$ORT_DYLIB_PATH` or
 //! `<repo>/.ort/libonnxruntime.so.1.31.1` ([`runtime`]); `scripts/fetch-onnxruntime`
@@ -30,6 +37,7 @@ pub mod detector;
 mod error;
 pub mod preprocess;
 pub mod runtime;
+pub mod segment;
 
 pub use classes::{ClassMap, ClassNames, Mapping, COCO_CLASS_MAP};
 pub use config::{DetectorConfig, LayoutKind};
@@ -38,6 +46,10 @@ pub use error::OnnxError;
 pub use geosem_engine::types::{BBox, Detection, RgbImage};
 /// Re-exported so users decode and draw images with the same version.
 pub use image;
+pub use segment::{
+    LabelMap, OnnxFreeSpace, SegmentationConfig, SegmentationInfo, SegmentationModel,
+    SegmentationOutput, ADE20K_FLOOR_LABELS,
+};
 
 use std::path::Path;
 

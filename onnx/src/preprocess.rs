@@ -1,7 +1,8 @@
-//! Letterbox preprocessing straight into the model's NCHW `f32` tensor:
-//! one bilinear resize pass (OpenCV `INTER_LINEAR` sampling, as YOLOX and
-//! Ultralytics train with), channel order and scaling fused in, no
-//! intermediate image.
+//! Preprocessing straight into the model's NCHW `f32` tensor: one bilinear
+//! resize pass (OpenCV `INTER_LINEAR` sampling, as YOLOX and Ultralytics
+//! train with), channel order and scaling fused in, no intermediate image.
+//! Detectors letterbox ([`letterbox_into`]); segmentation models take the
+//! image stretched to their input and normalised ([`stretch_into`]).
 
 use crate::RgbImage;
 
@@ -151,6 +152,59 @@ pub fn letterbox_into(image: &RgbImage, spec: &InputSpec, tensor: &mut [f32]) ->
     Some(lb)
 }
 
+/// How an image becomes a segmentation model's input: stretched to
+/// `width` x `height` (no letterbox: ADE20K-style models are run on the
+/// image resized to their input, so label map column and image column
+/// stay proportional), each value `(pixel * scale - mean) / std`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StretchSpec {
+    pub width: u32,
+    pub height: u32,
+    /// Channel 0 is blue instead of red.
+    pub bgr: bool,
+    /// Multiplies 0..255 pixel values before `mean` is taken off.
+    pub scale: f32,
+    /// Per image channel R, G, B, whatever order the tensor takes them in.
+    pub mean: [f32; 3],
+    pub std: [f32; 3],
+}
+
+/// Stretches `image` into `tensor` (`3 * spec.height * spec.width` values,
+/// NCHW planes), normalised. `None` when the image is empty, the tensor has
+/// the wrong length or a `std` is zero or not finite.
+pub fn stretch_into(image: &RgbImage, spec: &StretchSpec, tensor: &mut [f32]) -> Option<()> {
+    let (w, h) = image.dimensions();
+    let (tw, th) = (spec.width as usize, spec.height as usize);
+    let plane = tw * th;
+    if w == 0 || h == 0 || plane == 0 || tensor.len() != 3 * plane {
+        return None;
+    }
+    if spec.std.iter().any(|s| !s.is_finite() || *s == 0.0) {
+        return None;
+    }
+    // value = pixel * gain + offset, per image channel.
+    let gain = [0, 1, 2].map(|c| spec.scale / spec.std[c]);
+    let offset = [0, 1, 2].map(|c| -spec.mean[c] / spec.std[c]);
+    let order: [usize; 3] = if spec.bgr { [2, 1, 0] } else { [0, 1, 2] };
+    let src = image.as_raw().as_slice();
+    let row_bytes = w as usize * 3;
+    let xs = axis_taps(spec.width, w, 3);
+    let ys = axis_taps(spec.height, h, row_bytes);
+    for (dy, &(r0, r1, wy)) in ys.iter().enumerate() {
+        let top = &src[r0..r0 + row_bytes];
+        let bot = &src[r1..r1 + row_bytes];
+        for (dx, &(c0, c1, wx)) in xs.iter().enumerate() {
+            for (plane_index, &ch) in order.iter().enumerate() {
+                let t = top[c0 + ch] as f32 * (1.0 - wx) + top[c1 + ch] as f32 * wx;
+                let b = bot[c0 + ch] as f32 * (1.0 - wx) + bot[c1 + ch] as f32 * wx;
+                let v = t * (1.0 - wy) + b * wy;
+                tensor[plane_index * plane + dy * tw + dx] = v * gain[ch] + offset[ch];
+            }
+        }
+    }
+    Some(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -225,5 +279,44 @@ mod tests {
         assert!(letterbox_into(&RgbImage::new(0, 3), &s, &mut t).is_none());
         assert!(letterbox_into(&img, &s, &mut [0.0; 2]).is_none());
         assert!((t[0] - 60.0).abs() < 1e-4, "{}", t[0]);
+    }
+
+    #[test]
+    fn stretch_normalises_per_channel_and_keeps_the_columns_proportional() {
+        // 4x2 image -> 2x2 tensor: each tensor column averages two image columns.
+        let img = RgbImage::from_fn(4, 2, |x, _| image::Rgb([x as u8 * 50, 100, 200]));
+        let spec = StretchSpec {
+            width: 2,
+            height: 2,
+            bgr: false,
+            scale: 1.0 / 255.0,
+            mean: [0.5, 0.0, 0.0],
+            std: [0.5, 1.0, 2.0],
+        };
+        let mut t = vec![0.0; 12];
+        stretch_into(&img, &spec, &mut t).unwrap();
+        // Red at tensor column 0: the mean of 0 and 50, (25/255 - 0.5) / 0.5.
+        assert!((t[0] - (25.0 / 255.0 - 0.5) / 0.5).abs() < 1e-5, "{}", t[0]);
+        assert!(
+            (t[1] - (125.0 / 255.0 - 0.5) / 0.5).abs() < 1e-5,
+            "{}",
+            t[1]
+        );
+        assert!((t[4] - 100.0 / 255.0).abs() < 1e-5, "green: {}", t[4]);
+        assert!((t[8] - 200.0 / 255.0 / 2.0).abs() < 1e-5, "blue: {}", t[8]);
+        let bgr = StretchSpec { bgr: true, ..spec };
+        stretch_into(&img, &bgr, &mut t).unwrap();
+        assert!(
+            (t[0] - 200.0 / 255.0 / 2.0).abs() < 1e-5,
+            "blue first: {}",
+            t[0]
+        );
+        assert!(stretch_into(&RgbImage::new(0, 2), &spec, &mut t).is_none());
+        assert!(stretch_into(&img, &spec, &mut [0.0; 3]).is_none());
+        let zero = StretchSpec {
+            std: [0.0, 1.0, 1.0],
+            ..spec
+        };
+        assert!(stretch_into(&img, &zero, &mut t).is_none());
     }
 }
