@@ -10,6 +10,14 @@
 //!      widened by [`AppearanceConfig::darker`] and
 //!      [`AppearanceConfig::brighter`] for lighting that differs further away;
 //!    - texture: a histogram of the local gradient (`|dI/dx| + |dI/dy|`).
+//!
+//!    The floor never rises above the horizon (a row of the camera
+//!    geometry). Reference pixels coloured like the image above it (walls,
+//!    the ceiling) are left out of a new model, and a model that still
+//!    calls more than [`AppearanceConfig::above_horizon`] of the image
+//!    above the horizon floor was learnt from an obstacle: the robot facing
+//!    a wall up close sees no floor at all. It is not taken; until one is,
+//!    no floor is seen.
 //! 2. The models are remembered across frames: a reference that does not
 //!    look like the remembered floor (an obstacle right in front, the robot
 //!    facing a wall) leaves them as they were, and only the reference
@@ -18,7 +26,11 @@
 //!    in a row relearn from the reference (the robot drove onto another
 //!    floor).
 //! 3. Per column, from the bottom up, a pixel is floor when its colour and
-//!    its texture both have support in the models; the floor ends where
+//!    its texture both have support in the models, or its texture is at
+//!    least as rough as the reference's median: further away perspective
+//!    packs more of the floor's pattern (grout, plank joints, grain) into a
+//!    pixel, so the far floor is rougher than the near floor it was learnt
+//!    from, never smoother; the floor ends where
 //!    [`AppearanceConfig::min_run`] non-floor pixels in a row begin (grout
 //!    lines and noise are shorter).
 //! 4. The boundary row becomes metres with the camera geometry.
@@ -65,6 +77,9 @@ pub struct AppearanceConfig {
     pub update: f32,
     /// The percentile of column distances reported per scene area.
     pub percentile: f32,
+    /// A model learnt from the reference is refused when it calls more than
+    /// this fraction of the pixels above the horizon floor.
+    pub above_horizon: f32,
 }
 
 impl Default for AppearanceConfig {
@@ -82,6 +97,7 @@ impl Default for AppearanceConfig {
             relearn_frames: 8,
             update: 0.2,
             percentile: 0.1,
+            above_horizon: 0.2,
         }
     }
 }
@@ -108,6 +124,7 @@ impl AppearanceConfig {
             ("texture_support", self.texture_support),
             ("agreement", self.agreement),
             ("percentile", self.percentile),
+            ("above_horizon", self.above_horizon),
         ];
         for (what, value) in fractions {
             if !(0.0..=1.0).contains(&value) {
@@ -148,6 +165,8 @@ struct Model {
     chroma: Vec<f32>,
     /// Gradient histogram, normalised to sum 1.
     texture: [f32; GRADIENT_BINS],
+    /// The median gradient bin: rougher is always the floor's texture.
+    rough: usize,
     /// Log-intensity range of the reference (1st and 99th percentile).
     lo: f32,
     hi: f32,
@@ -286,10 +305,12 @@ impl AppearanceFreeSpace {
         let inv = 1.0 / n as f32;
         chroma.iter_mut().for_each(|c| *c *= inv);
         texture.iter_mut().for_each(|c| *c *= inv);
+        let texture = smooth_1d(&texture);
         Some((
             Model {
                 chroma: smooth_2d(&chroma),
-                texture: smooth_1d(&texture),
+                rough: median_bin(&texture),
+                texture,
                 lo: q(0.01),
                 hi: q(0.99),
             },
@@ -300,15 +321,65 @@ impl AppearanceFreeSpace {
 
     fn is_floor(&self, m: &Model, f: &Features) -> bool {
         m.chroma[f.chroma] >= self.config.chroma_support
-            && m.texture[f.gradient] >= self.config.texture_support
+            && (f.gradient >= m.rough || m.texture[f.gradient] >= self.config.texture_support)
             && f.log_i >= m.lo - self.config.darker
             && f.log_i <= m.hi + self.config.brighter
+    }
+
+    /// The rows above the horizon, with a row to spare: never floor.
+    fn above_rows(&self, w: u32, h: u32) -> u32 {
+        let f = self.camera.focal_px(w);
+        let horizon = h as f32 * 0.5 + f * self.camera.pitch.to_radians().tan();
+        (horizon - 1.0).floor().clamp(0.0, h as f32) as u32
+    }
+
+    /// Whether `m` leaves the image above the horizon mostly unlike the
+    /// floor; true when no row is above it.
+    fn below_horizon(&self, m: &Model, image: &RgbImage) -> bool {
+        let (w, h) = image.dimensions();
+        let (mut n, mut floor) = (0u32, 0u32);
+        for v in (0..self.above_rows(w, h)).step_by(2) {
+            for u in (0..w).step_by(2) {
+                n += 1;
+                floor += u32::from(self.is_floor(m, &self.features(image, u, v)));
+            }
+        }
+        n == 0 || floor as f32 <= self.config.above_horizon * n as f32
+    }
+
+    /// A model from the reference region, if it can be floor. Reference
+    /// pixels coloured like the image above the horizon (walls, the
+    /// ceiling, tall furniture: never floor) are left out, so a wall in a
+    /// corner of the reference does not spoil the floor beside it.
+    fn learn_anew(&self, image: &RgbImage) -> Option<Model> {
+        let (w, h) = image.dimensions();
+        let mut above = vec![0f32; CHROMA_BINS * CHROMA_BINS];
+        let mut n = 0usize;
+        for v in (0..self.above_rows(w, h)).step_by(2) {
+            for u in (0..w).step_by(2) {
+                above[self.features(image, u, v).chroma] += 1.0;
+                n += 1;
+            }
+        }
+        let above = (n > 0).then(|| {
+            let inv = 1.0 / n as f32;
+            smooth_2d(&above.iter().map(|c| c * inv).collect::<Vec<_>>())
+        });
+        let not_above = |f: &Features| {
+            above
+                .as_ref()
+                .is_none_or(|a| a[f.chroma] < self.config.chroma_support)
+        };
+        self.learn(image, not_above)
+            .filter(|(_, kept, total)| *kept * 10 >= *total)
+            .map(|(m, _, _)| m)
+            .filter(|m| self.below_horizon(m, image))
     }
 
     /// The remembered model after seeing `image`'s reference region.
     fn update(&self, state: &mut State, image: &RgbImage) {
         let Some(old) = state.model.clone() else {
-            state.model = self.learn(image, |_| true).map(|(m, _, _)| m);
+            state.model = self.learn_anew(image);
             return;
         };
         match self.learn(image, |f| self.is_floor(&old, f)) {
@@ -325,6 +396,7 @@ impl AppearanceFreeSpace {
                     .iter_mut()
                     .zip(&fresh.texture)
                     .for_each(|(a, b)| *a = mix(*a, *b));
+                m.rough = median_bin(&m.texture);
                 m.lo = mix(m.lo, fresh.lo);
                 m.hi = mix(m.hi, fresh.hi);
                 state.model = Some(m);
@@ -333,7 +405,9 @@ impl AppearanceFreeSpace {
                 state.unlike += 1;
                 if state.unlike >= self.config.relearn_frames {
                     state.unlike = 0;
-                    state.model = self.learn(image, |_| true).map(|(m, _, _)| m);
+                    if let Some(m) = self.learn_anew(image) {
+                        state.model = Some(m);
+                    }
                 }
             }
         }
@@ -436,6 +510,18 @@ fn smooth_2d(h: &[f32]) -> Vec<f32> {
     out
 }
 
+/// The first bin at which the histogram's running sum reaches half of it.
+fn median_bin(h: &[f32; GRADIENT_BINS]) -> usize {
+    let half = h.iter().sum::<f32>() * 0.5;
+    let mut sum = 0.0;
+    h.iter()
+        .position(|&c| {
+            sum += c;
+            sum >= half
+        })
+        .unwrap_or(GRADIENT_BINS - 1)
+}
+
 fn smooth_1d(h: &[f32; GRADIENT_BINS]) -> [f32; GRADIENT_BINS] {
     let mut out = [0f32; GRADIENT_BINS];
     for (i, o) in out.iter_mut().enumerate() {
@@ -516,6 +602,18 @@ mod tests {
         assert!(rows.iter().all(|&r| r == h), "{rows:?}");
         let cols = est.try_columns(&wall).unwrap();
         assert!(cols.iter().all(|&d| d == 0.0));
+    }
+
+    #[test]
+    fn a_wall_up_close_on_the_first_frame_is_not_learnt_as_floor() {
+        let (w, h) = (160, 120);
+        let est = AppearanceFreeSpace::new(camera(), AppearanceConfig::default());
+        let wall = scene(w, h, |_| h);
+        let rows = est.floor_rows(&wall).unwrap();
+        assert!(rows.iter().all(|&r| r == h), "no floor in view: {rows:?}");
+        // The floor seen next is learnt.
+        let rows = est.floor_rows(&scene(w, h, |_| 50)).unwrap();
+        assert!(rows.iter().all(|&r| r.abs_diff(50) <= 1), "{rows:?}");
     }
 
     #[test]
