@@ -97,9 +97,9 @@ pub enum FreeSpaceSource {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum FreeSpaceSourceError {
-    #[error("unknown free-space estimator {0:?} (known: truth, appearance)")]
+    #[error("unknown free-space estimator {0:?} (known: truth, appearance; `geosem run` also onnx:MODEL)")]
     Unknown(String),
-    #[error("--free-space onnx:{0}: the ONNX segmentation estimator is not in this build yet")]
+    #[error("--free-space onnx:{0}: the bench's policies have no ONNX Runtime (geosem-bench builds without it); `geosem run --free-space onnx:MODEL` runs a segmentation model")]
     OnnxUnavailable(String),
 }
 

@@ -84,9 +84,32 @@ pub struct RunArgs {
     /// Write every step's ego view, with detection boxes and the action, to DIR/step-NNNN.png
     #[arg(long, value_name = "DIR")]
     pub frames: Option<PathBuf>,
-    /// Where the free floor comes from: `truth` (the simulator's floor boundary from its owner buffer, flat renders) or `appearance` (geosem-freespace's appearance estimator on textured, lit renders)
-    #[arg(long, value_name = "truth|appearance", default_value = "truth")]
-    pub free_space: geosem_bench::FreeSpaceSource,
+    /// Where the free floor comes from: `truth` (the simulator's floor boundary from its owner buffer, flat renders), `appearance` (geosem-freespace's appearance estimator on textured, lit renders) or `onnx:MODEL` (geosem-onnx's segmentation estimator with an ADE20K-style ONNX model, floor and rug labels 3 and 28, on textured, lit renders)
+    #[arg(
+        long,
+        value_name = "truth|appearance|onnx:MODEL",
+        default_value = "truth"
+    )]
+    pub free_space: FreeSpaceArg,
+}
+
+/// `--free-space` of `geosem run`: what `geosem bench` takes, or an ONNX
+/// segmentation model, which only the binary (with ONNX Runtime) builds.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum FreeSpaceArg {
+    Source(geosem_bench::FreeSpaceSource),
+    /// `onnx:MODEL`: the model file.
+    Onnx(PathBuf),
+}
+
+impl std::str::FromStr for FreeSpaceArg {
+    type Err = geosem_bench::FreeSpaceSourceError;
+    fn from_str(s: &str) -> Result<FreeSpaceArg, Self::Err> {
+        match s.trim().strip_prefix("onnx:") {
+            Some(model) if !model.is_empty() => Ok(FreeSpaceArg::Onnx(model.into())),
+            _ => s.parse().map(FreeSpaceArg::Source),
+        }
+    }
 }
 
 impl Default for RunArgs {
@@ -114,7 +137,7 @@ impl Default for RunArgs {
             quiet: false,
             no_floor_grid: false,
             frames: None,
-            free_space: geosem_bench::FreeSpaceSource::Truth,
+            free_space: FreeSpaceArg::Source(geosem_bench::FreeSpaceSource::Truth),
         }
     }
 }
@@ -172,25 +195,57 @@ pub fn load_world(spec: &str) -> Result<World> {
     })
 }
 
-/// The estimator `--free-space` names; `None` for the ground truth.
-pub fn free_space_factory(
-    source: geosem_bench::FreeSpaceSource,
-) -> Option<geosem_sim::FreeSpaceFactory> {
+/// An image-based free-space estimator for a camera.
+type BuildEstimator = dyn Fn(geosem_freespace::CameraGeometry) -> Box<dyn geosem_engine::FreeSpaceEstimator>
+    + Send
+    + Sync;
+
+/// The estimator `--free-space` names; `None` for the ground truth. An
+/// ONNX model is loaded here, once (a bad file fails before the episode);
+/// each world gets an estimator for its camera on that model.
+pub fn free_space_factory(source: &FreeSpaceArg) -> Result<Option<geosem_sim::FreeSpaceFactory>> {
     use geosem_freespace::{AppearanceFreeSpace, CameraGeometry};
-    match source {
-        geosem_bench::FreeSpaceSource::Appearance => Some(geosem_sim::FreeSpaceFactory(
-            std::sync::Arc::new(|world: &World| {
-                let c = world.camera;
-                match CameraGeometry::new(c.height, c.pitch, c.hfov) {
-                    Ok(g) => Box::new(AppearanceFreeSpace::new(g, Default::default()))
-                        as Box<dyn geosem_engine::FreeSpaceEstimator>,
-                    // World::validate checks the camera; nothing is known otherwise.
-                    Err(_) => Box::new(geosem_sim::FloorFreeSpace::new(c, [0, 0, 0])),
-                }
-            }),
-        )),
-        _ => None,
-    }
+    let build: std::sync::Arc<BuildEstimator> = match source {
+        FreeSpaceArg::Source(geosem_bench::FreeSpaceSource::Appearance) => {
+            std::sync::Arc::new(|g| Box::new(AppearanceFreeSpace::new(g, Default::default())))
+        }
+        FreeSpaceArg::Source(_) => return Ok(None),
+        FreeSpaceArg::Onnx(model) => onnx_free_space(model)?,
+    };
+    Ok(Some(geosem_sim::FreeSpaceFactory(std::sync::Arc::new(
+        move |world: &World| {
+            let c = world.camera;
+            match CameraGeometry::new(c.height, c.pitch, c.hfov) {
+                Ok(g) => build(g),
+                // World::validate checks the camera; nothing is known otherwise.
+                Err(_) => Box::new(geosem_sim::FloorFreeSpace::new(c, [0, 0, 0])),
+            }
+        },
+    ))))
+}
+
+/// geosem-onnx's segmentation estimator on `model` (default settings:
+/// ADE20K labels, ImageNet normalisation), per camera.
+#[cfg(feature = "onnx")]
+fn onnx_free_space(model: &Path) -> Result<std::sync::Arc<BuildEstimator>> {
+    let model = std::sync::Arc::new(
+        geosem_onnx::SegmentationModel::load(model, Default::default())
+            .with_context(|| format!("--free-space onnx:{}", model.display()))?,
+    );
+    Ok(std::sync::Arc::new(move |g| {
+        Box::new(geosem_onnx::OnnxFreeSpace::new(
+            std::sync::Arc::clone(&model),
+            g,
+        ))
+    }))
+}
+
+#[cfg(not(feature = "onnx"))]
+fn onnx_free_space(model: &Path) -> Result<std::sync::Arc<BuildEstimator>> {
+    anyhow::bail!(
+        "--free-space onnx:{}: this geosem is built without its `onnx` feature (ONNX Runtime)",
+        model.display()
+    )
 }
 
 /// Something that follows an episode of `geosem run` as it happens (the
@@ -310,7 +365,7 @@ pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Resu
         max_steps: args.max_steps,
         no_floor_grid: args.no_floor_grid,
         detector: ColourKeyOptions::default().with_noise(&noise, args.seed),
-        free_space: free_space_factory(args.free_space),
+        free_space: free_space_factory(&args.free_space)?,
     };
     let quiet = args.quiet;
     if let Some(w) = watcher.as_deref_mut() {
@@ -686,4 +741,67 @@ fn open_knowledge(args: &RunArgs) -> Result<(Knowledge, Option<LearnedFile>)> {
         std::process::exit(code);
     });
     Ok((knowledge, Some(learned)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn free_space_takes_truth_appearance_and_an_onnx_model() {
+        use geosem_bench::FreeSpaceSource;
+        let parse = |s: &str| s.parse::<FreeSpaceArg>();
+        assert_eq!(
+            parse("appearance").unwrap(),
+            FreeSpaceArg::Source(FreeSpaceSource::Appearance)
+        );
+        assert_eq!(
+            parse("onnx:models/seg.onnx").unwrap(),
+            FreeSpaceArg::Onnx("models/seg.onnx".into())
+        );
+        assert!(parse("onnx:").is_err(), "no model named");
+        assert!(parse("sonar")
+            .unwrap_err()
+            .to_string()
+            .contains("onnx:MODEL"));
+        assert!(free_space_factory(&parse("truth").unwrap())
+            .unwrap()
+            .is_none());
+    }
+
+    #[test]
+    fn a_missing_onnx_model_fails_before_the_episode_naming_the_file() {
+        let e = free_space_factory(&FreeSpaceArg::Onnx("/nonexistent/seg.onnx".into()))
+            .err()
+            .expect("refused");
+        assert!(format!("{e:#}").contains("/nonexistent/seg.onnx"), "{e:#}");
+    }
+
+    #[cfg(feature = "onnx")]
+    #[test]
+    fn an_onnx_model_gives_each_world_an_estimator_for_its_camera() {
+        let model = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/onnx/tests/fixtures/seg_labels_tiny.onnx"
+        );
+        let factory = free_space_factory(&FreeSpaceArg::Onnx(model.into()))
+            .unwrap()
+            .expect("an estimator");
+        let world = World::embedded("paper-cup").unwrap();
+        let est = (factory.0)(&world);
+        // Warm floor below row 150, a cool wall above: a wall a few metres off.
+        let img = geosem_engine::RgbImage::from_fn(320, 240, |_, v| {
+            geosem_onnx::image::Rgb(if v >= 150 {
+                [150, 100, 60]
+            } else {
+                [120, 125, 140]
+            })
+        });
+        let cols = est.columns(&img);
+        assert_eq!(cols.len(), 320);
+        assert!(
+            cols.iter().all(|d| d.is_finite() && *d > 0.5 && *d < 10.0),
+            "{cols:?}"
+        );
+    }
 }
