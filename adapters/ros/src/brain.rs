@@ -62,9 +62,10 @@ pub enum BrainError {
     Engine(String),
     #[error("cannot set up the brain: {0}")]
     Setup(String),
-    /// The ONNX detector could not be loaded (`detector: onnx`).
+    /// The ONNX detector or segmentation model could not be loaded
+    /// (`detector: onnx`, `free_space: onnx`).
     #[cfg(feature = "onnx")]
-    #[error("ONNX detector: {0}")]
+    #[error("ONNX: {0}")]
     Onnx(#[from] geosem_onnx::OnnxError),
 }
 
@@ -397,28 +398,32 @@ pub fn unknown_free_space() -> FreeSpaceFactory {
     Box::new(|| Ok(Box::new(UnknownFreeSpace) as Box<dyn geosem_engine::FreeSpaceEstimator>))
 }
 
-/// The free space the `free_space` parameter asks for: unknown, or
-/// geosem-freespace's appearance estimator with the camera of
-/// `camera_height_m`, `camera_pitch_deg` and `camera_hfov_deg` (checked
-/// here, so a bad camera fails at start-up); each goal gets a fresh
-/// estimator (its floor statistics start over).
+/// The free space the `free_space` parameter asks for: unknown,
+/// geosem-freespace's appearance estimator, or geosem-onnx's segmentation
+/// estimator on `free_space_model`, with the camera of `camera_height_m`,
+/// `camera_pitch_deg` and `camera_hfov_deg` (checked here, and the model
+/// loaded here, so a bad camera or model fails at start-up); each goal gets
+/// a fresh estimator (its floor statistics start over; the model is shared).
 pub fn free_space_factory(
     params: &crate::params::NodeParams,
 ) -> Result<FreeSpaceFactory, BrainError> {
     use crate::params::FreeSpaceKind;
+    let camera = |kind: &str| {
+        geosem_freespace::CameraGeometry::new(
+            params.camera_height_m as f32,
+            params.camera_pitch_deg as f32,
+            params.camera_hfov_deg as f32,
+        )
+        .map_err(|e| {
+            BrainError::Setup(format!(
+                "free_space: {kind}: the camera (camera_height_m, camera_pitch_deg, camera_hfov_deg): {e}"
+            ))
+        })
+    };
     match params.free_space {
         FreeSpaceKind::Unknown => Ok(unknown_free_space()),
         FreeSpaceKind::Appearance => {
-            let camera = geosem_freespace::CameraGeometry::new(
-                params.camera_height_m as f32,
-                params.camera_pitch_deg as f32,
-                params.camera_hfov_deg as f32,
-            )
-            .map_err(|e| {
-                BrainError::Setup(format!(
-                    "free_space: appearance: the camera (camera_height_m, camera_pitch_deg, camera_hfov_deg): {e}"
-                ))
-            })?;
+            let camera = camera("appearance")?;
             Ok(Box::new(move || {
                 Ok(Box::new(geosem_freespace::AppearanceFreeSpace::new(
                     camera,
@@ -427,7 +432,45 @@ pub fn free_space_factory(
                     as Box<dyn geosem_engine::FreeSpaceEstimator>)
             }))
         }
+        FreeSpaceKind::Onnx => onnx_free_space(params, camera("onnx")?),
     }
+}
+
+/// `free_space: onnx`: the model loaded once, an estimator per goal.
+#[cfg(feature = "onnx")]
+fn onnx_free_space(
+    params: &crate::params::NodeParams,
+    camera: geosem_freespace::CameraGeometry,
+) -> Result<FreeSpaceFactory, BrainError> {
+    if params.free_space_model.is_empty() {
+        return Err(BrainError::Setup(
+            "free_space: onnx needs free_space_model, the segmentation model file".into(),
+        ));
+    }
+    let config = geosem_onnx::SegmentationConfig {
+        floor_labels: params.free_space_floor_labels.clone(),
+        ..Default::default()
+    };
+    let model = std::sync::Arc::new(geosem_onnx::SegmentationModel::load(
+        &params.free_space_model,
+        config,
+    )?);
+    Ok(Box::new(move || {
+        Ok(Box::new(geosem_onnx::OnnxFreeSpace::new(
+            std::sync::Arc::clone(&model),
+            camera,
+        )) as Box<dyn geosem_engine::FreeSpaceEstimator>)
+    }))
+}
+
+#[cfg(not(feature = "onnx"))]
+fn onnx_free_space(
+    _params: &crate::params::NodeParams,
+    _camera: geosem_freespace::CameraGeometry,
+) -> Result<FreeSpaceFactory, BrainError> {
+    Err(BrainError::Setup(
+        "free_space: onnx needs geosem-ros built with its `onnx` feature (the `geosem` binary's default `ros` feature turns it on)".into(),
+    ))
 }
 
 /// The brain factory the `detector` parameter asks for, without the
@@ -546,5 +589,44 @@ mod tests {
         p.camera_height_m = -1.0;
         let e = free_space_factory(&p).err().expect("refused").to_string();
         assert!(e.contains("camera_height_m") && e.contains("height"), "{e}");
+    }
+
+    #[cfg(feature = "onnx")]
+    #[test]
+    fn free_space_onnx_reads_the_floor_labels_and_a_missing_model_fails_at_start_up() {
+        let layout = geosem_engine::SceneLayout::default();
+        let mut p = NodeParams {
+            free_space: FreeSpaceKind::Onnx,
+            ..NodeParams::default()
+        };
+        let e = free_space_factory(&p).err().expect("refused").to_string();
+        assert!(e.contains("free_space_model"), "{e}");
+        p.free_space_model = "/nonexistent/seg.onnx".into();
+        let e = free_space_factory(&p).err().expect("refused").to_string();
+        assert!(e.contains("/nonexistent/seg.onnx"), "{e}");
+        // The tiny ADE20K-style model: warm pixels are floor (label 3).
+        p.free_space_model = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../onnx/tests/fixtures/seg_labels_tiny.onnx"
+        )
+        .into();
+        let img = geosem_engine::RgbImage::from_fn(320, 240, |_, v| {
+            image::Rgb(if v >= 150 {
+                [150, 100, 60]
+            } else {
+                [120, 125, 140]
+            })
+        });
+        let measured = free_space_factory(&p).unwrap()().unwrap();
+        let free = measured.estimate(&img, &layout).per_area;
+        assert!(
+            free.iter().all(|d| d.is_finite() && *d > 0.5 && *d < 10.0),
+            "a wall foot at row 150 is a few metres off: {free:?}"
+        );
+        assert_eq!(measured.columns(&img).len(), 320);
+        // A rug-only floor list: the warm floor is an obstacle right in front.
+        p.free_space_floor_labels = vec![28];
+        let rug_only = free_space_factory(&p).unwrap()().unwrap();
+        assert!(rug_only.columns(&img).iter().all(|&d| d == 0.0));
     }
 }

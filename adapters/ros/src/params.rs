@@ -70,6 +70,11 @@ pub enum FreeSpaceKind {
     /// column from the floor's look at the bottom of the view, through the
     /// camera's height, pitch and field of view.
     Appearance,
+    /// geosem-onnx's segmentation estimator: the floor labels
+    /// (`free_space_floor_labels`) of an ADE20K-style ONNX model
+    /// (`free_space_model`), through the same camera geometry (Cargo
+    /// feature `onnx`).
+    Onnx,
 }
 
 /// Parameters of the `geosem` node.
@@ -143,8 +148,15 @@ pub struct NodeParams {
     pub onnx_fallback_model: String,
     /// Horizontal field of view of the camera, degrees.
     pub camera_hfov_deg: f64,
-    /// The ONNX brain's free space (`unknown` or `appearance`).
+    /// The ONNX brain's free space (`unknown`, `appearance` or `onnx`).
     pub free_space: FreeSpaceKind,
+    /// `free_space: onnx`: the segmentation model file (logits
+    /// `[1, classes, h, w]` or a label map `[1, h, w]`; ImageNet
+    /// normalisation of RGB input).
+    pub free_space_model: String,
+    /// `free_space: onnx`: the labels that are floor, 0-based class indices
+    /// (default ADE20K's floor 3 and rug 28).
+    pub free_space_floor_labels: Vec<u32>,
     /// The camera's height above the floor, m (`free_space: appearance`).
     pub camera_height_m: f64,
     /// The camera's pitch, degrees, negative looking down (`free_space:
@@ -204,6 +216,8 @@ impl Default for NodeParams {
             onnx_fallback_model: String::new(),
             camera_hfov_deg: 70.0,
             free_space: FreeSpaceKind::Unknown,
+            free_space_model: String::new(),
+            free_space_floor_labels: vec![3, 28],
             camera_height_m: 0.8,
             camera_pitch_deg: -20.0,
             sim_world: String::new(),
