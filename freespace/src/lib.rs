@@ -18,9 +18,12 @@
 //! ```
 //! use geosem_freespace::{AppearanceFreeSpace, CameraGeometry};
 //! let est = AppearanceFreeSpace::new(CameraGeometry::new(0.8, -20.0, 70.0)?, Default::default());
-//! let image = geosem_engine::RgbImage::from_pixel(64, 48, image::Rgb([90, 80, 70]));
+//! // A brown floor up to row 30, a beige wall above.
+//! let image = geosem_engine::RgbImage::from_fn(64, 48, |_, v| {
+//!     image::Rgb(if v >= 30 { [112, 96, 84] } else { [204, 188, 160] })
+//! });
 //! let cols = est.try_columns(&image)?;
-//! assert!(cols.iter().all(|d| d.is_infinite()), "floor up to the top");
+//! assert!(cols.iter().all(|d| (1.5..1.9).contains(d)), "a wall 1.5 m ahead: {cols:?}");
 //! # Ok::<(), geosem_freespace::FreeSpaceError>(())
 //! ```
 
