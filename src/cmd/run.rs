@@ -772,8 +772,7 @@ mod tests {
     #[test]
     fn a_missing_onnx_model_fails_before_the_episode_naming_the_file() {
         let e = free_space_factory(&FreeSpaceArg::Onnx("/nonexistent/seg.onnx".into()))
-            .err()
-            .expect("refused");
+            .expect_err("refused");
         assert!(format!("{e:#}").contains("/nonexistent/seg.onnx"), "{e:#}");
     }
 
