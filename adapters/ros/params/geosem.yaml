@@ -33,9 +33,11 @@ geosem:
     onnx_threads: 1                 # ONNX Runtime intra-op threads (0: ONNX Runtime chooses)
     onnx_fallback_model: ""         # optional second model, run when the first finds nothing
     camera_hfov_deg: 70.0
-    free_space: unknown             # detector: onnx: unknown (every area open) | appearance (the floor from the camera's image)
-    camera_height_m: 0.8            # free_space: appearance: the camera above the floor, m
-    camera_pitch_deg: -20.0         # free_space: appearance: degrees, negative looking down
+    free_space: unknown             # detector: onnx: unknown (every area open) | appearance (the floor from the camera's image) | onnx (a segmentation model's floor labels)
+    free_space_model: ""            # free_space: onnx: the ADE20K-style segmentation model file
+    free_space_floor_labels: [3, 28] # free_space: onnx: the floor labels, 0-based (ADE20K floor, rug)
+    camera_height_m: 0.8            # free_space: appearance | onnx: the camera above the floor, m
+    camera_pitch_deg: -20.0         # free_space: appearance | onnx: degrees, negative looking down
     sim_world: ""                   # colour-key: the simulator world whose camera to assume
     map_frame: geosem_map           # the GeoSem map: the robot's pose at the goal's start
     loopback_only: true             # false: DDS on all interfaces (RViz on another host)
