@@ -71,3 +71,22 @@ fn a_value_outside_its_range_is_refused_with_its_line() {
         "{err}"
     );
 }
+
+#[test]
+fn a_run_takes_its_parameters_from_the_file_given() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = edited(&dir, "found_blocked:", "found_blockd:");
+    let out = dir.path().join("out");
+    let (code, _, err) = geosem(&[
+        "run",
+        "--world",
+        "paper-cup",
+        "--ignore-learned",
+        "--params",
+        p.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("unknown parameter `found_blockd`"), "{err}");
+}

@@ -425,19 +425,29 @@ struct Approach {
 }
 
 impl Approach {
-    fn new(world: &World, target: &str) -> Approach {
+    fn new(world: &World, target: &str) -> Result<Approach, PolicyError> {
         let config = engine_config_for(world);
-        let p = |k: &str, d: f64| config.params.get(k).copied().unwrap_or(d) as f32;
+        let p = |k: &str| {
+            config.params.get(k).map(|v| *v as f32).ok_or_else(|| {
+                PolicyError::Engine(geosem_engine::EngineError::Config(
+                    geosem_engine::ParamsError::Missing {
+                        path: "rules/params.yaml".into(),
+                        name: k.into(),
+                    }
+                    .into(),
+                ))
+            })
+        };
         let half_turn = 0.5 * config.rotation_deg as f32 / (config.hfov_deg as f32).max(1.0);
-        Approach {
+        Ok(Approach {
             target: target.to_string(),
             counts: world.kinds.get(target).cloned().unwrap_or_default(),
-            found_confidence: p("found_confidence", 0.5),
-            glimpse_confidence: p("glimpse_confidence", 0.3),
+            found_confidence: p("found_confidence")?,
+            glimpse_confidence: p("glimpse_confidence")?,
             found_distance: FOUND_FLOOR_M,
             turn_threshold: half_turn.min(0.45),
             layout: config.layout,
-        }
+        })
     }
 
     /// `None` when the target is not in view (or the way to a mere glimpse
@@ -531,7 +541,7 @@ impl Policy for FrontierPolicy {
         let config = engine_config_for(ep.world);
         let pose = Lattice::new(r.rotation_step);
         self.state = Some(Frontier {
-            approach: Approach::new(ep.world, ep.target),
+            approach: Approach::new(ep.world, ep.target)?,
             detector,
             free,
             hfov_deg: config.hfov_deg,
@@ -671,7 +681,7 @@ impl Policy for RandomPolicy {
         let (detector, free) = ego_perception(ep.world, ep.seed, ep.free_space);
         self.state = Some(RandomWalk {
             rng: ChaCha8Rng::seed_from_u64(ep.seed ^ 0x7261_6e64_6f6d),
-            approach: Approach::new(ep.world, ep.target),
+            approach: Approach::new(ep.world, ep.target)?,
             detector,
             free,
             last: None,

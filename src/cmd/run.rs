@@ -91,6 +91,10 @@ pub struct RunArgs {
         default_value = "truth"
     )]
     pub free_space: FreeSpaceArg,
+    /// Parameters file (default: rules/params.yaml of the checkout, else
+    /// the one built in)
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
 }
 
 /// `--free-space` of `geosem run`: what `geosem bench` takes, or an ONNX
@@ -138,6 +142,7 @@ impl Default for RunArgs {
             no_floor_grid: false,
             frames: None,
             free_space: FreeSpaceArg::Source(geosem_bench::FreeSpaceSource::Truth),
+            params: None,
         }
     }
 }
@@ -346,7 +351,8 @@ pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Resu
         Some(d) => QuerySet::load_dir(d)?,
         None => QuerySet::embedded()?,
     };
-    let mut config = engine_config_for(&world);
+    let params = super::load_params(args.params.as_deref())?;
+    let mut config = engine_config_for(&world).with_params(&params);
     config.learn_online = learned.is_some() || (args.knowledge.is_some() && !args.no_learn);
     let engine = Engine::new(config, knowledge, queries, &target)?;
     let mut said_degraded = false;
