@@ -270,10 +270,11 @@ impl SegmentationModel {
             (t, [b, _, _]) if batch_ok(*b) && is_label_type(t) => SegmentationOutput::Labels,
             (t, [b, 1, _, _]) if batch_ok(*b) && is_label_type(t) => SegmentationOutput::Labels,
             _ => {
+                let found = format!("{ty:?} {shape:?}");
                 return Err(unsupported(format!(
-                "the first output is {ty:?} {shape:?}; expected float32 logits [1, classes, h, w] \
-                     or an integer label map [1, h, w]"
-            )))
+                    "the first output is {found}; expected float32 logits \
+                     [1, classes, h, w] or an integer label map [1, h, w]"
+                )));
             }
         };
         if let SegmentationOutput::Logits { classes } = output {
