@@ -12,7 +12,7 @@ use std::collections::{BTreeMap, HashSet};
 
 /// The objects seen from one location: one scene for updateRelations.
 #[derive(Debug, Clone, PartialEq)]
-struct Scene {
+struct SeenHere {
     at: (i32, i32),
     /// Each class seen and its best confidence.
     objects: BTreeMap<String, f32>,
@@ -28,7 +28,7 @@ pub(crate) struct SceneLearning {
     /// The worker that writes scene evidence, started at the first scene.
     learner: Option<Learner>,
     /// What was seen from the current location so far.
-    scene: Option<Scene>,
+    scene: Option<SeenHere>,
     /// A learning error found where it could not be returned, for the next
     /// [`SceneLearning::flush`].
     error: Option<EngineError>,
@@ -56,7 +56,7 @@ impl SceneLearning {
         if self.scene.as_ref().is_some_and(|sc| sc.at != here) {
             self.send_scene(knowledge);
         }
-        let sc = self.scene.get_or_insert_with(|| Scene {
+        let sc = self.scene.get_or_insert_with(|| SeenHere {
             at: here,
             objects: Default::default(),
             zone: None,

@@ -83,10 +83,10 @@ struct Counters {
     failed: AtomicUsize,
 }
 
-type Scene = (Vec<(String, f32)>, Option<String>);
+use geosem_knowledge::SceneEvidence;
 
 /// One robot's learning worker: the scenes queued meanwhile go in one update.
-fn learner(mut k: Knowledge, rx: Receiver<Scene>, c: Arc<Counters>) {
+fn learner(mut k: Knowledge, rx: Receiver<SceneEvidence>, c: Arc<Counters>) {
     while let Ok(first) = rx.recv() {
         let mut batch = vec![first];
         batch.extend(rx.try_iter());

@@ -390,14 +390,14 @@ pub struct PriorStatement {
 
 /// Everything the store believes about an object and a target.
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct Explanation {
+pub struct RelationExplanation {
     pub priors: Vec<PriorStatement>,
     pub blends: Vec<Blend>,
     /// Scenes processed so far (all zones).
     pub scenes: f64,
 }
 
-impl Explanation {
+impl RelationExplanation {
     pub fn to_text(&self, object: &str, target: &str) -> String {
         let mut out = String::new();
         let _ = writeln!(out, "{object} -> {target}: prior statements");
@@ -513,14 +513,14 @@ pub fn explain_blend_query(a: &str, b: &str) -> Result<String, KnowledgeError> {
 pub const SCENES_QUERY: &str = "SELECT (SUM(?c) AS ?scenes) WHERE { GRAPH ?g { <https://geosem.dev/learned/scenes> <https://geosem.dev/ontology#count> ?c } FILTER(?g = <https://geosem.dev/graph/learned> || STRSTARTS(STR(?g), \"https://geosem.dev/graph/learned/\")) }";
 
 /// Build an explanation from the three result tables.
-pub fn explanation_from(priors: &Table, blends: &Table, scenes: &Table) -> Explanation {
-    let mut e = Explanation {
+pub fn explanation_from(priors: &Table, blends: &Table, scenes: &Table) -> RelationExplanation {
+    let mut e = RelationExplanation {
         scenes: scenes
             .get(0, "scenes")
             .and_then(Value::as_f64)
             .unwrap_or(0.0),
         blends: blends_from_table(blends),
-        ..Explanation::default()
+        ..RelationExplanation::default()
     };
     // A CoLocatedWith pair appears in both directions: keep one.
     e.blends.dedup_by(|b, a| {
@@ -653,7 +653,7 @@ pub(crate) fn explain(
     k: &Knowledge,
     object: &str,
     target: &str,
-) -> Result<Explanation, KnowledgeError> {
+) -> Result<RelationExplanation, KnowledgeError> {
     let origin = Path::new("<explain>");
     let priors = k.select(origin, &prior_statements_query(object, target)?)?;
     let blends = k.select(origin, &explain_blend_query(object, target)?)?;

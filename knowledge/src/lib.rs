@@ -23,7 +23,7 @@ pub mod visual_genome;
 pub use endpoint::SparqlEndpoint;
 pub use error::{KnowledgeError, Location};
 pub use journal::{Degraded, Journal, Journaled};
-pub use learning::{Blend, Explanation, Table, LEARNED_GRAPH};
+pub use learning::{Blend, RelationExplanation, SceneEvidence, Table, LEARNED_GRAPH};
 pub use query::{QueryFile, Row, Value};
 pub use reach::{Reach, ReachError};
 pub use relation::{Relation, Statement};

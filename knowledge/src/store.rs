@@ -21,7 +21,7 @@ use crate::endpoint::SparqlEndpoint;
 use crate::error::{KnowledgeError, Location};
 use crate::journal::{Degraded, Journal, JournalState, Journaled};
 use crate::learned_file::{self, LearnedGraph, Saved};
-use crate::learning::{self, Blend, Explanation, SceneEvidence, Table};
+use crate::learning::{self, Blend, RelationExplanation, SceneEvidence, Table};
 use crate::query::QueryFile;
 use crate::relation::Relation;
 use oxigraph::io::{RdfFormat, RdfParser};
@@ -435,7 +435,11 @@ impl Knowledge {
 
     /// Prior statements, learned evidence and blended probability for every
     /// relation between `object` and `target` (both directions).
-    pub fn explain(&self, object: &str, target: &str) -> Result<Explanation, KnowledgeError> {
+    pub fn explain(
+        &self,
+        object: &str,
+        target: &str,
+    ) -> Result<RelationExplanation, KnowledgeError> {
         learning::explain(self, object, target)
     }
 
