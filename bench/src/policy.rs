@@ -500,7 +500,7 @@ fn reckon(pose: Lattice, last: Option<Action>, outcome: Outcome) -> Lattice {
 
 /// Nearest-frontier exploration (Yamauchi 1997) on the engine's own floor
 /// grid ([`FloorGrid`]): the floor boundary of each image column
-/// ([`FloorFreeSpace::column_distances`], the estimator geosem reads) is
+/// ([`geosem_sim::FloorFreeSpace::column_distances`], the estimator geosem reads) is
 /// cast into the same occupancy grid geosem builds, frontiers are known
 /// floor facing unknown floor, and the robot drives the grid's cheapest
 /// lattice path (time of turns and moves) to the nearest one. One

@@ -1,9 +1,9 @@
 //! The engine: one call per frame. A facade over parts with one job each:
-//! the fact builder ([`crate::frame`]) turns the frame into a snapshot, the
-//! rules decide, the plan executor ([`crate::executor`]) turns the winner
-//! into an action, and the target tracker ([`crate::tracker`]), the planner
-//! ([`crate::planner`]), the episode's course ([`crate::course`]) and the
-//! learner bridge ([`crate::scene_learning`]) remember what the decision
+//! the fact builder (`frame.rs`) turns the frame into a snapshot, the
+//! rules decide, the plan executor (`executor.rs`) turns the winner
+//! into an action, and the target tracker (`tracker.rs`), the planner
+//! (`planner.rs`), the episode's course (`course.rs`) and the
+//! learner bridge (`scene_learning.rs`) remember what the decision
 //! says for the next one.
 
 use crate::camera::Camera;
