@@ -68,7 +68,8 @@ pub struct OnnxDetector {
     unmapped_by_label: BTreeMap<String, u64>,
 }
 
-fn describe(outlets: &[Outlet]) -> String {
+/// A model's inputs or outputs, named with their types, for messages.
+pub(crate) fn describe(outlets: &[Outlet]) -> String {
     let parts: Vec<String> = outlets
         .iter()
         .map(|o| format!("{}: {}", o.name(), o.dtype()))

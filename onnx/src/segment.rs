@@ -19,12 +19,13 @@
 //! is an error from [`OnnxFreeSpace::try_columns`] and "nothing known"
 //! through the trait, never a panic.
 
+use crate::detector::describe;
 use crate::preprocess::{stretch_into, StretchSpec};
 use crate::{runtime, OnnxError, RgbImage};
 use geosem_engine::{FreeSpace, FreeSpaceEstimator, SceneLayout};
 use geosem_freespace::{floor_top, frame_key, per_area, CameraGeometry};
 use ort::session::Session;
-use ort::value::{Outlet, TensorElementType, TensorRef, ValueType};
+use ort::value::{TensorElementType, TensorRef, ValueType};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -161,14 +162,6 @@ pub struct LabelMap {
     pub width: u32,
     pub height: u32,
     pub labels: Vec<Option<u32>>,
-}
-
-fn describe(outlets: &[Outlet]) -> String {
-    let parts: Vec<String> = outlets
-        .iter()
-        .map(|o| format!("{}: {}", o.name(), o.dtype()))
-        .collect();
-    format!("[{}]", parts.join(", "))
 }
 
 fn is_label_type(t: TensorElementType) -> bool {
