@@ -90,3 +90,49 @@ fn a_run_takes_its_parameters_from_the_file_given() {
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("unknown parameter `found_blockd`"), "{err}");
 }
+
+#[test]
+fn a_bench_takes_its_parameters_from_the_file_given() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bench");
+    let bench = |p: &std::path::Path| {
+        geosem(&[
+            "bench",
+            "--limit",
+            "1",
+            "--policies",
+            "geosem",
+            "--jobs",
+            "1",
+            "--params",
+            p.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let bad = edited(&dir, "found_blocked:", "found_blockd:");
+    let line = std::fs::read_to_string(&bad)
+        .unwrap()
+        .lines()
+        .position(|l| l == "found_blockd:")
+        .unwrap()
+        + 1;
+    let (code, _, err) = bench(&bad);
+    assert_eq!(code, 1, "{err}");
+    let want = format!(
+        "error: {}:{line}: unknown parameter `found_blockd`",
+        bad.display()
+    );
+    assert!(err.starts_with(&want), "{err}");
+    assert!(!out.exists(), "nothing ran");
+    // A value that is taken is said, and the summary names the file.
+    let good = edited(&dir, "value: 0.32", "value: 0.3");
+    let (code, _, err) = bench(&good);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("turn_threshold 0.3 (built in: 0.32)"), "{err}");
+    let summary = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    assert!(
+        summary.contains(&format!("params {}", good.display())),
+        "{summary}"
+    );
+}

@@ -26,5 +26,5 @@ pub mod suite;
 pub use policy::{
     EgoView, EpisodeStart, FreeSpaceSource, FreeSpaceSourceError, Policy, PolicyError, PolicyKind,
 };
-pub use run::{run_policy, run_suite, run_suite_with, EndReason, EpisodeRow};
+pub use run::{run_policy, run_suite, run_suite_with, EndReason, EpisodeRow, RunOptions};
 pub use suite::{Episode, Plan, Suite, SuiteError, DEFAULT_SUITE_YAML};

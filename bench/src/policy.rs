@@ -29,8 +29,8 @@ use geosem_engine::grid::{FloorGrid, State};
 use geosem_engine::knowledge::{Knowledge, KnowledgeError, Value};
 use geosem_engine::map::turns_between;
 use geosem_engine::{
-    Action, DetectError, Detection, Detector, Engine, EngineError, FreeSpace, FreeSpaceEstimator,
-    KnowledgeRows, Outcome, Pose, QuerySet, SceneLayout, StopReason,
+    Action, DetectError, Detection, Detector, Engine, EngineConfig, EngineError, FreeSpace,
+    FreeSpaceEstimator, KnowledgeRows, Outcome, ParamFile, Pose, QuerySet, SceneLayout, StopReason,
 };
 use geosem_freespace::{AppearanceFreeSpace, CameraGeometry};
 use geosem_sim::physics::Lattice;
@@ -88,6 +88,23 @@ pub struct EpisodeStart<'a> {
     pub seed: u64,
     /// Where the free floor comes from (`--free-space`).
     pub free_space: FreeSpaceSource,
+    /// The parameters every policy reads (`--params`); `None`: the ones
+    /// built in.
+    pub params: Option<&'a ParamFile>,
+}
+
+impl EpisodeStart<'_> {
+    /// The engine configuration of this episode's robot
+    /// ([`engine_config_for`]) with its parameters: what the engine
+    /// policies run on and where the baselines take the thresholds they
+    /// share with it.
+    pub fn engine_config(&self) -> EngineConfig {
+        let config = engine_config_for(self.world);
+        match self.params {
+            Some(p) => config.with_params(p),
+            None => config,
+        }
+    }
 }
 
 /// Where the ego-view policies' free floor comes from (`--free-space`).
@@ -344,7 +361,7 @@ impl Policy for GeosemPolicy {
     }
 
     fn start(&mut self, ep: &EpisodeStart<'_>) -> Result<(), PolicyError> {
-        let mut config = engine_config_for(ep.world);
+        let mut config = ep.engine_config();
         if self.flatten.is_some() {
             config.learn_online = false;
         }
@@ -425,8 +442,9 @@ struct Approach {
 }
 
 impl Approach {
-    fn new(world: &World, target: &str) -> Result<Approach, PolicyError> {
-        let config = engine_config_for(world);
+    /// For `target` in `world`, with the thresholds and layout of `config`
+    /// (the episode's [`EpisodeStart::engine_config`]).
+    fn new(world: &World, target: &str, config: EngineConfig) -> Result<Approach, PolicyError> {
         let p = |k: &str| {
             config.params.get(k).map(|v| *v as f32).ok_or_else(|| {
                 PolicyError::Engine(geosem_engine::EngineError::Config(
@@ -438,14 +456,15 @@ impl Approach {
                 ))
             })
         };
-        let half_turn = 0.5 * config.rotation_deg as f32 / (config.hfov_deg as f32).max(1.0);
         Ok(Approach {
             target: target.to_string(),
             counts: world.kinds.get(target).cloned().unwrap_or_default(),
             found_confidence: p("found_confidence")?,
             glimpse_confidence: p("glimpse_confidence")?,
             found_distance: FOUND_FLOOR_M,
-            turn_threshold: half_turn.min(0.45),
+            // The engine's, computed once (rounding to f32 after the f64
+            // division gives the f32 quotient: no step changes).
+            turn_threshold: config.turn_threshold() as f32,
             layout: config.layout,
         })
     }
@@ -538,10 +557,10 @@ impl Policy for FrontierPolicy {
     fn start(&mut self, ep: &EpisodeStart<'_>) -> Result<(), PolicyError> {
         let r = &ep.world.robot;
         let (detector, free) = ego_perception(ep.world, ep.seed, ep.free_space);
-        let config = engine_config_for(ep.world);
+        let config = ep.engine_config();
         let pose = Lattice::new(r.rotation_step);
         self.state = Some(Frontier {
-            approach: Approach::new(ep.world, ep.target)?,
+            approach: Approach::new(ep.world, ep.target, config.clone())?,
             detector,
             free,
             hfov_deg: config.hfov_deg,
@@ -681,7 +700,7 @@ impl Policy for RandomPolicy {
         let (detector, free) = ego_perception(ep.world, ep.seed, ep.free_space);
         self.state = Some(RandomWalk {
             rng: ChaCha8Rng::seed_from_u64(ep.seed ^ 0x7261_6e64_6f6d),
-            approach: Approach::new(ep.world, ep.target)?,
+            approach: Approach::new(ep.world, ep.target, ep.engine_config())?,
             detector,
             free,
             last: None,

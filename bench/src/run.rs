@@ -10,7 +10,7 @@
 
 use crate::policy::{EgoView, EpisodeStart, FreeSpaceSource, Policy, PolicyError, PolicyKind};
 use crate::suite::Episode;
-use geosem_engine::{Action, Outcome, StopReason};
+use geosem_engine::{Action, Outcome, ParamFile, StopReason};
 use geosem_sim::{metrics, Clock, Decided, DriveOptions, Driver, Sim, StartPose};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -110,16 +110,28 @@ impl EpisodeRow {
     }
 }
 
+/// What every policy of a run is given besides the episode: where its
+/// free floor comes from and the parameters it reads. The default is a
+/// plain run: the simulator's floor, the parameters built in.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// `--free-space`.
+    pub free_space: FreeSpaceSource,
+    /// `--params` (or the checkout's rules/params.yaml); `None`: the
+    /// parameters built in.
+    pub params: Option<ParamFile>,
+}
+
 /// Runs one episode with a fresh policy of `kind`.
 pub fn run_policy(kind: PolicyKind, episode: &Episode) -> EpisodeRow {
-    run_with(kind, kind.build().as_mut(), episode, FreeSpaceSource::Truth)
+    run_with(kind, kind.build().as_mut(), episode, &RunOptions::default())
 }
 
 fn run_with(
     kind: PolicyKind,
     policy: &mut dyn Policy,
     episode: &Episode,
-    free_space: FreeSpaceSource,
+    options: &RunOptions,
 ) -> EpisodeRow {
     let world = &*episode.world;
     let mut row = EpisodeRow {
@@ -144,7 +156,7 @@ fn run_with(
         actions: String::new(),
         error: None,
     };
-    if let Err(e) = drive(policy, episode, free_space, &mut row) {
+    if let Err(e) = drive(policy, episode, options, &mut row) {
         row.error = Some(e.to_string());
         row.end = EndReason::Error;
         row.success = false;
@@ -176,18 +188,19 @@ impl Driver for Driving<'_> {
 fn drive(
     policy: &mut dyn Policy,
     episode: &Episode,
-    free_space: FreeSpaceSource,
+    options: &RunOptions,
     row: &mut EpisodeRow,
 ) -> Result<(), PolicyError> {
     let world = &*episode.world;
     let target = episode.target.as_str();
     let mut sim = Sim::new(world, episode.seed)?;
-    sim.set_textured(free_space.textured());
+    sim.set_textured(options.free_space.textured());
     policy.start(&EpisodeStart {
         world,
         target,
         seed: episode.seed,
-        free_space,
+        free_space: options.free_space,
+        params: options.params.as_ref(),
     })?;
     let options = DriveOptions {
         target: target.to_string(),
@@ -241,15 +254,15 @@ pub fn run_suite(
     jobs: usize,
     on_done: &(dyn Fn(&EpisodeRow) + Sync),
 ) -> Vec<EpisodeRow> {
-    run_suite_with(episodes, policies, jobs, FreeSpaceSource::Truth, on_done)
+    run_suite_with(episodes, policies, jobs, &RunOptions::default(), on_done)
 }
 
-/// [`run_suite`] with the policies' free floor from `free_space`.
+/// [`run_suite`] with the policies' free floor and parameters of `options`.
 pub fn run_suite_with(
     episodes: &[Episode],
     policies: &[PolicyKind],
     jobs: usize,
-    free_space: FreeSpaceSource,
+    options: &RunOptions,
     on_done: &(dyn Fn(&EpisodeRow) + Sync),
 ) -> Vec<EpisodeRow> {
     // A unit of work: one policy, episodes run in order by one policy
@@ -287,7 +300,7 @@ pub fn run_suite_with(
                 let mut policy = kind.build();
                 let mut rows = Vec::with_capacity(es.len());
                 for &e in es {
-                    let row = run_with(kind, policy.as_mut(), &episodes[e], free_space);
+                    let row = run_with(kind, policy.as_mut(), &episodes[e], options);
                     on_done(&row);
                     rows.push(row);
                 }

@@ -64,6 +64,11 @@ pub struct EngineConfig {
     pub params: BTreeMap<String, f64>,
 }
 
+/// The largest [`EngineConfig::turn_threshold`]: a camera so narrow that
+/// one turn sweeps most of the view still turns toward a target in its
+/// outer tenths.
+const TURN_THRESHOLD_MAX: f64 = 0.45;
+
 impl Default for EngineConfig {
     fn default() -> Self {
         // rules/params.yaml, built in; `validate` reports it if it is broken.
@@ -131,6 +136,16 @@ impl EngineConfig {
     pub fn with_params(mut self, file: &crate::params::ParamFile) -> Self {
         self.params = file.values();
         self
+    }
+
+    /// How far off centre (a fraction of the view's width) a target may
+    /// sit before a turn toward it helps: a turn moves the view by
+    /// rotation/hfov image widths, so turning toward something nearer the
+    /// centre than half of that overshoots it. The engine gives it to the
+    /// rules as `turn_threshold`; the bench's baselines turn by it too.
+    pub fn turn_threshold(&self) -> f64 {
+        let half_turn = 0.5 * self.rotation_deg as f64 / self.hfov_deg.max(1.0);
+        half_turn.min(TURN_THRESHOLD_MAX)
     }
 
     /// Headings in a full turn.

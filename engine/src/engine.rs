@@ -83,12 +83,12 @@ impl Engine {
     ) -> Result<Engine, EngineError> {
         config.validate("engine config")?;
         let mut config = config;
-        // A turn moves the view by rotation/hfov image widths: turning toward
-        // something nearer the centre than that overshoots it.
-        let half_turn = 0.5 * config.rotation_deg as f64 / config.hfov_deg.max(1.0);
+        // The robot's own turn, not the file's value (that one is the rule
+        // tests'): rules/README.md.
+        let turn_threshold = config.turn_threshold();
         config
             .params
-            .insert("turn_threshold".into(), half_turn.min(0.45));
+            .insert("turn_threshold".into(), turn_threshold);
         let params = EngineParams::from_values("engine config", &config.params)
             .map_err(crate::config::ConfigError::from)?;
         let rows = queries.rows_for(&knowledge, target)?;

@@ -37,6 +37,10 @@ pub struct BenchArgs {
     /// Where the policies' free floor comes from: `truth` (the simulator's floor boundary from its owner buffer, flat renders) or `appearance` (geosem-freespace's appearance estimator on textured, lit renders)
     #[arg(long, value_name = "truth|appearance", default_value = "truth")]
     pub free_space: geosem_bench::FreeSpaceSource,
+    /// Parameters file of every policy (default: rules/params.yaml of the
+    /// checkout, else the one built in)
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
 }
 
 pub fn run(args: BenchArgs) -> Result<()> {
@@ -61,6 +65,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         );
         suites.push(suite);
     }
+    let params = super::load_params(args.params.as_deref())?;
     let policies = PolicyKind::parse_list(&args.policies)?;
     anyhow::ensure!(!policies.is_empty(), "--policies: no policy given");
     // Episodes of all suites, numbered on: the first suite's rows are the
@@ -111,6 +116,9 @@ pub fn run(args: BenchArgs) -> Result<()> {
     if args.free_space != geosem_bench::FreeSpaceSource::Truth {
         actuation.push_str(&format!(", free space {}", args.free_space));
     }
+    if let Some(p) = &args.params {
+        actuation.push_str(&format!(", params {}", p.display()));
+    }
     let suite_list = suites
         .iter()
         .map(|s| format!("`{}` ({})", s.name, s.source_file()))
@@ -125,7 +133,11 @@ pub fn run(args: BenchArgs) -> Result<()> {
     );
     let bar = run::progress_bar((episodes.len() * policies.len()) as u64);
     let successes = AtomicUsize::new(0);
-    let rows = run::run_suite_with(&episodes, &policies, jobs, args.free_space, &|row| {
+    let options = run::RunOptions {
+        free_space: args.free_space,
+        params: Some(params),
+    };
+    let rows = run::run_suite_with(&episodes, &policies, jobs, &options, &|row| {
         if row.success {
             successes.fetch_add(1, Ordering::Relaxed);
         }
