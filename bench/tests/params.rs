@@ -58,7 +58,11 @@ fn a_changed_parameter_changes_every_engine_policys_episode() {
     let built_in = rows(None);
     for r in &built_in {
         assert!(r.error.is_none(), "{}: {:?}", r.policy, r.error);
-        assert!(r.success, "{} finds the cup with the built-in values", r.policy);
+        assert!(
+            r.success,
+            "{} finds the cup with the built-in values",
+            r.policy
+        );
     }
     // A glimpse needs a certainty no detection has: the cup is never
     // approached, so no episode can take the same way.
@@ -73,7 +77,11 @@ fn a_changed_parameter_changes_every_engine_policys_episode() {
             "{} ignores glimpse_confidence 1.0",
             a.policy
         );
-        assert!(!b.success, "{} found the cup without glimpsing it", b.policy);
+        assert!(
+            !b.success,
+            "{} found the cup without glimpsing it",
+            b.policy
+        );
     }
 }
 

@@ -180,6 +180,18 @@ impl ParamFile {
             .collect()
     }
 
+    /// `name value (built in: was)` for each value that differs from the
+    /// one `built` sets: what a run says it took from a file.
+    pub fn differences(&self, built: &ParamFile) -> Vec<String> {
+        self.params
+            .iter()
+            .filter_map(|(name, s)| {
+                let was = built.params.get(name)?.value;
+                (was != s.value).then(|| format!("{name} {} (built in: {was})", s.value))
+            })
+            .collect()
+    }
+
     /// Check a value set elsewhere (a configuration file, a fixture case)
     /// against this file: a known name, within its range.
     pub fn check(&self, name: &str, value: f64) -> Result<(), String> {

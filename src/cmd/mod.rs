@@ -82,14 +82,7 @@ pub fn warn_embedded_changed(ontology: bool, queries: bool, flags: bool) {
 pub fn load_params(explicit: Option<&std::path::Path>) -> anyhow::Result<geosem_engine::ParamFile> {
     let (file, path) = geosem_engine::params::resolve(explicit)?;
     if let (Some(path), Ok(built)) = (path, geosem_engine::ParamFile::embedded()) {
-        let changed: Vec<String> = file
-            .params
-            .iter()
-            .filter_map(|(name, s)| {
-                let was = built.params.get(name)?.value;
-                (was != s.value).then(|| format!("{name} {} (built in: {was})", s.value))
-            })
-            .collect();
+        let changed = file.differences(built);
         if !changed.is_empty() {
             eprintln!(
                 "geosem: parameters from {}: {}",

@@ -58,8 +58,9 @@ fn sim_world(params: &NodeParams) -> Result<geosem_sim::World, BrainError> {
 /// Which engine configuration the node's brains get: the simulator's for
 /// `sim_world`'s robot and camera ([`geosem_sim::engine_config_for`], the
 /// one builder from a world), else the one of the node's parameters
-/// ([`geosem_ros::brain::engine_config`]). A mismatch between the
-/// parameters' lattice and `sim_world`'s is an error.
+/// ([`geosem_ros::brain::engine_config`]); the rules' parameters are the
+/// node's (`params_file`) either way. A mismatch between the parameters'
+/// lattice and `sim_world`'s is an error.
 fn node_config(params: &NodeParams) -> Result<geosem_engine::EngineConfig, BrainError> {
     let config = geosem_ros::brain::engine_config(params)?;
     if params.sim_world.is_empty() {
@@ -73,5 +74,38 @@ fn node_config(params: &NodeParams) -> Result<geosem_engine::EngineConfig, Brain
             config.step_m, config.rotation_deg, params.sim_world, sim.step_m, sim.rotation_deg
         )));
     }
-    Ok(sim)
+    Ok(geosem_engine::EngineConfig {
+        params: config.params,
+        ..sim
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sim_world_keeps_the_rules_parameters_of_params_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("params.yaml");
+        let text = include_str!("../../../rules/params.yaml");
+        let from = "value: 0.5\n  unit: confidence";
+        assert!(text.contains(from));
+        std::fs::write(
+            &path,
+            text.replacen(from, "value: 0.75\n  unit: confidence", 1),
+        )
+        .unwrap();
+        let p = NodeParams {
+            sim_world: "paper-cup".into(),
+            params_file: path.display().to_string(),
+            ..NodeParams::default()
+        };
+        let config = node_config(&p).unwrap();
+        assert_eq!(config.params["found_confidence"], 0.75);
+        // The rest is the world's robot and camera.
+        let world = geosem_sim::World::embedded("paper-cup").unwrap();
+        let sim = geosem_sim::engine_config_for(&world);
+        assert_eq!((config.move_s, config.hfov_deg), (sim.move_s, sim.hfov_deg));
+    }
 }

@@ -43,6 +43,7 @@ geosem:
     loopback_only: true             # false: DDS on all interfaces (RViz on another host)
     serve_port: 0                   # > 0: the browser viewer of the node's episodes on this port (geosem watch's page)
     serve_bind: 127.0.0.1           # the viewer's address; another one makes it reachable from the network
+    params_file: ""                 # the rules' thresholds and weights (rules/params.yaml's format, read at start-up; an error names its line); "": the checkout's rules/params.yaml, else the built-in one
 
 geosem_sim_bridge:
   ros__parameters:

@@ -64,6 +64,9 @@ pub enum BrainError {
     Engine(#[from] geosem_engine::EngineError),
     #[error("cannot set up the brain: {0}")]
     Setup(String),
+    /// `params_file` (or the checkout's rules/params.yaml) could not be used.
+    #[error("cannot set up the brain: params_file: {0}")]
+    Params(#[from] geosem_engine::ParamsError),
     /// `free_space: appearance` or `onnx` with a camera the estimator refuses.
     #[error("cannot set up the brain: free_space: {kind}: the camera (camera_height_m, camera_pitch_deg, camera_hfov_deg): {source}")]
     Camera {
@@ -498,18 +501,40 @@ pub fn factory(params: &crate::params::NodeParams) -> Result<BrainFactory, Brain
 }
 
 /// The engine configuration for the node's robot: the GeoSem lattice is the
-/// motion's step sizes, the field of view the camera's. (`sim_world`, the
-/// simulator's camera and lattice, is geosem-ros-sim's brain factory's.)
+/// motion's step sizes, the field of view the camera's, the rules'
+/// parameters those of [`rule_params`]. (`sim_world`, the simulator's
+/// camera and lattice, is geosem-ros-sim's brain factory's.)
 pub fn engine_config(
     params: &crate::params::NodeParams,
 ) -> Result<geosem_engine::EngineConfig, BrainError> {
     let rotation_deg = params.rotation_step.to_degrees().round() as u32;
-    Ok(geosem_engine::EngineConfig {
+    let config = geosem_engine::EngineConfig {
         step_m: params.step_m,
         rotation_deg,
         hfov_deg: params.camera_hfov_deg,
         ..geosem_engine::EngineConfig::default()
-    })
+    };
+    Ok(config.with_params(&rule_params(params)?))
+}
+
+/// The rules' parameters of every goal: `params_file`, else the checkout's
+/// rules/params.yaml, else the ones built in (the rule of `geosem run
+/// --params`, [`geosem_engine::params::resolve`]). Read once, at start-up,
+/// so a bad file stops the node before it takes a goal; the values that
+/// differ from the built-in ones are logged.
+pub fn rule_params(
+    params: &crate::params::NodeParams,
+) -> Result<geosem_engine::ParamFile, BrainError> {
+    let explicit =
+        (!params.params_file.is_empty()).then(|| std::path::Path::new(&params.params_file));
+    let (file, path) = geosem_engine::params::resolve(explicit)?;
+    if let (Some(path), Ok(built)) = (path, geosem_engine::ParamFile::embedded()) {
+        let changed = file.differences(built);
+        if !changed.is_empty() {
+            log::info!("parameters from {}: {}", path.display(), changed.join(", "));
+        }
+    }
+    Ok(file)
 }
 
 /// The ONNX detector's brains (`detector: onnx`) with `config` and the free

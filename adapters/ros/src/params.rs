@@ -180,6 +180,10 @@ pub struct NodeParams {
     pub serve_port: u16,
     /// The viewer's address: loopback unless another is named.
     pub serve_bind: String,
+    /// The rules' parameters file (rules/params.yaml's format, as `geosem
+    /// run --params`), read at start-up; empty: the checkout's
+    /// rules/params.yaml, else the one built in.
+    pub params_file: String,
 }
 
 impl Default for NodeParams {
@@ -225,6 +229,7 @@ impl Default for NodeParams {
             loopback_only: true,
             serve_port: 0,
             serve_bind: "127.0.0.1".into(),
+            params_file: String::new(),
         }
     }
 }
