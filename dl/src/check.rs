@@ -65,6 +65,7 @@ pub fn check(file: &str, items: &[Item], contract: &Contract) -> Result<Compiled
     against_contract(&decls, contract, &mut errs);
 
     let rules = rule_names(items, &decls);
+    plan_rules(items, &decls, contract, &mut errs);
     let cx = Cx {
         decls: &decls,
         contract,
@@ -319,6 +320,112 @@ fn rule_names(items: &[Item], decls: &Decls) -> Vec<String> {
         }
     }
     out.into_iter().collect()
+}
+
+/// The engine's side of its plans ([`Contract::continue_prefix`]): a rule
+/// named with the prefix names a plan (or holds a hole: any plan but those
+/// its body rules out with `hole != "plan"`), and each plan a head starts
+/// as a constant action has a rule that takes its next steps.
+fn plan_rules(items: &[Item], decls: &Decls, contract: &Contract, errs: &mut Vec<Diagnostic>) {
+    let prefix = contract.continue_prefix.as_str();
+    if prefix.is_empty() {
+        return;
+    }
+    let mut continued: BTreeSet<&str> = BTreeSet::new();
+    // Where each plan is first started, in file order.
+    let mut started: Vec<(&str, Pos)> = Vec::new();
+    for item in items {
+        let Item::Rule(r) = item else { continue };
+        let Some(rel) = decls.get(&r.head.rel.text) else {
+            continue;
+        };
+        for (arg, (_, ty)) in r.head.args.iter().zip(&rel.columns) {
+            let Expr::Str(t) = arg else { continue };
+            match (ty, t.constant()) {
+                (Type::Rule, Some(name)) => {
+                    let Some(plan) = name.strip_prefix(prefix) else {
+                        continue;
+                    };
+                    match contract.plans.iter().find(|p| *p == plan) {
+                        Some(p) => {
+                            continued.insert(p.as_str());
+                        }
+                        None => errs.push(Diagnostic::new(
+                            t.pos,
+                            Problem::ContinuesNoPlan {
+                                rule: name.clone(),
+                                plan: plan.to_string(),
+                                suggestion: nearest(
+                                    plan,
+                                    contract.plans.iter().map(String::as_str),
+                                )
+                                .map(|p| format!("{prefix}{p}")),
+                                known: contract.plans.clone(),
+                            },
+                        )),
+                    }
+                }
+                // A name made from a variable after the prefix may be any plan.
+                (Type::Rule, None) => {
+                    if matches!(t.parts.first(), Some(Part::Text(s)) if s.as_str() == prefix) {
+                        let excluded = excluded_plans(t, &r.body);
+                        continued.extend(
+                            contract
+                                .plans
+                                .iter()
+                                .map(String::as_str)
+                                .filter(|p| !excluded.iter().any(|e| e == p)),
+                        );
+                    }
+                }
+                (Type::Action, Some(name)) => {
+                    if let Some(p) = contract.plans.iter().find(|p| **p == name) {
+                        if !started.iter().any(|(q, _)| q == p) {
+                            started.push((p.as_str(), t.pos));
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    for (plan, pos) in started {
+        if !continued.contains(plan) {
+            errs.push(Diagnostic::new(
+                pos,
+                Problem::PlanNotContinued {
+                    plan: plan.to_string(),
+                    prefix: prefix.to_string(),
+                },
+            ));
+        }
+    }
+}
+
+/// The constants a rule named `prefix{v}` rules out for `v` in its body
+/// (`v != "bypass"`); none when the name is any other template.
+fn excluded_plans(name: &Template, body: &[Literal]) -> Vec<String> {
+    let [Part::Text(_), Part::Hole { var, .. }] = name.parts.as_slice() else {
+        return Vec::new();
+    };
+    body.iter()
+        .filter_map(|l| match l {
+            Literal::Compare {
+                op: CmpOp::Ne,
+                lhs,
+                rhs,
+                ..
+            } => match (lhs, rhs) {
+                (Expr::Var(v), Expr::Str(c)) | (Expr::Str(c), Expr::Var(v))
+                    if v.text == var.text =>
+                {
+                    c.constant()
+                }
+                _ => None,
+            },
+            _ => None,
+        })
+        .collect()
 }
 
 /// Does `from` depend on `to` (through any number of rules)?

@@ -194,4 +194,16 @@ pub enum Problem {
     },
     #[error("`{relation}` depends on `{head}`, so a rule for `{head}` cannot use it under `!` or in an aggregate")]
     NotStratified { relation: String, head: String },
+
+    // --- the engine's plans
+    /// `rule` is the prefix and `plan`.
+    #[error("rule `{rule}`: a rule named `{}<plan>` takes the next step of that plan, and `{plan}` is no plan{}; the plans: {}", .rule.strip_suffix(.plan.as_str()).unwrap_or_default(), hint(.suggestion), .known.join(", "))]
+    ContinuesNoPlan {
+        rule: String,
+        plan: String,
+        suggestion: Option<String>,
+        known: Vec<String>,
+    },
+    #[error("plan `{plan}` starts here, but no rule takes its next steps: the engine follows a plan while a rule named `{prefix}{plan}` (or `{prefix}{{plan}}`) wins, and drops it otherwise")]
+    PlanNotContinued { plan: String, prefix: String },
 }

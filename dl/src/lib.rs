@@ -151,6 +151,13 @@ pub struct Contract {
     pub queries: Vec<String>,
     /// Relations the engine reads, with their column types.
     pub reads: Vec<(String, Vec<Type>)>,
+    /// How the rules say a candidate takes the next step of the plan being
+    /// followed: its rule is named this prefix and the plan
+    /// (`continue_bypass`), or the prefix and a hole (`continue_{plan}`,
+    /// any plan). Every plan a head starts needs such a rule, and a rule
+    /// named with the prefix must name a plan. Empty: the engine has no
+    /// plans to follow.
+    pub continue_prefix: String,
 }
 
 impl Contract {

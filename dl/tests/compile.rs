@@ -20,6 +20,7 @@ fn contract() -> Contract {
         ],
         queries: names(&["rel"]),
         reads: vec![("candidate".into(), vec![Number, Action, Rule, Float, Text])],
+        continue_prefix: String::new(),
     }
 }
 
@@ -413,4 +414,80 @@ fn any_edit_of_a_rules_file_is_an_error_or_a_program_never_a_panic() {
         }
     }
     assert!(outcomes.0 > 0 && outcomes.1 > 0, "{outcomes:?}");
+}
+
+/// The small engine with two plans it expands and follows through rules
+/// named `continue_<plan>`.
+fn planning() -> Contract {
+    let mut c = contract();
+    c.actions
+        .extend(["bypass".to_string(), "backtrack".to_string()]);
+    c.plans = vec!["bypass".into(), "backtrack".into()];
+    c.fills
+        .push(("plan_step".into(), vec![Type::Action, Type::Plan]));
+    c.continue_prefix = "continue_".into();
+    c
+}
+
+const PLANNING: &str = "\
+.decl plan_step(action: action, plan: plan)
+.input plan_step
+candidate(60, \"bypass\", \"go_around\", 0, \"blocked\") :- det(_, _, _, \"middle\", _).
+candidate(40, \"backtrack\", \"go_back\", 0, \"stuck\") :- det(_, _, _, \"left\", _).
+";
+
+/// HEAD, PLANNING and `rules` against [`planning`]; `rules` start at line 14.
+fn plans(rules: &str) -> Result<geosem_dl::Compiled, String> {
+    compile("p.dl", &format!("{HEAD}{PLANNING}{rules}"), &planning()).map_err(|e| e.to_string())
+}
+
+#[test]
+fn every_plan_a_rule_starts_has_a_rule_that_continues_it() {
+    let both = "candidate(95, act, \"continue_bypass\", 0, \"bypass\") :- plan_step(act, \"bypass\").\n\
+                candidate(70, act, \"continue_backtrack\", 0, \"back\") :- plan_step(act, \"backtrack\").\n";
+    assert!(plans(both).is_ok(), "{:?}", plans(both).err());
+    // One template rule takes any plan's steps.
+    let any = "candidate(70, act, \"continue_{p}\", 0, \"step of {p}\") :- plan_step(act, p).\n";
+    assert!(plans(any).is_ok(), "{:?}", plans(any).err());
+    // Without one for backtrack: refused where backtrack is started.
+    let e = plans(both.lines().next().unwrap()).unwrap_err();
+    assert_eq!(
+        e,
+        "p.dl:13:15: plan `backtrack` starts here, but no rule takes its next steps: the engine \
+         follows a plan while a rule named `continue_backtrack` (or `continue_{plan}`) wins, and drops it otherwise"
+    );
+}
+
+#[test]
+fn a_template_that_rules_a_plan_out_does_not_continue_it() {
+    let e = plans(
+        "candidate(70, act, \"continue_{p}\", 0, \"step of {p}\") :- plan_step(act, p), p != \"bypass\".\n",
+    )
+    .unwrap_err();
+    assert!(
+        e.starts_with("p.dl:12:15: plan `bypass` starts here, but no rule takes its next steps"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_continue_rule_that_names_no_plan_is_refused_with_the_nearest() {
+    let e = plans(
+        "candidate(95, act, \"continue_bypas\", 0, \"bypass\") :- plan_step(act, \"bypass\").\n\
+         candidate(70, act, \"continue_{p}\", 0, \"step of {p}\") :- plan_step(act, p).\n",
+    )
+    .unwrap_err();
+    assert_eq!(
+        e,
+        "p.dl:14:20: rule `continue_bypas`: a rule named `continue_<plan>` takes the next step of \
+         that plan, and `bypas` is no plan (did you mean `continue_bypass`?); the plans: bypass, backtrack"
+    );
+}
+
+#[test]
+fn without_a_continue_prefix_rule_names_are_free() {
+    let mut c = planning();
+    c.continue_prefix = String::new();
+    let text = format!("{HEAD}{PLANNING}candidate(1, \"forward\", \"continue_on\", 0, \"x\") :- det(_, _, _, _, _).\n");
+    assert!(compile("p.dl", &text, &c).is_ok());
 }

@@ -4,7 +4,11 @@
 // the rules against it, so a rule that breaks it fails in the rules'
 // terms, at its line, before rustc sees the generated program.
 // Included (not a module) by engine/build.rs and engine/tests/policy_check.rs,
-// which checks the name lists against the engine's own.
+// which checks the name lists against the engine's own. The names the
+// engine matches itself (plans, areas, `continue_`) are names.rs's, which
+// the engine includes too.
+
+include!("names.rs");
 
 /// `Action::from_name`'s actions, and the plans the engine expands.
 const ACTIONS: [&str; 8] = [
@@ -14,16 +18,11 @@ const ACTIONS: [&str; 8] = [
     "rotate_right",
     "stop_found",
     "stop_not_found",
-    "bypass",
-    "backtrack",
+    PLAN_BYPASS,
+    PLAN_BACKTRACK,
 ];
 /// `Outcome::name`: what became of the last action.
 const OUTCOMES: [&str; 3] = ["start", "moved", "blocked"];
-/// `Plan::KINDS`.
-const PLANS: [&str; 2] = ["bypass", "backtrack"];
-/// The areas of `SceneLayout::default()` (a configured layout must keep
-/// `middle`, engine/src/config.rs).
-const AREAS: [&str; 3] = ["left", "middle", "right"];
 /// The parameters: the names rules/params.yaml gives a value (its entries
 /// are the lines that start with a name and a colon; the engine's loader,
 /// engine/src/params.rs, checks the rest of the file at run time).
@@ -100,5 +99,7 @@ fn contract(queries: Vec<String>, params: Vec<String>) -> geosem_dl::Contract {
             rel("best_backtrack", &[N, N, N, F]),
             rel("backtrack_candidate", &[N, N, N, F, N]),
         ],
+        // engine/src/executor.rs: the rules that follow a plan
+        continue_prefix: CONTINUE_PREFIX.to_string(),
     }
 }

@@ -191,10 +191,11 @@ impl EngineConfig {
         if self.layout.areas.is_empty() {
             return Err(bad("layout.areas", "needs at least one area"));
         }
-        if !self.layout.areas.iter().any(|a| a.name == "middle") {
+        let middle = crate::names::AREA_MIDDLE;
+        if !self.layout.areas.iter().any(|a| a.name == middle) {
             return Err(bad(
                 "layout.areas",
-                "needs an area named `middle` (the way ahead)",
+                &format!("needs an area named `{middle}` (the way ahead)"),
             ));
         }
         for (field, v) in [

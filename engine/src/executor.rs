@@ -6,6 +6,7 @@
 use crate::engine::EngineError;
 use crate::facts::{Candidate, Evaluation};
 use crate::map::{GeoSemMap, Plan};
+use crate::names::{AREA_LEFT, AREA_RIGHT, CONTINUE_PREFIX, PLAN_BACKTRACK, PLAN_BYPASS};
 use crate::planner::TravelledDistances;
 use crate::types::Action;
 
@@ -59,7 +60,7 @@ impl PlanExecutor {
         map: &GeoSemMap,
         distances: &TravelledDistances,
     ) -> Result<Step, EngineError> {
-        if winner.rule.starts_with("continue_") {
+        if winner.rule.starts_with(CONTINUE_PREFIX) {
             if let Some(step) = self.continue_plan() {
                 return Ok(step);
             }
@@ -69,8 +70,8 @@ impl PlanExecutor {
             self.plan = None;
         }
         let plan = match winner.action.as_str() {
-            "bypass" => Some(bypass(eval, map)),
-            "backtrack" => self.backtrack(eval, map, distances),
+            PLAN_BYPASS => Some(bypass(eval, map)),
+            PLAN_BACKTRACK => self.backtrack(eval, map, distances),
             name => {
                 return match Action::from_name(name) {
                     Some(action) => Ok(Step { action, plan: None }),
@@ -171,7 +172,7 @@ fn bypass(eval: &Evaluation, map: &GeoSemMap) -> Plan {
             .map(|(_, d)| d.0)
             .unwrap_or(0.0)
     };
-    map.bypass_plan(free_of("left") >= free_of("right"))
+    map.bypass_plan(free_of(AREA_LEFT) >= free_of(AREA_RIGHT))
 }
 
 #[cfg(test)]

@@ -44,7 +44,10 @@ pub(crate) struct FrameFacts {
 impl FrameFacts {
     /// Free space straight ahead (the `middle` area; 0 without one).
     pub fn free_ahead(&self) -> f64 {
-        self.free.get("middle").copied().unwrap_or(0.0)
+        self.free
+            .get(crate::names::AREA_MIDDLE)
+            .copied()
+            .unwrap_or(0.0)
     }
 
     /// The classes seen and their confidence, as the map and learning take them.

@@ -20,6 +20,7 @@ mod frame;
 pub mod grid;
 pub mod learner;
 pub mod map;
+mod names;
 pub mod params;
 pub mod perception;
 mod planner;

@@ -61,12 +61,12 @@ pub struct Plan {
 
 impl Plan {
     /// The Manhattan block around an obstacle ([`GeoSemMap::bypass_plan`]).
-    pub const BYPASS: &'static str = "bypass";
+    pub const BYPASS: &'static str = crate::names::PLAN_BYPASS;
     /// The way back to a promising visited place ([`GeoSemMap::backtrack_plan`]).
-    pub const BACKTRACK: &'static str = "backtrack";
+    pub const BACKTRACK: &'static str = crate::names::PLAN_BACKTRACK;
     /// Every kind: what `plan_step` facts carry, and the pseudo-action a
     /// rule proposes to start one.
-    pub const KINDS: [&'static str; 2] = [Plan::BYPASS, Plan::BACKTRACK];
+    pub const KINDS: [&'static str; 2] = crate::names::PLANS;
 }
 
 /// One lattice location of the dense array: 1 + the index of its cell

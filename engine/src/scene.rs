@@ -27,10 +27,11 @@ pub struct SceneLayout {
 
 impl Default for SceneLayout {
     fn default() -> Self {
+        let [left, middle, right] = crate::names::AREAS;
         SceneLayout::columns(&[
-            ("left", Action::RotateLeft),
-            ("middle", Action::Forward),
-            ("right", Action::RotateRight),
+            (left, Action::RotateLeft),
+            (middle, Action::Forward),
+            (right, Action::RotateRight),
         ])
     }
 }

@@ -180,3 +180,54 @@ fn an_unknown_parameter_area_or_rule_name_is_named_with_the_nearest() {
         "{msg}"
     );
 }
+
+#[test]
+fn a_misspelt_continue_rule_is_refused_at_its_line_and_column() {
+    let text = edited("\"continue_bypass\"", "\"continue_bypas\"");
+    let msg = fails(&text);
+    let at = position(&text, "\"continue_bypas\"", "\"continue_bypas\"");
+    let want = format!("{at} rule `continue_bypas`: a rule named `continue_<plan>` takes the next step of that plan, and `bypas` is no plan (did you mean `continue_bypass`?)");
+    assert!(msg.lines().any(|l| l.starts_with(&want)), "{want} in {msg}");
+    // And the bypass it was meant to continue now has no rule that does.
+    assert!(msg.contains("plan `bypass` starts here"), "{msg}");
+}
+
+#[test]
+fn rules_without_a_rule_that_continues_the_bypass_are_refused_where_it_starts() {
+    // The other plans' rule rules the bypass out: without its own, a bypass
+    // would end after its first step.
+    let rule = "candidate(95, act, \"continue_bypass\", 0, \"step of the bypass plan\") :-\n    plan_step(act, \"bypass\").\n";
+    let text = edited(rule, "");
+    let msg = fails(&text);
+    let at = position(&text, "candidate(", "\"bypass\"");
+    assert!(msg.starts_with(&at), "{at} in {msg}");
+    assert!(
+        msg.contains("plan `bypass` starts here, but no rule takes its next steps: the engine follows a plan while a rule named `continue_bypass`"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn the_names_the_engine_matches_are_those_the_rules_are_checked_against() {
+    // One definition (build_support/names.rs): the engine's plans and the
+    // areas it reads are the contract's.
+    assert_eq!(Plan::KINDS, PLANS);
+    assert_eq!(
+        [Plan::BYPASS, Plan::BACKTRACK],
+        [PLAN_BYPASS, PLAN_BACKTRACK]
+    );
+    let layout = SceneLayout::default();
+    for area in [AREA_LEFT, AREA_MIDDLE, AREA_RIGHT] {
+        assert!(layout.areas.iter().any(|a| a.name == area), "{area}");
+    }
+    let c = compile(SHIPPED).unwrap();
+    for plan in PLANS {
+        let named = format!("{CONTINUE_PREFIX}{plan}");
+        let template = format!("{CONTINUE_PREFIX}*");
+        assert!(
+            c.rules.iter().any(|r| *r == named || *r == template),
+            "{plan}: {:?}",
+            c.rules
+        );
+    }
+}
