@@ -93,15 +93,16 @@ pub struct Snapshot {
 
 impl Default for Snapshot {
     fn default() -> Self {
+        let [left, middle, right] = crate::names::AREAS;
         Snapshot {
             target: String::new(),
             detections: Vec::new(),
             areas: vec![
-                ("left".into(), "rotate_left".into()),
-                ("middle".into(), "forward".into()),
-                ("right".into(), "rotate_right".into()),
+                (left.into(), "rotate_left".into()),
+                (middle.into(), "forward".into()),
+                (right.into(), "rotate_right".into()),
             ],
-            free: [("left", 3.0), ("middle", 3.0), ("right", 3.0)]
+            free: [(left, 3.0), (middle, 3.0), (right, 3.0)]
                 .into_iter()
                 .map(|(k, v)| (k.to_string(), v))
                 .collect(),
