@@ -65,8 +65,9 @@ pub struct EngineConfig {
 }
 
 /// The largest [`EngineConfig::turn_threshold`]: a camera so narrow that
-/// one turn sweeps most of the view still turns toward a target in its
-/// outer tenths.
+/// one turn sweeps most of the view still turns toward a target at its
+/// edge (the outer twentieth on either side). Not a parameter: the rules'
+/// `turn_threshold` is this bound on the robot's own turn.
 const TURN_THRESHOLD_MAX: f64 = 0.45;
 
 impl Default for EngineConfig {
