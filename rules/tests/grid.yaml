@@ -103,6 +103,28 @@ cases:
       action: forward
       rule: explore_frontier
 
+  - name: a glimpse at the edge does not undo the turn onto the way around to the target
+    facts:
+      target: Cup
+      detections: [{class: Cup, confidence: 0.5, area: left, x: 0.1}]
+      last: [rotate_right, moved]
+      last_rule: approach_target_path
+      approach: [forward, 1.5]
+    expect:
+      action: forward
+      rule: approach_target_path
+
+  - name: the same glimpse after a turn of another rule -> turn to it
+    facts:
+      target: Cup
+      detections: [{class: Cup, confidence: 0.5, area: left, x: 0.1}]
+      last: [rotate_right, moved]
+      last_rule: explore_frontier
+      approach: [forward, 1.5]
+    expect:
+      action: rotate_left
+      rule: approach_target
+
   - name: the last step forward lost the target over the top of the view, 1.3 m away -> back up to see it
     facts:
       target: Cup
