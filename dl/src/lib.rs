@@ -43,6 +43,7 @@ mod ast;
 mod check;
 mod error;
 mod gen;
+pub mod interp;
 mod lex;
 mod parse;
 mod rule;
@@ -176,4 +177,25 @@ pub fn compile(file: &str, source: &str, contract: &Contract) -> Result<Compiled
     let tokens = lex::lex(source).map_err(|d| fail(vec![d]))?;
     let items = parse::parse(&tokens).map_err(|d| fail(vec![d]))?;
     check::check(file, &items, contract).map_err(fail)
+}
+
+/// Check the rules `source` as [`compile`] does (the same errors), and make
+/// them a program to interpret ([`interp::Program::run`]) instead of Rust.
+pub fn interpret(
+    file: &str,
+    source: &str,
+    contract: &Contract,
+) -> Result<interp::Program, CompileError> {
+    let fail = |diagnostics: Vec<Diagnostic>| CompileError {
+        file: file.to_string(),
+        diagnostics,
+    };
+    let tokens = lex::lex(source).map_err(|d| fail(vec![d]))?;
+    let items = parse::parse(&tokens).map_err(|d| fail(vec![d]))?;
+    let compiled = check::check(file, &items, contract).map_err(fail)?;
+    Ok(interp::Program::new(
+        &items,
+        compiled.relations,
+        compiled.rules,
+    ))
 }
