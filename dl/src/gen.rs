@@ -1,10 +1,11 @@
 //! The compiled program: the text inside `ascent! { .. }`, and the by-name
 //! access to every relation the engine's fixtures and knowledge queries
-//! use (`RELATIONS`, `RULES`, `rows`, `push_rows`, `copy_rows`).
+//! use (`RELATIONS`, `RULES`, `rows`, `push_rows`, `copy_rows`), and every
+//! relation as values for the interpreter (`values`).
 //!
 //! The generated code names the helpers of the engine's `crate::policy`
 //! module (`F`, `Sym`, `Text`, `fmt2`, `intern`, `FactFmt`, `FromValue`,
-//! `RowError`, `div_i64`), which the including module has in scope.
+//! `RowError`, `div_i64`, `ToDl`), which the including module has in scope.
 
 use crate::check::Relation;
 use std::fmt::Write as _;
@@ -93,7 +94,22 @@ impl Compiled {
                 r.name, r.name, r.name
             );
         }
-        g.push_str("            _ => false,\n        }\n    }\n}\n");
+        g.push_str("            _ => false,\n        }\n    }\n\n");
+        g.push_str("    /// The tuples of a relation as the interpreter's values\n    /// (geosem_dl::interp), in the order the program holds them.\n");
+        g.push_str("    pub fn values(&self, name: &str) -> Option<Vec<Vec<geosem_dl::interp::Value>>> {\n        match name {\n");
+        for r in &self.relations {
+            let cols: Vec<String> = (0..r.columns.len())
+                .map(|i| format!("ToDl::to_dl(&t.{i})"))
+                .collect();
+            let _ = writeln!(
+                g,
+                "            {:?} => Some(self.{}.iter().map(|t| vec![{}]).collect()),",
+                r.name,
+                r.name,
+                cols.join(", ")
+            );
+        }
+        g.push_str("            _ => None,\n        }\n    }\n}\n");
         g
     }
 }

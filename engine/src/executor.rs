@@ -194,6 +194,7 @@ mod tests {
         Evaluation {
             program,
             candidates: Vec::new(),
+            interpreted: None,
         }
     }
 

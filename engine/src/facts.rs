@@ -6,8 +6,11 @@
 //! the program's column types once (interning every name through a global
 //! lock, 369 rows, was a third of the rules' time), and
 //! [`evaluate_prepared`] copies the converted tuples in.
+//! [`evaluate_interpreted`] hands the same tuples to the rules interpreter
+//! instead (`geosem rules test` on an edited rules file).
 
-use crate::policy::{intern, PolicyProgram, RowError, F};
+use crate::interpreted::InterpretedRules;
+use crate::policy::{intern, FactFmt, PolicyProgram, RowError, F};
 use crate::types::Action;
 use geosem_knowledge::Value;
 use serde::{Deserialize, Serialize};
@@ -143,11 +146,16 @@ pub struct Candidate {
     pub because: String,
 }
 
-/// What one run of the rules produced.
+/// What one run of the rules produced: by the compiled program, or by the
+/// interpreter ([`evaluate_interpreted`]).
 pub struct Evaluation {
+    /// The compiled program, run; for an interpreted run it holds the input
+    /// relations only, and [`Evaluation::rows`] reads the interpreter's.
     pub program: PolicyProgram,
     /// Every candidate, best first.
     pub candidates: Vec<Candidate>,
+    /// The relations the interpreter derived (none: the compiled program ran).
+    pub(crate) interpreted: Option<Box<geosem_dl::interp::Derived>>,
 }
 
 impl Evaluation {
@@ -156,8 +164,38 @@ impl Evaluation {
     }
     /// The single value of a one-column numeric relation (`landmark`, `semantic`).
     pub fn scalar(&self, relation: &str) -> Option<f64> {
-        let rows = self.program.rows(relation)?;
+        let rows = self.rows(relation)?;
         rows.first()?.first()?.parse().ok()
+    }
+    /// The tuples of a relation as values, from whichever evaluator ran.
+    pub fn values(&self, relation: &str) -> Option<Vec<Vec<geosem_dl::interp::Value>>> {
+        match &self.interpreted {
+            None => self.program.values(relation),
+            Some(d) => Some(d.rows(relation)?.to_vec()),
+        }
+    }
+    /// The tuples of a relation, each column formatted as text (as
+    /// `PolicyProgram::rows`), from whichever evaluator ran.
+    pub fn rows(&self, relation: &str) -> Option<Vec<Vec<String>>> {
+        match &self.interpreted {
+            None => self.program.rows(relation),
+            Some(d) => Some(
+                d.rows(relation)?
+                    .iter()
+                    .map(|t| t.iter().map(fact_fmt).collect())
+                    .collect(),
+            ),
+        }
+    }
+}
+
+/// An interpreter value printed as the compiled program's column is.
+fn fact_fmt(v: &geosem_dl::interp::Value) -> String {
+    use geosem_dl::interp::Value;
+    match v {
+        Value::Number(n) => n.fact_fmt(),
+        Value::Float(f) => F(*f).fact_fmt(),
+        Value::Str(s) => s.to_string(),
     }
 }
 
@@ -171,6 +209,10 @@ pub enum FactError {
         #[source]
         source: RowError,
     },
+    /// The interpreted rules do not take the engine's facts (a relation a
+    /// query fills changed its columns: a rebuild converts the rows anew).
+    #[error("the rules file, interpreted: {0}")]
+    Interpreted(#[from] geosem_dl::interp::InputError),
 }
 
 /// Knowledge rows converted into the program's column types, once.
@@ -223,6 +265,75 @@ pub fn evaluate_prepared(
     knowledge: &PreparedKnowledge,
     params: &BTreeMap<String, f64>,
 ) -> Result<Evaluation, FactError> {
+    let mut p = loaded(snap, knowledge, params);
+    p.run();
+    let candidates = ranked(&p);
+    Ok(Evaluation {
+        program: p,
+        candidates,
+        interpreted: None,
+    })
+}
+
+/// [`evaluate_prepared`] by the interpreter: the same input tuples, in the
+/// same order, run by `rules` instead of the compiled program.
+pub fn evaluate_interpreted(
+    snap: &Snapshot,
+    knowledge: &PreparedKnowledge,
+    params: &BTreeMap<String, f64>,
+    rules: &InterpretedRules,
+) -> Result<Evaluation, FactError> {
+    let p = loaded(snap, knowledge, params);
+    // The engine's contract fixes the input relations: the edited file has
+    // the same ones (the checks said so), filled by the same loading.
+    let inputs: Vec<(String, Vec<Vec<geosem_dl::interp::Value>>)> = rules
+        .program()
+        .relations()
+        .iter()
+        .filter(|r| r.input)
+        .filter_map(|r| Some((r.name.clone(), p.values(&r.name)?)))
+        .collect();
+    let derived = rules.program().run(&inputs)?;
+    let candidates = rank(
+        derived
+            .rows("candidate")
+            .unwrap_or_default()
+            .iter()
+            .filter_map(|t| candidate(t))
+            .collect(),
+    );
+    Ok(Evaluation {
+        program: p,
+        candidates,
+        interpreted: Some(Box::new(derived)),
+    })
+}
+
+/// A `candidate(priority, action, rule, score, because)` tuple of the
+/// interpreter (the checker holds it to these column types).
+fn candidate(t: &[geosem_dl::interp::Value]) -> Option<Candidate> {
+    use geosem_dl::interp::Value;
+    match t {
+        [Value::Number(priority), Value::Str(action), Value::Str(rule), Value::Float(score), Value::Str(because)] => {
+            Some(Candidate {
+                priority: *priority,
+                action: action.to_string(),
+                rule: rule.to_string(),
+                score: *score,
+                because: because.to_string(),
+            })
+        }
+        _ => None,
+    }
+}
+
+/// A program holding the facts of `snap`, the parameters and the knowledge
+/// rows, not run.
+fn loaded(
+    snap: &Snapshot,
+    knowledge: &PreparedKnowledge,
+    params: &BTreeMap<String, f64>,
+) -> PolicyProgram {
     let mut p = PolicyProgram::default();
     load_frame(&mut p, snap);
     load_state(&mut p, snap, params);
@@ -230,12 +341,7 @@ pub fn evaluate_prepared(
         // Every relation here was pushed into `knowledge.program` by name.
         p.copy_rows(&knowledge.program, relation);
     }
-    p.run();
-    let candidates = ranked(&p);
-    Ok(Evaluation {
-        program: p,
-        candidates,
-    })
+    p
 }
 
 /// The frame's facts: the target, the detections, the areas and their
@@ -330,7 +436,7 @@ fn load_state(p: &mut PolicyProgram, snap: &Snapshot, params: &BTreeMap<String, 
 
 /// The candidates the rules proposed, best first.
 fn ranked(p: &PolicyProgram) -> Vec<Candidate> {
-    let mut candidates: Vec<Candidate> = p
+    let candidates: Vec<Candidate> = p
         .candidate
         .iter()
         .map(|(priority, action, rule, score, because)| Candidate {
@@ -341,6 +447,11 @@ fn ranked(p: &PolicyProgram) -> Vec<Candidate> {
             because: because.clone(),
         })
         .collect();
+    rank(candidates)
+}
+
+/// `candidates` best first.
+fn rank(mut candidates: Vec<Candidate>) -> Vec<Candidate> {
     // Highest priority, then highest score; the rest by name so a tie is
     // settled the same way every run.
     candidates.sort_by(|a, b| {

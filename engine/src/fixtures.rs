@@ -25,7 +25,11 @@
 mod spans;
 mod vocab;
 
-use crate::facts::{evaluate, Evaluation, KnowledgeRows, Snapshot};
+use crate::facts::{
+    evaluate, evaluate_interpreted, Evaluation, KnowledgeRows, PreparedKnowledge, Snapshot,
+};
+use crate::interpreted::InterpretedRules;
+use crate::policy::PolicyProgram;
 use crate::queries::QuerySet;
 use crate::EngineConfig;
 use geosem_knowledge::{Knowledge, Value};
@@ -182,15 +186,45 @@ impl CaseResult {
     }
 }
 
-/// Where the knowledge of the cases comes from.
+/// Where the knowledge of the cases comes from, and which rules run them.
 #[derive(Default)]
 pub struct FixtureContext {
     pub ontology_dir: Option<PathBuf>,
     pub queries_dir: Option<PathBuf>,
     pub config: EngineConfig,
+    /// The rules interpreted from a file (none: the compiled program).
+    pub rules: Option<InterpretedRules>,
 }
 
 impl FixtureContext {
+    /// The rule names and the relations (with their arities) of the rules
+    /// the cases run on.
+    fn rules_vocabulary(&self) -> (Vec<String>, Vec<(String, usize)>) {
+        match &self.rules {
+            Some(r) => (r.rules().to_vec(), r.relations()),
+            None => (
+                PolicyProgram::RULES.iter().map(|r| r.to_string()).collect(),
+                PolicyProgram::RELATIONS
+                    .iter()
+                    .map(|&(n, a)| (n.to_string(), a))
+                    .collect(),
+            ),
+        }
+    }
+
+    /// Evaluate one case's facts with the rules of this context.
+    fn evaluate(
+        &self,
+        snap: &Snapshot,
+        rows: &KnowledgeRows,
+        params: &BTreeMap<String, f64>,
+    ) -> Result<Evaluation, crate::facts::FactError> {
+        match &self.rules {
+            None => evaluate(snap, rows, params),
+            Some(r) => evaluate_interpreted(snap, &PreparedKnowledge::new(rows)?, params, r),
+        }
+    }
+
     fn knowledge(&self) -> Result<Knowledge, FixtureError> {
         Ok(match &self.ontology_dir {
             Some(d) => Knowledge::load_dir(d)?,
@@ -255,6 +289,7 @@ pub fn run_text(
     let base = ctx.knowledge()?;
     let base_classes = base.object_classes()?;
     let queries = ctx.queries()?;
+    let (rule_names, relations) = ctx.rules_vocabulary();
     let mut results = Vec::new();
     let mut rows_cache: BTreeMap<String, KnowledgeRows> = BTreeMap::new();
     let mut names: HashMap<String, u64> = HashMap::new();
@@ -289,6 +324,8 @@ pub fn run_text(
         let vocabulary = vocab::Vocabulary {
             classes: own_classes.as_ref().unwrap_or(&base_classes),
             params: &ctx.config.params,
+            rules: &rule_names,
+            relations: &relations,
         };
         vocab::check_case(&case, &at, &vocabulary).map_err(invalid)?;
         if let Some(first) = names.insert(case.name.clone(), name_at.line) {
@@ -308,7 +345,9 @@ pub fn run_text(
         )?;
         let mut params = ctx.config.params.clone();
         params.extend(case.params.iter().map(|(k, v)| (k.clone(), *v)));
-        let eval = evaluate(&case.facts, &rows, &params).map_err(|e| case_err(e.to_string()))?;
+        let eval = ctx
+            .evaluate(&case.facts, &rows, &params)
+            .map_err(|e| case_err(e.to_string()))?;
         let mismatches = mismatches(&case.expect, &eval, &case_err)?;
         results.push(CaseResult {
             file: path.to_path_buf(),
@@ -321,6 +360,56 @@ pub fn run_text(
         });
     }
     Ok(results)
+}
+
+/// A case evaluated by both evaluators, for the test that keeps the
+/// interpreter the compiled program's equal.
+pub struct BothEvaluations {
+    pub case: String,
+    pub compiled: Evaluation,
+    pub interpreted: Evaluation,
+}
+
+/// Every case of the fixture file `path` evaluated by the compiled program
+/// and by `rules`, on the same facts, knowledge and parameters.
+pub fn evaluate_both(
+    path: &Path,
+    ctx: &FixtureContext,
+    rules: &InterpretedRules,
+) -> Result<Vec<BothEvaluations>, FixtureError> {
+    let text = std::fs::read_to_string(path).map_err(|source| FixtureError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let file: FixtureFile = serde_saphyr::from_str(&text).map_err(|e| yaml_error(path, &e))?;
+    let base = ctx.knowledge()?;
+    let queries = ctx.queries()?;
+    let mut cache = BTreeMap::new();
+    let mut out = Vec::new();
+    for case in file.cases {
+        let case_err = |message: String| FixtureError::Case {
+            path: path.to_path_buf(),
+            line: 0,
+            column: 0,
+            case: case.name.clone(),
+            message,
+        };
+        let own = own_store(&case, ctx, path, &case_err)?;
+        let rows = case_rows(&case, own.as_ref(), &base, &queries, &mut cache, &case_err)?;
+        let mut params = ctx.config.params.clone();
+        params.extend(case.params.iter().map(|(k, v)| (k.clone(), *v)));
+        let fail = |e: crate::facts::FactError| case_err(e.to_string());
+        let compiled = evaluate(&case.facts, &rows, &params).map_err(fail)?;
+        let prepared = PreparedKnowledge::new(&rows).map_err(fail)?;
+        let interpreted =
+            evaluate_interpreted(&case.facts, &prepared, &params, rules).map_err(fail)?;
+        out.push(BothEvaluations {
+            case: case.name,
+            compiled,
+            interpreted,
+        });
+    }
+    Ok(out)
 }
 
 /// A store of its own for a case with more Turtle, so the override cannot
@@ -394,8 +483,7 @@ fn mismatches(
 ) -> Result<Vec<Mismatch>, FixtureError> {
     let mut mismatches = winner_mismatches(expect, eval);
     let relation_rows = |name: &str| -> Result<Vec<Vec<String>>, FixtureError> {
-        eval.program
-            .rows(name)
+        eval.rows(name)
             .ok_or_else(|| case_err(format!("expect: no relation `{name}` in rules/policy.dl")))
     };
     for (name, want) in &expect.relations {

@@ -18,6 +18,7 @@ pub mod facts;
 pub mod fixtures;
 mod frame;
 pub mod grid;
+pub mod interpreted;
 pub mod learner;
 pub mod map;
 pub mod params;
@@ -36,7 +37,8 @@ pub use config::{ConfigError, EngineConfig};
 pub use decision::{Decision, ExplainedDetection, Explanation, ZoneBelief};
 pub use engine::{Engine, EngineError};
 pub use facts::{
-    evaluate, evaluate_prepared, Candidate, Evaluation, KnowledgeRows, PreparedKnowledge, Snapshot,
+    evaluate, evaluate_interpreted, evaluate_prepared, Candidate, Evaluation, KnowledgeRows,
+    PreparedKnowledge, Snapshot,
 };
 pub use geosem_knowledge as knowledge;
 pub use map::GeoSemMap;

@@ -135,6 +135,32 @@ impl FactFmt for i64 {
     }
 }
 
+/// A column value as the rules interpreter holds it (the inputs of
+/// [`crate::facts::evaluate_interpreted`]).
+pub trait ToDl {
+    fn to_dl(&self) -> geosem_dl::interp::Value;
+}
+impl ToDl for String {
+    fn to_dl(&self) -> geosem_dl::interp::Value {
+        geosem_dl::interp::Value::str(self)
+    }
+}
+impl ToDl for &'static str {
+    fn to_dl(&self) -> geosem_dl::interp::Value {
+        geosem_dl::interp::Value::str(self)
+    }
+}
+impl ToDl for F {
+    fn to_dl(&self) -> geosem_dl::interp::Value {
+        geosem_dl::interp::Value::Float(self.0)
+    }
+}
+impl ToDl for i64 {
+    fn to_dl(&self) -> geosem_dl::interp::Value {
+        geosem_dl::interp::Value::Number(*self)
+    }
+}
+
 /// A row value could not fill a relation column.
 #[derive(Debug, thiserror::Error, PartialEq)]
 #[non_exhaustive]
@@ -197,7 +223,7 @@ impl FromValue for i64 {
 
 #[allow(clippy::all, unused, non_snake_case, non_camel_case_types)]
 mod program {
-    use super::{fmt2, intern, FactFmt, FromValue, RowError, Sym, Text, F};
+    use super::{fmt2, intern, FactFmt, FromValue, RowError, Sym, Text, ToDl, F};
     use ascent::aggregators::{count, max, min, sum};
     include!(concat!(env!("OUT_DIR"), "/policy.rs"));
     include!(concat!(env!("OUT_DIR"), "/relations.rs"));
