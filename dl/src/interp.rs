@@ -15,7 +15,9 @@
 //! each body a nested loop over its relations in their order. It matters
 //! only to a float `sum`, whose additions keep that order.
 
-use crate::ast::{AggFn, Atom, BinOp, CmpOp, Expr, HoleFormat, Item, Literal, Part as TemplatePart, Rule};
+use crate::ast::{
+    AggFn, Atom, BinOp, CmpOp, Expr, HoleFormat, Item, Literal, Part as TemplatePart, Rule,
+};
 use crate::check::Relation;
 use crate::Type;
 use std::cmp::Ordering;
@@ -266,10 +268,7 @@ struct Planner<'a> {
 
 /// A body item before the simple join is found.
 enum Item2 {
-    Atom {
-        rel: usize,
-        cols: Vec<Col>,
-    },
+    Atom { rel: usize, cols: Vec<Col> },
     Step(Step),
 }
 
@@ -487,9 +486,7 @@ impl Planner<'_> {
     }
 
     fn is_bound(&self, name: &str) -> bool {
-        self.slots
-            .get(name)
-            .is_some_and(|s| self.bound.contains(s))
+        self.slots.get(name).is_some_and(|s| self.bound.contains(s))
     }
 
     fn head_arg(&mut self, e: &Expr, ty: Type) -> HeadArg {
@@ -499,7 +496,9 @@ impl Planner<'_> {
                     .iter()
                     .map(|p| match p {
                         TemplatePart::Text(s) => Piece::Text(s.clone()),
-                        TemplatePart::Hole { var, format } => Piece::Hole(self.slot(&var.text), *format),
+                        TemplatePart::Hole { var, format } => {
+                            Piece::Hole(self.slot(&var.text), *format)
+                        }
                     })
                     .collect(),
             ),
@@ -511,9 +510,7 @@ impl Planner<'_> {
     /// ascent makes them one (ascent_hir's `first_two_clauses_simple`).
     fn steps(&mut self) -> Vec<Step> {
         let items = std::mem::take(&mut self.items);
-        let first = items
-            .iter()
-            .position(|i| matches!(i, Item2::Atom { .. }));
+        let first = items.iter().position(|i| matches!(i, Item2::Atom { .. }));
         let mut join = None;
         if let Some(f) = first {
             if let (Item2::Atom { rel: ra, cols: ca }, Some(Item2::Atom { rel: rb, cols: cb })) =
@@ -800,9 +797,7 @@ impl Program {
             for (n, t) in rel.tuples.iter().enumerate() {
                 rel.full.insert(Key(t.clone()), n);
                 for (cols, part) in self.indices[r].iter().skip(1).zip(&mut rel.parts) {
-                    part.entry(Key(project(t, cols)))
-                        .or_default()
-                        .push(n);
+                    part.entry(Key(project(t, cols))).or_default().push(n);
                 }
             }
         }
@@ -869,8 +864,7 @@ impl Program {
                         v.new_full.raw_entry_mut().from_key(&key)
                     {
                         e.insert(key.clone(), n);
-                        for (cols, part) in self.indices[plan.head].iter().skip(1).zip(&mut v.new)
-                        {
+                        for (cols, part) in self.indices[plan.head].iter().skip(1).zip(&mut v.new) {
                             part.entry(Key(project(&key.0, cols)))
                                 .or_insert_with(|| Vec::with_capacity(4))
                                 .push(n);
@@ -956,7 +950,12 @@ impl Versions {
     fn shift(&mut self) {
         move_full(&mut self.delta_full, &mut self.total_full);
         std::mem::swap(&mut self.new_full, &mut self.delta_full);
-        for ((d, t), n) in self.delta.iter_mut().zip(&mut self.total).zip(&mut self.new) {
+        for ((d, t), n) in self
+            .delta
+            .iter_mut()
+            .zip(&mut self.total)
+            .zip(&mut self.new)
+        {
             move_part(d, t);
             std::mem::swap(n, d);
         }
@@ -1215,12 +1214,12 @@ impl<'a> Eval<'a> {
                     (Some(AggFn::Sum), Some((_, true))) => {
                         Some(Value::Float(values.iter().map(Value::as_f64).sum::<f64>()))
                     }
-                    (Some(AggFn::Sum), Some((_, false))) => Some(Value::Number(
-                        values.iter().fold(0i64, |a, v| match v {
+                    (Some(AggFn::Sum), Some((_, false))) => {
+                        Some(Value::Number(values.iter().fold(0i64, |a, v| match v {
                             Value::Number(n) => a.wrapping_add(*n),
                             _ => a,
-                        }),
-                    )),
+                        })))
+                    }
                     // As `Iterator::max` / `min`: the last of equal maxima,
                     // the first of equal minima.
                     (Some(AggFn::Max), _) => values.into_iter().max_by(value_cmp),
@@ -1234,15 +1233,22 @@ impl<'a> Eval<'a> {
         }
     }
 
-    /// The two atoms of a join one after the other.
+    /// The two atoms of a join one after the other: every tuple of `a`
+    /// (its key columns are not bound yet), then `b` looked up.
     fn nested(&mut self, a: &Clause, b: &Clause, i: usize, env: &mut Vec<Value>) {
         let view = self.view;
-        let ka = self.key(a, env);
-        for n in view.group(a.rel, a.index, &ka) {
-            if !Self::bind(a, view.tuple(a.rel, n), env) {
+        for t in &view.db.rels[a.rel].tuples {
+            let fits = a.cols.iter().zip(t).all(|(col, v)| match col {
+                Col::Bind(s) => {
+                    env[*s] = v.clone();
+                    true
+                }
+                Col::Check(s) => env[*s] == *v,
+                _ => true,
+            });
+            if !fits {
                 continue;
             }
-            // The key of `b` is read from the variables `a` bound.
             let kb = self.key(b, env);
             for m in view.group(b.rel, b.index, &kb) {
                 if Self::bind(b, view.tuple(b.rel, m), env) {
