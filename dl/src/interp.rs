@@ -22,7 +22,6 @@ use crate::check::Relation;
 use crate::Type;
 use std::cmp::Ordering;
 use std::collections::{HashMap, HashSet};
-use std::fmt;
 use std::hash::{Hash, Hasher};
 use std::sync::Arc;
 
@@ -1362,22 +1361,5 @@ fn fmt2(f: f64) -> String {
         "inf".into()
     } else {
         format!("{f:.2}")
-    }
-}
-
-impl fmt::Display for Value {
-    /// As the engine's fixtures print a column (`FactFmt`): a float with up
-    /// to three decimals, trailing zeros cut, `inf` for infinity.
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Value::Number(n) => write!(f, "{n}"),
-            Value::Str(s) => f.write_str(s),
-            Value::Float(x) if x.is_infinite() => f.write_str("inf"),
-            Value::Float(x) => {
-                let s = format!("{x:.3}");
-                let s = s.trim_end_matches('0').trim_end_matches('.');
-                f.write_str(if s == "-0" { "0" } else { s })
-            }
-        }
     }
 }
