@@ -195,6 +195,7 @@ mod tests {
         Evaluation {
             program,
             candidates: Vec::new(),
+            interpreted: None,
         }
     }
 
