@@ -12,7 +12,7 @@
 //! |---|---|
 //! | `geosem` | the engine: rules/policy.dl over the embedded knowledge |
 //! | `geosem-no-knowledge` | the same rules with every relation probability (`rel`, `target_zone`, `located_at`) flattened to one constant and online learning off: what the knowledge buys |
-//! | `frontier` | nearest-frontier exploration (Yamauchi 1997) on the engine's own floor grid (`geosem_engine::grid::FloorGrid`), built from the same RGB floor free space, dead-reckoned on the same lattice |
+//! | `frontier` | nearest-frontier exploration (Yamauchi 1997) on the engine's own floor grid (`geosem_engine::FloorGrid`), built from the same RGB floor free space, dead-reckoned on the same lattice |
 //! | `random` | a random walk |
 //! | `oracle` | the shortest lattice path to the nearest success pose (ground truth) |
 //!
@@ -25,9 +25,9 @@
 //! stream) lives in rules/policy.dl and is evaluated only inside the engine;
 //! the baselines keep the rule they were measured with (`Approach`).
 
-use geosem_engine::grid::{FloorGrid, State};
-use geosem_engine::knowledge::{Knowledge, KnowledgeError, Value};
-use geosem_engine::map::turns_between;
+use geosem_engine::{FloorGrid, State};
+use geosem_engine::{Knowledge, KnowledgeError, Value};
+use geosem_engine::turns_between;
 use geosem_engine::{
     Action, DetectError, Detection, Detector, Engine, EngineError, FreeSpace, FreeSpaceEstimator,
     KnowledgeRows, Outcome, Pose, QuerySet, SceneLayout, StopReason,

@@ -324,7 +324,7 @@ impl Suite {
                 return Err(self.invalid(self.noise_line, "noise".into(), e.to_string()));
             }
         }
-        let knowledge = geosem_engine::knowledge::Knowledge::embedded()
+        let knowledge = geosem_engine::Knowledge::embedded()
             .map_err(|e| self.invalid(0, "targets".into(), e.to_string()))?;
         let mut episodes: u64 = 0;
         for (i, (line, e)) in self.entries.iter().enumerate() {
@@ -487,7 +487,7 @@ impl Suite {
                 }
             }
         }
-        let knowledge = geosem_engine::knowledge::Knowledge::embedded()
+        let knowledge = geosem_engine::Knowledge::embedded()
             .map_err(|e| self.invalid(0, "targets".into(), e.to_string()))?;
         let mut warnings = Vec::new();
         let mut episodes = Vec::new();

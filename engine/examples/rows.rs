@@ -1,6 +1,6 @@
 fn main() {
     let t = std::env::args().nth(1).unwrap_or("Cup".into());
-    let k = geosem_engine::knowledge::Knowledge::embedded().unwrap();
+    let k = geosem_engine::Knowledge::embedded().unwrap();
     let q = geosem_engine::QuerySet::embedded().unwrap();
     for qf in q.queries() {
         let s = std::time::Instant::now();

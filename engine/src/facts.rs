@@ -353,7 +353,3 @@ fn ranked(p: &PolicyProgram) -> Vec<Candidate> {
     candidates
 }
 
-/// Parse a rule's action name; pseudo-actions are not actions.
-pub fn action_of(name: &str) -> Option<Action> {
-    Action::from_name(name)
-}

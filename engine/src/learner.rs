@@ -94,6 +94,7 @@ impl Learner {
 /// Put the calling thread in the idle scheduling class (Linux: per thread):
 /// it runs only when no ordinary thread wants the core, so a decision never
 /// waits for learning even on a one-core computer. Falls back to nice 19.
+#[allow(unsafe_code)] // the one system call std has no wrapper for
 fn lower_priority() {
     #[cfg(target_os = "linux")]
     // SAFETY: plain system calls on the calling thread with a valid

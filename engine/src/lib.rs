@@ -9,42 +9,47 @@
 //! ontology. The engine knows nothing of simulators or ROS.
 
 mod camera;
-pub mod config;
+mod config;
 mod course;
-pub mod decision;
-pub mod engine;
+mod decision;
+mod engine;
 mod executor;
-pub mod facts;
+mod facts;
 pub mod fixtures;
 mod frame;
-pub mod grid;
-pub mod learner;
-pub mod map;
-pub mod params;
-pub mod perception;
+mod grid;
+mod learner;
+mod map;
+mod params;
+mod perception;
 mod planner;
-pub mod policy;
-pub mod queries;
-pub mod scene;
+mod policy;
+mod queries;
+mod scene;
 mod scene_learning;
-pub mod sightings;
-pub mod stream;
+mod sightings;
+mod stream;
 mod tracker;
-pub mod types;
+mod types;
 
 pub use config::{ConfigError, EngineConfig};
 pub use decision::{Decision, ExplainedDetection, Explanation, ZoneBelief};
 pub use engine::{Engine, EngineError};
 pub use facts::{
-    evaluate, evaluate_prepared, Candidate, Evaluation, KnowledgeRows, PreparedKnowledge, Snapshot,
+    evaluate, evaluate_prepared, AreaDetection, Candidate, Evaluation, FactError, KnowledgeRows,
+    PreparedKnowledge, Snapshot,
 };
-pub use geosem_knowledge as knowledge;
-pub use map::GeoSemMap;
-pub use params::{ParamFile, ParamsError};
+// The knowledge types the engine's own API takes and returns, so that a
+// user can name them without depending on geosem-knowledge.
+pub use geosem_knowledge::{Knowledge, KnowledgeError, QueryFile, Value};
+pub use grid::{ExplorePlan, FloorGrid, State};
+pub use map::{turns_between, Cell, Distances, GeoSemMap, Plan};
+pub use params::{resolve as resolve_params, ParamFile, ParamSpec, ParamsError};
 pub use perception::{DetectError, Detector, DetectorChain, FreeSpaceEstimator, Perception};
+pub use policy::{stale_rules, PolicyProgram, RowError, StaleRules, F};
 pub use queries::QuerySet;
 pub use scene::{SceneArea, SceneLayout};
-pub use stream::{DetectionWindow, FilterStats, FrameFilter};
+pub use stream::{DetectionWindow, FilterStats, FrameFilter, Offered, RecentSighting, WindowFrame};
 pub use types::{
     Action, BBox, Detection, FreeSpace, Observation, Outcome, Pose, RgbImage, StopReason,
 };

@@ -95,6 +95,8 @@ pub fn fmt2(f: F) -> String {
 }
 
 /// Integer division in rules: a division by zero is 0, not a panic.
+// Called by the generated program only while a rule divides integers.
+#[allow(dead_code)]
 pub fn div_i64(a: i64, b: i64) -> i64 {
     a.checked_div(b).unwrap_or(0)
 }

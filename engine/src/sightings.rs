@@ -55,8 +55,10 @@ pub struct Belief {
 }
 
 impl Belief {
-    /// The Mahalanobis distance of `p` from the mean.
-    pub fn mahalanobis(&self, p: Point2<f64>) -> f64 {
+    /// The Mahalanobis distance of `p` from the mean (the tests' measure of
+    /// how well a fix fits).
+    #[cfg(test)]
+    pub(crate) fn mahalanobis(&self, p: Point2<f64>) -> f64 {
         let d = p - self.mean;
         match self.covariance.try_inverse() {
             Some(inv) => (d.transpose() * inv * d)[(0, 0)].max(0.0).sqrt(),
@@ -82,7 +84,8 @@ impl Belief {
     }
 
     /// The semi-axes (metres) of the `k`-sigma ellipse, largest first.
-    pub fn radii(&self, k: f64) -> (f64, f64) {
+    #[cfg(test)]
+    pub(crate) fn radii(&self, k: f64) -> (f64, f64) {
         let e = self.covariance.symmetric_eigen().eigenvalues;
         let (a, b) = (e[0].max(0.0).sqrt() * k, e[1].max(0.0).sqrt() * k);
         (a.max(b), a.min(b))
@@ -283,13 +286,6 @@ impl Sightings {
         })
     }
 
-    /// How many sightings track `id` has (0: no such track).
-    pub fn count(&self, id: u64) -> usize {
-        self.tracks
-            .iter()
-            .find(|t| t.id == id)
-            .map_or(0, |t| t.sightings.len())
-    }
 
     /// Add a sighting from `view` at `bearing` (radians, left of the view's
     /// axis) of a box `width` radians wide, estimated `distance` metres away;

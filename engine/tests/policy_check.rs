@@ -2,8 +2,8 @@
 //! rules with (engine/build_support/contract.rs) names what the engine
 //! knows, and a broken rule fails in the rules' terms at its line.
 
-use geosem_engine::map::Plan;
-use geosem_engine::policy::PolicyProgram;
+use geosem_engine::Plan;
+use geosem_engine::PolicyProgram;
 use geosem_engine::{Action, EngineConfig, Outcome, SceneLayout};
 
 include!("../build_support/contract.rs");

@@ -4,7 +4,7 @@
 use geosem_engine::fixtures::{
     fixture_files, render_report, run_file, run_text, FixtureContext, FixtureError,
 };
-use geosem_engine::knowledge::{Knowledge, KnowledgeError, QueryFile};
+use geosem_engine::{Knowledge, KnowledgeError, QueryFile};
 use geosem_engine::QuerySet;
 use std::path::{Path, PathBuf};
 
@@ -25,7 +25,7 @@ fn every_rule_fixture_passes() {
     assert!(all.len() >= 15, "at least 15 cases, found {}", all.len());
     assert!(all.iter().all(|r| r.passed()), "{report}");
     // Coverage (`geosem rules test --coverage`): every rule wins somewhere.
-    let cov = geosem_engine::fixtures::coverage(geosem_engine::policy::PolicyProgram::RULES, &all);
+    let cov = geosem_engine::fixtures::coverage(geosem_engine::PolicyProgram::RULES, &all);
     let never: Vec<&str> = cov
         .iter()
         .filter(|c| c.won.is_empty())

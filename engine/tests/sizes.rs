@@ -2,7 +2,7 @@
 //! every class a detector can report has one, so a distance is always
 //! estimated from a size and never from a fallback.
 
-use geosem_engine::knowledge::Knowledge;
+use geosem_engine::Knowledge;
 use geosem_engine::{
     BBox, Detection, Engine, EngineConfig, FreeSpace, Observation, Outcome, QuerySet,
 };

@@ -3,8 +3,8 @@
 //!
 //! [`OnnxDetector`] runs YOLOX (raw grid output, like the YOLOX-nano COCO
 //! export) and Ultralytics YOLOv8/YOLO11 detection exports through the `ort`
-//! crate, and implements the engine's [`Detector`](geosem_engine::perception::Detector)
-//! trait, so it drops into a [`DetectorChain`](geosem_engine::perception::DetectorChain)
+//! crate, and implements the engine's [`Detector`](geosem_engine::Detector)
+//! trait, so it drops into a [`DetectorChain`](geosem_engine::DetectorChain)
 //! as primary or fallback.
 //!
 //! [`OnnxFreeSpace`] reads the floor from a semantic-segmentation model
@@ -19,7 +19,7 @@
 //!
 //! ```no_run
 //! use geosem_onnx::{ClassMap, DetectorConfig, OnnxDetector};
-//! use geosem_engine::perception::Detector;
+//! use geosem_engine::Detector;
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
 //! let mut det = OnnxDetector::load("yolox_nano.onnx", &ClassMap::coco(), DetectorConfig::default())?;
 //! let frame = geosem_onnx::load_image("coffee.png".as_ref())?;
@@ -43,7 +43,7 @@ pub use classes::{ClassMap, ClassNames, Mapping, COCO_CLASS_MAP};
 pub use config::{DetectorConfig, LayoutKind};
 pub use detector::{LabeledDetection, ModelInfo, OnnxDetector};
 pub use error::OnnxError;
-pub use geosem_engine::types::{BBox, Detection, RgbImage};
+pub use geosem_engine::{BBox, Detection, RgbImage};
 /// Re-exported so users decode and draw images with the same version.
 pub use image;
 pub use segment::{

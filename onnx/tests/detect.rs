@@ -5,7 +5,7 @@
 //! These tests need libonnxruntime (run `scripts/fetch-onnxruntime`, or set
 //! ORT_DYLIB_PATH); without it they fail with a message saying so.
 
-use geosem_engine::perception::{DetectError, Detector, DetectorChain};
+use geosem_engine::{DetectError, Detector, DetectorChain};
 use geosem_onnx::{
     BBox, ClassMap, DetectorConfig, LabeledDetection, LayoutKind, OnnxDetector, OnnxError, RgbImage,
 };

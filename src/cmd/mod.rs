@@ -34,7 +34,7 @@ pub mod world;
 /// rules file they were built from: after an edit of rules/policy.dl, the
 /// old binary says so instead of testing the old rules.
 pub fn refuse_stale_rules() -> anyhow::Result<()> {
-    match geosem_engine::policy::stale_rules() {
+    match geosem_engine::stale_rules() {
         Some(stale) => Err(anyhow::anyhow!("{stale}")),
         None => Ok(()),
     }
@@ -61,7 +61,7 @@ pub fn warn_embedded_changed(ontology: bool, queries: bool, flags: bool) {
     };
     if ontology {
         say(
-            geosem_engine::knowledge::Knowledge::embedded_ontology_changed(),
+            geosem_engine::Knowledge::embedded_ontology_changed(),
             "--ontology",
             "ontology",
         );
@@ -80,7 +80,7 @@ pub fn warn_embedded_changed(ontology: bool, queries: bool, flags: bool) {
 /// a file differ from the built-in ones, so that a changed value is seen to
 /// be taken.
 pub fn load_params(explicit: Option<&std::path::Path>) -> anyhow::Result<geosem_engine::ParamFile> {
-    let (file, path) = geosem_engine::params::resolve(explicit)?;
+    let (file, path) = geosem_engine::resolve_params(explicit)?;
     if let (Some(path), Ok(built)) = (path, geosem_engine::ParamFile::embedded()) {
         let changed: Vec<String> = file
             .params

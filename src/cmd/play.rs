@@ -6,7 +6,7 @@
 use super::watch::ServeArgs;
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use geosem_engine::knowledge::Knowledge;
+use geosem_engine::Knowledge;
 use geosem_engine::{Engine, QuerySet};
 use geosem_sim::{engine_config_for, run_episode, top_down_of, EpisodeOptions, StartPose, World};
 use geosem_web::report::{self, RobotResult, StartKey};

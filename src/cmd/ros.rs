@@ -122,7 +122,7 @@ pub fn run(args: Args) -> Result<()> {
             let p: NodeParams = load(&file, "geosem")?;
             // The node refuses an unknown class too, but only says so in
             // its log: say it here, with the nearest names.
-            geosem_engine::knowledge::Knowledge::embedded()?
+            geosem_engine::Knowledge::embedded()?
                 .check_class(&target)
                 .context("TARGET")?;
             let network = Network::from_env(p.loopback_only)?;

@@ -55,7 +55,7 @@ pub fn run(cmd: RulesCmd) -> Result<()> {
             let failed = all.iter().filter(|r| !r.passed()).count();
             let never_won: Vec<String> = if args.coverage {
                 let cov = geosem_engine::fixtures::coverage(
-                    geosem_engine::policy::PolicyProgram::RULES,
+                    geosem_engine::PolicyProgram::RULES,
                     &all,
                 );
                 put!("\n{}", geosem_engine::fixtures::render_coverage(&cov));

@@ -4,7 +4,7 @@
 
 use anyhow::{Context, Result};
 use clap::Args;
-use geosem_engine::knowledge::Knowledge;
+use geosem_engine::Knowledge;
 use geosem_engine::{Engine, QuerySet};
 use geosem_sim::{
     annotate, engine_config_for, run_episode, top_down_of, Annotation, ColourKeyOptions,

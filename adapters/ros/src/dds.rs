@@ -29,7 +29,7 @@ pub enum RosError {
     Thread(#[source] std::io::Error),
     /// The classes a goal may name could not be read from the knowledge.
     #[error("cannot read the knowledge's classes: {0}")]
-    Knowledge(#[source] Box<geosem_engine::knowledge::KnowledgeError>),
+    Knowledge(#[source] Box<geosem_engine::KnowledgeError>),
     #[error("cannot install the Ctrl-C handler: {0}")]
     Signal(#[source] ctrlc::Error),
     #[error("{0}")]

@@ -41,7 +41,7 @@ use crate::params::{NodeParams, Reliability};
 use crate::stats::{NodeStats, StatsSnapshot};
 use futures::stream::{FuturesUnordered, StreamExt};
 use futures::FutureExt;
-use geosem_engine::stream::{FrameFilter, Offered};
+use geosem_engine::{FrameFilter, Offered};
 use geosem_engine::{Action, Outcome, RgbImage, StopReason};
 use log::{debug, error, info, warn};
 use ros2_client::action::{
@@ -257,7 +257,7 @@ impl GeosemNode {
         } = self;
         // The classes a goal may name: the brains reason with the embedded
         // knowledge, so a class it lacks is refused before anything moves.
-        let known = geosem_engine::knowledge::Knowledge::embedded()
+        let known = geosem_engine::Knowledge::embedded()
             .and_then(|k| k.object_classes())
             .map_err(|e| RosError::Knowledge(Box::new(e)))?;
         if let Some(why) = (!params.target.is_empty())
@@ -543,7 +543,7 @@ pub fn goal_refusal(
     if target.is_empty() {
         return Some("empty target_class".into());
     }
-    geosem_engine::knowledge::classes::check_in(target, known, "object class")
+    geosem_knowledge::classes::check_in(target, known, "object class")
         .err()
         .map(|e| e.to_string())
 }
@@ -1284,7 +1284,7 @@ mod tests {
 
     #[test]
     fn a_goal_for_an_unknown_class_is_rejected_with_the_nearest_names() {
-        let known = geosem_engine::knowledge::Knowledge::embedded()
+        let known = geosem_engine::Knowledge::embedded()
             .and_then(|k| k.object_classes())
             .unwrap();
         assert_eq!(goal_refusal("Cup", false, &known), None);

@@ -2,7 +2,7 @@
 //! print one summary line each, with the latency p50/p99/max of a whole
 //! decision (perception and engine) and of `Engine::decide_with_floor`
 //! alone; `-v` prints every step. Run with `--release` for latency figures.
-use geosem_engine::knowledge::Knowledge;
+use geosem_engine::Knowledge;
 use geosem_engine::{Engine, QuerySet};
 use geosem_sim::{engine_config_for, run_episode, EpisodeOptions, World};
 

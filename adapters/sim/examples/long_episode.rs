@@ -7,7 +7,7 @@
 //! 1000 steps, the engine's decision time (p50, p99, max) and the GeoSem
 //! map's size, then the resident memory's peak (`VmHWM`). `CSV=FILE` also
 //! writes every step's `step,engine_us`.
-use geosem_engine::knowledge::Knowledge;
+use geosem_engine::Knowledge;
 use geosem_engine::{Engine, QuerySet};
 use geosem_sim::generate::Kind;
 use geosem_sim::{engine_config_for, run_episode, EpisodeOptions, GenerateOptions, Generator};

@@ -2,7 +2,7 @@
 //! real-world case, the way the paper tells it, and an episode is the same
 //! every time for a seed.
 
-use geosem_engine::knowledge::Knowledge;
+use geosem_engine::Knowledge;
 use geosem_engine::{Engine, QuerySet};
 use geosem_sim::{engine_config_for, run_episode, EpisodeOptions, EpisodeResult, World};
 

@@ -4,7 +4,7 @@
 //! second episode in the paper's office hit the step limit where the first
 //! had found the target.
 
-use geosem_engine::knowledge::Knowledge;
+use geosem_engine::Knowledge;
 use geosem_engine::{Engine, QuerySet};
 use geosem_sim::{engine_config_for, run_episode, EpisodeOptions, EpisodeResult, World};
 

@@ -2,7 +2,7 @@
 //! detections the robot had, and the top-down picture carries its legend
 //! and target mark.
 
-use geosem_engine::knowledge::Knowledge;
+use geosem_engine::Knowledge;
 use geosem_engine::{Engine, QuerySet};
 use geosem_sim::{
     engine_config_for, run_episode, top_down_of, ColourKeyOptions, EpisodeOptions, Replay, World,
