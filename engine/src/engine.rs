@@ -24,8 +24,7 @@ use crate::tracker::{LostAbove, TargetTracker};
 use crate::types::{Action, Observation, Outcome, Pose};
 use geosem_knowledge::{Knowledge, KnowledgeError};
 
-pub use crate::decision::{Decision, ExplainedDetection, Explanation, ZoneBelief};
-pub use crate::perception::Perception;
+use crate::decision::{Decision, Explanation};
 
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]

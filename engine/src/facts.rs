@@ -8,7 +8,6 @@
 //! [`evaluate_prepared`] copies the converted tuples in.
 
 use crate::policy::{intern, PolicyProgram, RowError, F};
-use crate::types::Action;
 use geosem_knowledge::Value;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;

@@ -19,7 +19,7 @@
 //! default graph: Virtuoso does; `oxigraph serve` needs
 //! `--union-default-graph`. [`SparqlEndpoint::check_ontology`] refuses a
 //! server where no ontology can be read that way, naming the fix. Plain HTTP only (ureq without TLS). Learning writes the
-//! same SPARQL UPDATE as the embedded store ([`crate::learning::scene_update`]),
+//! same SPARQL UPDATE as the embedded store ([`crate::learning::scenes_update`]),
 //! so the endpoint holds the same learned graph.
 //!
 //! A [`Knowledge`] built with [`Knowledge::remote`] sends its queries and

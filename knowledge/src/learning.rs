@@ -5,7 +5,7 @@
 //!
 //! Each processed scene adds evidence to the named graph
 //! `<https://geosem.dev/graph/learned>` ([`LEARNED_GRAPH`]), written with
-//! SPARQL UPDATE ([`scene_update`]); the prior in the default graph is never
+//! SPARQL UPDATE ([`scenes_update`]); the prior in the default graph is never
 //! touched, so `geosem knowledge reset` drops what was learned and nothing
 //! else. A class seen twice in one scene counts once, with its highest
 //! confidence; a confidence `c` counts as `c` of a sighting.
@@ -304,16 +304,6 @@ WHERE {{ {{ SELECT (MAX(?c) AS ?old) WHERE {{ GRAPH <{g}> {{ <{node}> gs:count ?
             ops.join(" ;\n")
         ))
     }
-}
-
-/// The SPARQL UPDATE that records one scene: the objects seen together (class,
-/// confidence) and the zone the robot believes it is in. `None` when there
-/// is nothing to record (no zone and no object).
-pub fn scene_update(
-    objects: &[(String, f32)],
-    zone: Option<&str>,
-) -> Result<Option<String>, KnowledgeError> {
-    scenes_update(&[(objects.to_vec(), zone.map(str::to_string))])
 }
 
 /// One SPARQL UPDATE for several scenes, as if each were recorded in turn
@@ -742,11 +732,6 @@ fn read_learned(path: &Path) -> Result<Option<LearnedGraph>, KnowledgeError> {
             source,
         }),
     }
-}
-
-/// Parse a learned-graph file fully, checking the end marker and the counts.
-pub fn parse_learned(path: &Path, text: &str) -> Result<Vec<Quad>, KnowledgeError> {
-    Ok(LearnedGraph::parse(path, text)?.0)
 }
 
 /// Where the learned graph lives unless told otherwise: `$GEOSEM_LEARNED`,

@@ -8,22 +8,26 @@
 //! `rdfs:subClassOf*` property paths.
 
 pub mod classes;
-pub mod endpoint;
+mod endpoint;
 mod error;
-pub mod journal;
-pub mod learned_file;
-pub mod learning;
+mod journal;
+mod learned_file;
+mod learning;
 pub mod procthor;
 mod query;
-pub mod reach;
-pub mod relation;
+mod reach;
+mod relation;
 mod store;
 pub mod visual_genome;
 
-pub use endpoint::SparqlEndpoint;
+pub use endpoint::{SparqlEndpoint, PRIOR_GRAPH};
 pub use error::{KnowledgeError, Location};
+pub use learned_file::Moved;
 pub use journal::{Degraded, Journal, Journaled};
-pub use learning::{Blend, RelationExplanation, SceneEvidence, Table, LEARNED_GRAPH};
+pub use learning::{
+    blend, default_learned_path, robot_graph, Blend, PriorStatement, RelationExplanation, Saved,
+    SceneEvidence, Table, LEARNED_GRAPH, PRIOR_WEIGHT, SCENES_QUERY,
+};
 pub use query::{QueryFile, Row, Value};
 pub use reach::{Reach, ReachError};
 pub use relation::{Relation, Statement};

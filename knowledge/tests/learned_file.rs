@@ -3,7 +3,7 @@
 //! "cannot write", temporary files of killed runs are cleaned, and counts are
 //! checked when read, with file and line.
 
-use geosem_knowledge::learning::SCENES_QUERY;
+use geosem_knowledge::SCENES_QUERY;
 use geosem_knowledge::{Knowledge, KnowledgeError, Relation};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Barrier};

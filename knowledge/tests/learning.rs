@@ -1,7 +1,7 @@
 //! Online learning: evidence in the learned graph, the documented blend,
 //! durable saves that survive a kill mid-write, located errors on damage.
 
-use geosem_knowledge::learning::{blend, PRIOR_WEIGHT};
+use geosem_knowledge::{blend, PRIOR_WEIGHT};
 use geosem_knowledge::{Knowledge, KnowledgeError, Relation};
 use std::path::Path;
 
@@ -253,7 +253,7 @@ fn a_kill_mid_save_leaves_the_old_or_the_new_complete_graph() {
         assert!(k.load_learned(&path).unwrap(), "round {round}: no file");
         let text = std::fs::read_to_string(&path).unwrap();
         let scenes = k
-            .select(Path::new("t"), geosem_knowledge::learning::SCENES_QUERY)
+            .select(Path::new("t"), geosem_knowledge::SCENES_QUERY)
             .unwrap();
         let n = scenes.get(0, "scenes").and_then(|v| v.as_f64());
         if text == small_text {
@@ -357,7 +357,7 @@ fn compaction_keeps_what_was_learned_and_every_clone_sees_later_learning() {
 
 #[test]
 fn a_batch_of_scenes_records_what_the_scenes_one_by_one_record() {
-    let scenes: Vec<geosem_knowledge::learning::SceneEvidence> = vec![
+    let scenes: Vec<geosem_knowledge::SceneEvidence> = vec![
         (
             vec![("Cup".into(), 1.0), ("Bottle".into(), 0.5)],
             Some("Office".into()),

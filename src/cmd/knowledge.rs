@@ -5,7 +5,7 @@
 //! subcommands may flatten it.
 
 use anyhow::{Context, Result};
-use geosem_knowledge::learning::default_learned_path;
+use geosem_knowledge::default_learned_path;
 use geosem_knowledge::{Knowledge, SparqlEndpoint};
 use std::path::PathBuf;
 
@@ -272,7 +272,7 @@ pub fn run(cmd: KnowledgeCmd) -> Result<()> {
             let n = endpoint.push_prior(&prior)?;
             eprintln!(
                 "pushed {n} triples of the ontology to {knowledge} (graph <{}>)",
-                geosem_knowledge::endpoint::PRIOR_GRAPH
+                geosem_knowledge::PRIOR_GRAPH
             );
             Ok(())
         }

@@ -597,7 +597,7 @@ struct LearnedFile {
 }
 
 impl LearnedFile {
-    fn save(&self) -> Result<geosem_knowledge::learning::Saved> {
+    fn save(&self) -> Result<geosem_knowledge::Saved> {
         let _guard = self.lock.lock().unwrap_or_else(|e| e.into_inner());
         Ok(self.knowledge.save_learned(&self.path)?)
     }
