@@ -18,13 +18,14 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-pub mod policy;
+mod policy;
 pub mod report;
-pub mod run;
-pub mod suite;
+mod run;
+mod suite;
 
 pub use policy::{
-    EgoView, EpisodeStart, FreeSpaceSource, FreeSpaceSourceError, Policy, PolicyError, PolicyKind,
+    flatten_probabilities, EgoView, EpisodeStart, FreeSpaceSource, FreeSpaceSourceError, Policy,
+    PolicyError, PolicyKind, PROBABILITY_RELATIONS,
 };
-pub use run::{run_policy, run_suite, run_suite_with, EndReason, EpisodeRow};
-pub use suite::{Episode, Plan, Suite, SuiteError, DEFAULT_SUITE_YAML};
+pub use run::{progress_bar, run_policy, run_suite, run_suite_with, EndReason, EpisodeRow};
+pub use suite::{Episode, Plan, Suite, SuiteError, DEFAULT_SUITE_YAML, MAX_STARTS};

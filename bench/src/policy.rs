@@ -25,16 +25,16 @@
 //! stream) lives in rules/policy.dl and is evaluated only inside the engine;
 //! the baselines keep the rule they were measured with (`Approach`).
 
-use geosem_engine::{FloorGrid, State};
-use geosem_engine::{Knowledge, KnowledgeError, Value};
 use geosem_engine::turns_between;
 use geosem_engine::{
     Action, DetectError, Detection, Detector, Engine, EngineError, FreeSpace, FreeSpaceEstimator,
     KnowledgeRows, Outcome, Pose, QuerySet, SceneLayout, StopReason,
 };
+use geosem_engine::{FloorGrid, State};
+use geosem_engine::{Knowledge, KnowledgeError, Value};
 use geosem_freespace::{AppearanceFreeSpace, CameraGeometry};
-use geosem_sim::physics::Lattice;
 pub use geosem_sim::EgoView;
+use geosem_sim::Lattice;
 use geosem_sim::{
     engine_config_for, ColourKeyDetector, ColourKeyOptions, Driver, EngineDriver, EpisodeError,
     FloorSense, Palette, Sim, SimError, World,

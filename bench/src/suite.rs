@@ -13,7 +13,7 @@
 //! ```
 //!
 //! A suite may set the detector noise of all its episodes
-//! (`noise: { confusion: 0.2 }`, the keys of [`geosem_sim::noise`]); it
+//! (`noise: { confusion: 0.2 }`, the keys of [`geosem_sim::Noise`]); it
 //! replaces a world file's own `noise:`, and `geosem bench --noise` replaces
 //! both.
 //!
@@ -236,7 +236,7 @@ impl Suite {
         base: Option<PathBuf>,
     ) -> Result<Suite, SuiteError> {
         let raw: SuiteFile = serde_saphyr::from_str(src).map_err(|e| {
-            let (line, column, message) = geosem_sim::world::yaml_error_parts(&e);
+            let (line, column, message) = geosem_sim::yaml_error_parts(&e);
             SuiteError::Parse {
                 file: file.to_string(),
                 line,

@@ -1,8 +1,8 @@
 //! Suites and runs: malformed suites name file and line; the same suite and
 //! seed give the same CSV (latency columns aside); the oracle is near SPL 1.
 
-use geosem_bench::policy::{flatten_probabilities, PROBABILITY_RELATIONS};
 use geosem_bench::report::{csv, LATENCY_COLUMNS};
+use geosem_bench::{flatten_probabilities, PROBABILITY_RELATIONS};
 use geosem_bench::{run_suite, PolicyKind, Suite, SuiteError};
 
 // Embedded worlds only: generated ones are covered by tests/generate.rs,
@@ -199,7 +199,7 @@ fn suite_numbers_beyond_their_limits_are_refused_naming_the_limit() {
         e.starts_with("s.yaml:2: entries[0].starts:")
             && e.contains("4000000000")
             && e.contains("MAX_STARTS")
-            && e.contains(&geosem_bench::suite::MAX_STARTS.to_string()),
+            && e.contains(&geosem_bench::MAX_STARTS.to_string()),
         "{e}"
     );
     let e = Suite::from_yaml_str(

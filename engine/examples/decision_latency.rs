@@ -13,8 +13,8 @@
 //! program, and the rules on an empty frame with those rows; and what
 //! ascent's always-on per-component timers cost one fixpoint.
 //! `cargo run --release -p geosem-engine --example decision_latency -- 316`
-use geosem_engine::PolicyProgram;
 use geosem_engine::Outcome;
+use geosem_engine::PolicyProgram;
 use std::time::{Duration, Instant};
 
 #[path = "../benches/support/workload.rs"]

@@ -351,4 +351,3 @@ fn ranked(p: &PolicyProgram) -> Vec<Candidate> {
     });
     candidates
 }
-

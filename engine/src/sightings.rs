@@ -286,7 +286,6 @@ impl Sightings {
         })
     }
 
-
     /// Add a sighting from `view` at `bearing` (radians, left of the view's
     /// axis) of a box `width` radians wide, estimated `distance` metres away;
     /// the track it joined (or started) and the distance from the view to

@@ -4,8 +4,8 @@
 use geosem_engine::fixtures::{
     fixture_files, render_report, run_file, run_text, FixtureContext, FixtureError,
 };
-use geosem_engine::{Knowledge, KnowledgeError, QueryFile};
 use geosem_engine::QuerySet;
+use geosem_engine::{Knowledge, KnowledgeError, QueryFile};
 use std::path::{Path, PathBuf};
 
 fn repo() -> PathBuf {

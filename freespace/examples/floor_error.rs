@@ -214,8 +214,7 @@ fn stats(e: &mut [f32]) -> (f32, f32, f32) {
 /// A textured render at any pose (the simulator renders its own pose).
 fn textured_at(sim: &Sim, world: &World, pose: (f32, f32, f32)) -> geosem_sim::Frame {
     let surfaces = geosem_sim::Surfaces::for_world(&world.name, sim.palette());
-    let colours =
-        geosem_sim::render::piece_colours(sim.scene(), world, sim.palette()).unwrap_or_default();
+    let colours = geosem_sim::piece_colours(sim.scene(), world, sim.palette()).unwrap_or_default();
     sim.renderer()
         .render(sim.scene(), &colours, sim.palette(), pose, Some(&surfaces))
 }

@@ -27,8 +27,8 @@
 //! # Ok::<(), geosem_freespace::FreeSpaceError>(())
 //! ```
 
-pub mod appearance;
-pub mod geometry;
+mod appearance;
+mod geometry;
 
 pub use appearance::{AppearanceConfig, AppearanceFreeSpace};
 pub use geometry::{per_area, CameraGeometry};

@@ -22,8 +22,8 @@ pub mod visual_genome;
 
 pub use endpoint::{SparqlEndpoint, PRIOR_GRAPH};
 pub use error::{KnowledgeError, Location};
-pub use learned_file::Moved;
 pub use journal::{Degraded, Journal, Journaled};
+pub use learned_file::Moved;
 pub use learning::{
     blend, default_learned_path, robot_graph, Blend, PriorStatement, RelationExplanation, Saved,
     SceneEvidence, Table, LEARNED_GRAPH, PRIOR_WEIGHT, SCENES_QUERY,

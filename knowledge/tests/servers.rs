@@ -142,8 +142,8 @@ fn the_policy_queries_on_each_real_server_give_the_embedded_rows() {
 /// the blend of the prior with the sum over the robots.
 #[test]
 fn four_concurrent_learners_lose_nothing_and_the_blend_reads_their_sum() {
-    use geosem_knowledge::{blend, robot_graph};
     use geosem_knowledge::Relation;
+    use geosem_knowledge::{blend, robot_graph};
     const SCENES: usize = 20;
     for server in servers::all() {
         let endpoint = SparqlEndpoint::new(&server.url).unwrap();

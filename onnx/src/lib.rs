@@ -29,16 +29,17 @@
 //! # Ok(()) }
 //! ```
 
-pub mod annotate;
-pub mod classes;
-pub mod config;
-pub mod decode;
-pub mod detector;
+mod annotate;
+mod classes;
+mod config;
+mod decode;
+mod detector;
 mod error;
-pub mod preprocess;
-pub mod runtime;
-pub mod segment;
+mod preprocess;
+mod runtime;
+mod segment;
 
+pub use annotate::annotate;
 pub use classes::{ClassMap, ClassNames, Mapping, COCO_CLASS_MAP};
 pub use config::{DetectorConfig, LayoutKind};
 pub use detector::{LabeledDetection, ModelInfo, OnnxDetector};
@@ -46,6 +47,7 @@ pub use error::OnnxError;
 pub use geosem_engine::{BBox, Detection, RgbImage};
 /// Re-exported so users decode and draw images with the same version.
 pub use image;
+pub use preprocess::{InputSpec, Letterbox};
 pub use segment::{
     LabelMap, OnnxFreeSpace, SegmentationConfig, SegmentationInfo, SegmentationModel,
     SegmentationOutput, ADE20K_FLOOR_LABELS,

@@ -97,11 +97,6 @@ pub fn environment() -> Result<ort::environment::Environment, OnnxError> {
         })
 }
 
-/// The library the environment was loaded from, once loaded.
-pub fn loaded_library() -> Option<&'static Path> {
-    ENVIRONMENT.get()?.as_ref().ok().map(|(_, p)| p.as_path())
-}
-
 fn init() -> Result<(ort::environment::Environment, PathBuf), InitFailure> {
     let path = find_library().map_err(|e| match e {
         OnnxError::RuntimeMissing { tried } => InitFailure::Missing(tried),

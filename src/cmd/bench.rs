@@ -4,7 +4,7 @@
 
 use anyhow::{Context, Result};
 use clap::Args;
-use geosem_bench::{report, run, PolicyKind, Suite};
+use geosem_bench::{report, PolicyKind, Suite};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
@@ -123,9 +123,9 @@ pub fn run(args: BenchArgs) -> Result<()> {
         seeds.join(", "),
         started.elapsed().as_secs_f64()
     );
-    let bar = run::progress_bar((episodes.len() * policies.len()) as u64);
+    let bar = geosem_bench::progress_bar((episodes.len() * policies.len()) as u64);
     let successes = AtomicUsize::new(0);
-    let rows = run::run_suite_with(&episodes, &policies, jobs, args.free_space, &|row| {
+    let rows = geosem_bench::run_suite_with(&episodes, &policies, jobs, args.free_space, &|row| {
         if row.success {
             successes.fetch_add(1, Ordering::Relaxed);
         }
@@ -181,7 +181,8 @@ pub fn run(args: BenchArgs) -> Result<()> {
     );
     // The tables count an errored run as a failure; a script must still
     // see that something broke.
-    let errors: Vec<&run::EpisodeRow> = rows.iter().filter(|r| r.error.is_some()).collect();
+    let errors: Vec<&geosem_bench::EpisodeRow> =
+        rows.iter().filter(|r| r.error.is_some()).collect();
     if let Some(first) = errors.first() {
         anyhow::bail!(
             "{} of {} episode runs failed with an error (episodes.csv has each); the first: episode {} ({}, {}): {}",

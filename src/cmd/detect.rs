@@ -156,7 +156,7 @@ fn detect_one(detector: &mut OnnxDetector, path: &Path, out: &Path) -> Result<()
             d.bbox.y1
         );
     }
-    annotate::annotate(&mut image, &found);
+    annotate(&mut image, &found);
     let stem = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())

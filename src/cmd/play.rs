@@ -138,7 +138,7 @@ pub fn run(args: PlayArgs) -> Result<()> {
             })
         })
     };
-    let on_game: geosem_web::server::OnGame = Arc::new(|g, saved| match saved {
+    let on_game: geosem_web::OnGame = Arc::new(|g, saved| match saved {
         Ok(()) => say!(
             "game:          {}: {} in {} actions, {:.1} s, SPL {:.3}",
             g.player,
@@ -172,7 +172,7 @@ pub fn run(args: PlayArgs) -> Result<()> {
 }
 
 fn report(args: &PlayArgs, results: &Path) -> Result<()> {
-    let games = geosem_web::results::load(results)?;
+    let games = geosem_web::load_results(results)?;
     let tables = report::tables(&games, |k: &StartKey| -> Result<RobotResult> {
         let world = world_at(&k.world_source, &k.world, Some(k.start))?;
         let r = robot_episode(

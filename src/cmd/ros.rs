@@ -13,7 +13,7 @@
 
 use anyhow::{bail, Context as _, Result};
 use clap::{Args as ClapArgs, Subcommand};
-use geosem_ros::{client, params, BridgeParams, GeosemNode, Network, NodeParams};
+use geosem_ros::{BridgeParams, GeosemNode, Network, NodeParams};
 use geosem_ros_sim::{brain, SimBridge, WebViewer};
 use std::ops::ControlFlow;
 use std::path::PathBuf;
@@ -67,7 +67,7 @@ enum RosCmd {
 
 fn load<T: serde::de::DeserializeOwned + Default>(file: &Option<PathBuf>, node: &str) -> Result<T> {
     Ok(match file {
-        Some(p) => params::load(p, node)?,
+        Some(p) => geosem_ros::load_params(p, node)?,
         None => T::default(),
     })
 }
@@ -127,7 +127,7 @@ pub fn run(args: Args) -> Result<()> {
                 .context("TARGET")?;
             let network = Network::from_env(p.loopback_only)?;
             let mut n = 0usize;
-            let out = client::find_object(
+            let out = geosem_ros::find_object(
                 network,
                 &p.action_name,
                 &target,

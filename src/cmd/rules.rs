@@ -54,10 +54,8 @@ pub fn run(cmd: RulesCmd) -> Result<()> {
             put!("{}", render_report(&all));
             let failed = all.iter().filter(|r| !r.passed()).count();
             let never_won: Vec<String> = if args.coverage {
-                let cov = geosem_engine::fixtures::coverage(
-                    geosem_engine::PolicyProgram::RULES,
-                    &all,
-                );
+                let cov =
+                    geosem_engine::fixtures::coverage(geosem_engine::PolicyProgram::RULES, &all);
                 put!("\n{}", geosem_engine::fixtures::render_coverage(&cov));
                 cov.into_iter()
                     .filter(|c| c.won.is_empty())

@@ -5,7 +5,7 @@
 //! of the `free_space` parameter ([`geosem_ros::brain::free_space_factory`]).
 
 use geosem_ros::brain::{Brain, BrainError, BrainFactory, EngineBrain};
-use geosem_ros::params::{DetectorKind, NodeParams};
+use geosem_ros::{DetectorKind, NodeParams};
 
 /// The brain factory the `detector` parameter asks for: the simulator's
 /// colour-key detector and floor free-space estimator (`colour-key`, with

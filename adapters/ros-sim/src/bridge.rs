@@ -36,11 +36,11 @@ use futures::{FutureExt, StreamExt};
 use geosem_engine::{Action, Outcome};
 use geosem_ros::dds::{self, dds_err, Network, RosError};
 use geosem_ros::image::from_rgb;
-use geosem_ros::motion::{Planar, TwistIntegrator};
 use geosem_ros::msg::{
     self, Header, Image, Odometry, StringMsg, TFMessage, TransformStamped, Twist,
 };
-use geosem_ros::params::BridgeParams;
+use geosem_ros::BridgeParams;
+use geosem_ros::{Planar, TwistIntegrator};
 use geosem_sim::{Actuation, Sim, Standing, World};
 use log::{info, warn};
 use ros2_client::{Context, Node, NodeName, NodeOptions, Publisher, Subscription};
@@ -394,7 +394,7 @@ impl Core {
         });
         p.x += pending.0 * p.yaw.cos();
         p.y += pending.0 * p.yaw.sin();
-        p.yaw = geosem_ros::motion::wrap_angle(p.yaw + pending.1);
+        p.yaw = geosem_ros::wrap_angle(p.yaw + pending.1);
         p
     }
 

@@ -16,8 +16,8 @@
 //! into the node.
 
 pub mod brain;
-pub mod bridge;
-pub mod viewer;
+mod bridge;
+mod viewer;
 
 pub use bridge::SimBridge;
 pub use viewer::WebViewer;

@@ -6,9 +6,9 @@
 
 use geosem_engine::RgbImage;
 use geosem_ros::brain::{Brain, BrainDecision};
-use geosem_ros::params::NodeParams;
+use geosem_ros::NodeParams;
 use geosem_ros::{GoalObserver, RosError};
-use geosem_web::view::{EpisodeEnd, EpisodeHeader, Hub, ViewStep};
+use geosem_web::{EpisodeEnd, EpisodeHeader, Hub, ViewStep};
 
 /// The viewer's hub and its server, alive as long as the node.
 pub struct WebViewer {

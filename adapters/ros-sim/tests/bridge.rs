@@ -7,7 +7,7 @@
 
 use geosem_engine::{Action, Outcome, RgbImage};
 use geosem_ros::brain::{Brain, BrainDecision, BrainError};
-use geosem_ros::client::find_object;
+use geosem_ros::find_object;
 use geosem_ros::netns::{isolate, Isolation};
 use geosem_ros::{
     BrainFactory, BridgeParams, GeosemNode, Network, NodeParams, ScriptedBrain, StatsSnapshot,

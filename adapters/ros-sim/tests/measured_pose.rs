@@ -8,8 +8,8 @@
 
 use geosem_engine::{Action, Outcome};
 use geosem_ros::brain::Brain;
-use geosem_ros::motion::{wrap_angle, Planar};
 use geosem_ros::NodeParams;
+use geosem_ros::{wrap_angle, Planar};
 use geosem_ros_sim::brain::factory;
 use geosem_sim::{Actuation, Sim, World};
 

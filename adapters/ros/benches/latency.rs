@@ -197,7 +197,7 @@ fn onnx() {
     );
     let frame = geosem_ros::image::from_rgb(&view, Header::now("camera"));
     let p = NodeParams {
-        detector: geosem_ros::params::DetectorKind::Onnx,
+        detector: geosem_ros::DetectorKind::Onnx,
         onnx_model: model.display().to_string(),
         ..NodeParams::default()
     };

@@ -235,8 +235,8 @@ impl EngineBrain {
         free_space: Box<dyn geosem_engine::FreeSpaceEstimator>,
     ) -> Result<EngineBrain, BrainError> {
         // The engine's error shows a knowledge error as it is.
-        let knowledge = geosem_engine::Knowledge::embedded()
-            .map_err(geosem_engine::EngineError::from)?;
+        let knowledge =
+            geosem_engine::Knowledge::embedded().map_err(geosem_engine::EngineError::from)?;
         let queries =
             geosem_engine::QuerySet::embedded().map_err(geosem_engine::EngineError::from)?;
         let engine = geosem_engine::Engine::new(config, knowledge, queries, target)?;

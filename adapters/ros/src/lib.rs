@@ -19,28 +19,33 @@
 //! the `geosem` binary wires them in.
 
 pub mod brain;
-pub mod client;
+mod client;
 pub mod dds;
 pub mod image;
-pub mod markers;
-pub mod motion;
+mod markers;
+mod motion;
 pub mod msg;
 pub mod netns;
-pub mod node;
-pub mod observer;
+mod node;
+mod observer;
 /// The ONNX detector (`detector: onnx`), with the Cargo feature `onnx`.
 #[cfg(feature = "onnx")]
-pub mod onnx;
-pub mod params;
-pub mod stats;
+mod onnx;
+mod params;
+mod stats;
 
 pub use brain::{
     Brain, BrainDecision, BrainError, BrainFactory, FreeSpaceFactory, MapView, ScriptedBrain,
 };
+pub use client::{find_object, FindOutcome};
 pub use dds::{Network, RosError};
+pub use motion::{wrap_angle, MotionError, Planar, TwistIntegrator};
 pub use node::GeosemNode;
 pub use observer::GoalObserver;
-pub use params::{BridgeParams, NodeParams};
+pub use params::{
+    load as load_params, parse as parse_params, BridgeParams, DetectorKind, FreeSpaceKind,
+    NodeParams, ParamError, Reliability,
+};
 pub use stats::{NodeStats, StatsSnapshot};
 
 /// Process plumbing for the `geosem ros` commands.

@@ -41,8 +41,8 @@ use crate::params::{NodeParams, Reliability};
 use crate::stats::{NodeStats, StatsSnapshot};
 use futures::stream::{FuturesUnordered, StreamExt};
 use futures::FutureExt;
-use geosem_engine::{FrameFilter, Offered};
 use geosem_engine::{Action, Outcome, RgbImage, StopReason};
+use geosem_engine::{FrameFilter, Offered};
 use log::{debug, error, info, warn};
 use ros2_client::action::{
     ActionServerQosPolicies, AsyncActionServer, ExecutingGoalHandle, GoalEndStatus,

@@ -4,7 +4,7 @@
 //! runs only on frames where the first model finds nothing).
 //!
 //! ONNX Runtime is loaded at run time from `$ORT_DYLIB_PATH` or a `.ort/`
-//! directory (`scripts/fetch-onnxruntime`); see [`geosem_onnx::runtime`].
+//! directory (`scripts/fetch-onnxruntime`); see `onnx/src/runtime.rs`.
 //!
 //! ```yaml
 //! geosem:

@@ -13,10 +13,10 @@
 //! ../shared. Runs inside its own loopback-only network namespace.
 #![cfg(feature = "onnx")]
 
-use geosem_ros::client::find_object;
+use geosem_ros::find_object;
 use geosem_ros::msg::{self, Image, StringMsg};
 use geosem_ros::netns::{isolate, Isolation};
-use geosem_ros::{brain, dds, params, GeosemNode, Network, NodeParams};
+use geosem_ros::{brain, dds, parse_params, GeosemNode, Network, NodeParams};
 use ros2_client::{NodeName, NodeOptions};
 use std::ops::ControlFlow;
 use std::path::Path;
@@ -59,7 +59,7 @@ fn decide(free_space: &str) -> serde_json::Value {
          max_steps: 1\n    settle_s: 0.0\n{free_space}",
         fixture("yolox_tiny.onnx"),
     );
-    let p: NodeParams = params::parse(&yaml, "geosem").unwrap();
+    let p: NodeParams = parse_params(&yaml, "geosem").unwrap();
     let brains = brain::factory(&p).unwrap_or_else(|e| panic!("cannot set up the brain: {e}"));
     let node = GeosemNode::with_network(p, NET, brains).unwrap();
     let (stop_node, rx) = smol::channel::bounded::<()>(1);

@@ -19,11 +19,11 @@
 //! namespaces.
 
 use geosem_engine::Action;
-use geosem_ros::client::find_object;
+use geosem_ros::find_object;
 use geosem_ros::msg::{self, Image};
 use geosem_ros::netns::{isolate_with, Isolation};
 use geosem_ros::{
-    dds, params, Brain, BrainFactory, GeosemNode, Network, NodeParams, ScriptedBrain,
+    dds, parse_params, Brain, BrainFactory, GeosemNode, Network, NodeParams, ScriptedBrain,
 };
 use ros2_client::{NodeName, NodeOptions};
 use std::net::Ipv4Addr;
@@ -199,7 +199,7 @@ fn run_goal(yaml: &str) -> Observed {
     far.start_peer();
     let baseline = far.rx_packets();
 
-    let p: NodeParams = params::parse(yaml, "geosem").unwrap();
+    let p: NodeParams = parse_params(yaml, "geosem").unwrap();
     let network = Network {
         domain_id: 0,
         loopback_only: p.loopback_only,

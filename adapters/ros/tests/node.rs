@@ -3,7 +3,7 @@
 //! own loopback-only network namespace (`geosem_ros::netns::isolate`).
 
 use geosem_engine::Action;
-use geosem_ros::client::find_object;
+use geosem_ros::find_object;
 use geosem_ros::msg::{self, Image, Twist};
 use geosem_ros::netns::{isolate, Isolation};
 use geosem_ros::{

@@ -11,10 +11,10 @@
 //! its own loopback-only network namespace.
 #![cfg(feature = "onnx")]
 
-use geosem_ros::client::find_object;
+use geosem_ros::find_object;
 use geosem_ros::msg::{self, Image, StringMsg};
 use geosem_ros::netns::{isolate, Isolation};
-use geosem_ros::{brain, dds, params, GeosemNode, Network, NodeParams};
+use geosem_ros::{brain, dds, parse_params, GeosemNode, Network, NodeParams};
 use ros2_client::{NodeName, NodeOptions};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
@@ -63,7 +63,7 @@ fn onnx_node_sees_the_cup_in_coffee_png() {
         model.display(),
         fallback.display()
     );
-    let p: NodeParams = params::parse(&yaml, "geosem").unwrap();
+    let p: NodeParams = parse_params(&yaml, "geosem").unwrap();
     let brains =
         brain::factory(&p).unwrap_or_else(|e| panic!("cannot load the ONNX detector: {e}"));
     let node = GeosemNode::with_network(p, NET, brains).unwrap();

@@ -112,7 +112,7 @@ impl FloorFreeSpace {
     /// Per scene area, the [`FloorFreeSpace::percentile`] of the column
     /// distances `cols` of an image `w` pixels wide.
     pub fn per_area(&self, cols: &[f32], w: u32, layout: &SceneLayout) -> FreeSpace {
-        geosem_freespace::geometry::per_area(cols, w, layout, self.percentile)
+        geosem_freespace::per_area(cols, w, layout, self.percentile)
     }
 }
 

@@ -25,27 +25,27 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-pub mod actuation;
-pub mod annotate;
-pub mod detector;
-pub mod episode;
-pub mod freespace;
+mod actuation;
+mod annotate;
+mod detector;
+mod episode;
+mod freespace;
 pub mod generate;
-pub mod geometry;
+mod geometry;
 pub mod metrics;
-pub mod noise;
-pub mod palette;
-pub mod physics;
-pub mod reach;
-pub mod render;
-pub mod replay;
-pub mod run;
-pub mod scene;
-pub mod sim;
-pub mod surface;
-pub mod text;
-pub mod topdown;
-pub mod world;
+mod noise;
+mod palette;
+mod physics;
+mod reach;
+mod render;
+mod replay;
+mod run;
+mod scene;
+mod sim;
+mod surface;
+mod text;
+mod topdown;
+mod world;
 
 pub use actuation::{Actuation, ActuationError};
 pub use annotate::{annotate, Annotation};
@@ -56,10 +56,12 @@ pub use episode::{
 };
 pub use freespace::FloorFreeSpace;
 pub use generate::{GenerateError, GenerateOptions, Generator};
+pub use geometry::Obb;
 pub use metrics::{spl, Standing};
 pub use noise::{Noise, NoiseError};
-pub use palette::{Palette, PaletteError, Rgb};
-pub use render::{Frame, Renderer};
+pub use palette::{Palette, PaletteError, Rgb, DEFAULT_PALETTE_YAML};
+pub use physics::Lattice;
+pub use render::{piece_colours, Frame, Renderer};
 pub use replay::Replay;
 pub use run::{
     engine_config_for, run_episode, EngineDriver, EpisodeError, EpisodeOptions, Floor, FloorSense,
@@ -68,7 +70,8 @@ pub use run::{
 pub use scene::{Piece, PieceKind, Scene};
 pub use sim::{Grid, Sim, SimError, SuccessPose, MIN_VISIBLE_PIXELS};
 pub use surface::{FloorMaterial, Surfaces};
-pub use topdown::{top_down, top_down_map, MapTransform, Overlay};
+pub use topdown::{score_colour, top_down, top_down_map, MapTransform, Overlay, TARGET_RING};
 pub use world::{
-    CameraSpec, Gap, Object, Problem, RobotSpec, Room, StartPose, Wall, World, WorldError, Zone,
+    yaml_error_parts, CameraSpec, Gap, Object, Problem, RobotSpec, Room, StartPose, Wall, World,
+    WorldError, Zone,
 };

@@ -82,11 +82,6 @@ impl Physics {
         )
     }
 
-    /// The robot's body radius (without the skin).
-    pub fn radius(&self) -> f32 {
-        self.radius
-    }
-
     /// The piece the robot would touch standing at `p`, if any.
     pub fn collision_at(&self, p: Vec2) -> Option<usize> {
         let q = self.query();

@@ -71,7 +71,7 @@ fn a_malformed_world_is_an_error_or_a_world_never_a_panic() {
 #[test]
 fn a_malformed_palette_or_placement_model_is_an_error_never_a_panic() {
     let label = "models/classes/sim.yaml";
-    mutants(geosem_sim::palette::DEFAULT_PALETTE_YAML, 7, label, |t| {
+    mutants(geosem_sim::DEFAULT_PALETTE_YAML, 7, label, |t| {
         Palette::from_yaml_str(t, label).map_err(|e| e.to_string())
     });
     let label = "generate/placement.yaml";

@@ -94,13 +94,13 @@ fn the_top_down_picture_has_a_legend_beside_the_map_and_the_target_ringed() {
             cx as i64 + (r as f32 * a.cos()) as i64,
             cy as i64 + (r as f32 * a.sin()) as i64,
         );
-        img.get_pixel(x as u32, y as u32).0 == geosem_sim::topdown::TARGET_RING
+        img.get_pixel(x as u32, y as u32).0 == geosem_sim::TARGET_RING
     });
     assert!(ring, "no target ring around the cup at ({cx}, {cy}) r {r}");
     // The landmark colour bar runs from blue to red in the legend.
     let legend_has = |c: [u8; 3]| {
         (map.width()..img.width()).any(|x| (0..img.height()).any(|y| img.get_pixel(x, y).0 == c))
     };
-    assert!(legend_has(geosem_sim::topdown::score_colour(0.0)));
-    assert!(legend_has(geosem_sim::topdown::score_colour(1.0)));
+    assert!(legend_has(geosem_sim::score_colour(0.0)));
+    assert!(legend_has(geosem_sim::score_colour(1.0)));
 }

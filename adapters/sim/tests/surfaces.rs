@@ -74,7 +74,7 @@ fn textures_leave_the_colour_key_detections_and_the_floor_truth_unchanged() {
 fn textured_frame_at(world: &World, pose: (f32, f32, f32)) -> geosem_sim::Frame {
     let sim = Sim::new(world, 0).unwrap();
     let surfaces = geosem_sim::Surfaces::for_world(&world.name, sim.palette());
-    let colours = geosem_sim::render::piece_colours(sim.scene(), world, sim.palette()).unwrap();
+    let colours = geosem_sim::piece_colours(sim.scene(), world, sim.palette()).unwrap();
     sim.renderer()
         .render(sim.scene(), &colours, sim.palette(), pose, Some(&surfaces))
 }

@@ -14,19 +14,19 @@
 //! requests addressed to the host it serves, so a web page elsewhere cannot
 //! reach it through a rebound DNS name.
 
-pub mod assets;
-pub mod play;
+mod assets;
+mod play;
 pub mod report;
-pub mod results;
-pub mod server;
-pub mod sim_feed;
-pub mod view;
+mod results;
+mod server;
+mod sim_feed;
+mod view;
 
-pub use play::{Game, PlaySetup, RobotRun};
-pub use results::{GameRecord, ResultsError};
-pub use server::{serve, Mode, Running, WebError};
+pub use play::{Game, GameStatus, PlaySetup, RobotRun};
+pub use results::{load as load_results, Ending, GameRecord, ResultsError};
+pub use server::{serve, Mode, OnGame, Running, WebError};
 pub use sim_feed::SimFeed;
-pub use view::{EpisodeEnd, EpisodeHeader, Hub, ViewStep};
+pub use view::{BoxView, EpisodeEnd, EpisodeHeader, FactView, Hub, RunnerUp, ViewStep, ZoneView};
 
 /// PNG bytes of an image (encoding into memory does not fail for RGB8).
 pub fn png_bytes(img: &geosem_engine::RgbImage) -> Vec<u8> {

@@ -3,8 +3,8 @@
 //! play API's answers to bad requests.
 
 use geosem_engine::RgbImage;
-use geosem_web::view::{EpisodeEnd, EpisodeHeader, Hub, ViewStep};
 use geosem_web::{serve, Mode, PlaySetup};
+use geosem_web::{EpisodeEnd, EpisodeHeader, Hub, ViewStep};
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
 use std::time::{Duration, Instant};
@@ -233,7 +233,7 @@ fn the_play_api_answers_bad_requests_and_saves_a_finished_game() {
     assert!(over.contains("\"ending\":\"gave_up\""), "{over}");
     assert!(over.contains("\"Ok\""), "saved: {over}");
     assert!(get(addr, "/api/play/1/map.png").starts_with("HTTP/1.1 200"));
-    let saved = geosem_web::results::load(&results).unwrap();
+    let saved = geosem_web::load_results(&results).unwrap();
     assert_eq!(saved.len(), 1);
     assert_eq!(saved[0].player, "tester");
     assert_eq!(saved[0].actions, vec!["forward", "stop_not_found"]);
