@@ -43,7 +43,7 @@ fn main() {
     let source = rules_path.canonicalize().unwrap_or(rules_path);
     let source = source.display().to_string();
     let relations = format!(
-        "{}/// The rules file this program was built from, and its text.\npub const BUILT_FROM: (&str, &str) = ({source:?}, include_str!({source:?}));\n",
+        "{}/// The rules file this program was built from, and its text.\npub(crate) const BUILT_FROM: (&str, &str) = ({source:?}, include_str!({source:?}));\n",
         compiled.accessors("PolicyProgram")
     );
     write(&out.join("relations.rs"), &relations);

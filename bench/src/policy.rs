@@ -269,7 +269,7 @@ impl FromStr for PolicyKind {
 // ------------------------------------------------------------------ geosem
 
 /// The probability every relation gets in `geosem-no-knowledge`.
-pub const FLAT_PROBABILITY: f64 = 0.5;
+pub(crate) const FLAT_PROBABILITY: f64 = 0.5;
 /// The knowledge relations whose last column is a probability.
 pub const PROBABILITY_RELATIONS: [&str; 3] = ["rel", "target_zone", "located_at"];
 
@@ -293,7 +293,7 @@ pub fn flatten_probabilities(rows: &KnowledgeRows, p: f64) -> KnowledgeRows {
 
 /// The engine with the embedded rules, queries and ontology, on the
 /// colour-key detector and the floor free-space estimator.
-pub struct GeosemPolicy {
+pub(crate) struct GeosemPolicy {
     flatten: Option<f64>,
     /// The store every episode starts from, when learning lasts across
     /// episodes; each episode starts from the embedded prior otherwise.
@@ -302,7 +302,7 @@ pub struct GeosemPolicy {
 }
 
 impl GeosemPolicy {
-    pub fn new() -> GeosemPolicy {
+    pub(crate) fn new() -> GeosemPolicy {
         GeosemPolicy {
             flatten: None,
             lasting: None,
@@ -310,7 +310,7 @@ impl GeosemPolicy {
         }
     }
     /// The ablation: every relation probability set to `p`, no online learning.
-    pub fn no_knowledge(p: f64) -> GeosemPolicy {
+    pub(crate) fn no_knowledge(p: f64) -> GeosemPolicy {
         GeosemPolicy {
             flatten: Some(p),
             lasting: None,
@@ -319,7 +319,7 @@ impl GeosemPolicy {
     }
     /// Learns online, and each episode starts from what the earlier ones
     /// of this policy learned.
-    pub fn learning() -> GeosemPolicy {
+    pub(crate) fn learning() -> GeosemPolicy {
         GeosemPolicy {
             flatten: None,
             lasting: Some(None),
@@ -429,7 +429,7 @@ impl Approach {
         let config = engine_config_for(world);
         let p = |k: &str| {
             config.params.get(k).map(|v| *v as f32).ok_or_else(|| {
-                PolicyError::Engine(geosem_engine::EngineError::Config(
+                PolicyError::Engine(EngineError::Config(
                     geosem_engine::ParamsError::Missing {
                         path: "rules/params.yaml".into(),
                         name: k.into(),
@@ -507,7 +507,7 @@ fn reckon(pose: Lattice, last: Option<Action>, outcome: Outcome) -> Lattice {
 /// implementation of ray casting and frontier search for both: what differs
 /// between `frontier` and `geosem` is the choice, not the geometry.
 #[derive(Default)]
-pub struct FrontierPolicy {
+pub(crate) struct FrontierPolicy {
     state: Option<Frontier>,
 }
 
@@ -658,7 +658,7 @@ impl Frontier {
 /// A random walk: forward while the floor ahead is free, otherwise (and now
 /// and then) a few turns in a random direction.
 #[derive(Default)]
-pub struct RandomPolicy {
+pub(crate) struct RandomPolicy {
     state: Option<RandomWalk>,
 }
 
@@ -737,14 +737,14 @@ impl Policy for RandomPolicy {
 /// simulator, driven with the same actions). SPL is 1 up to turns, which
 /// cost time but no path length.
 #[derive(Default)]
-pub struct Oracle {
+pub(crate) struct Oracle {
     state: Option<(Sim, String, VecDeque<Action>)>,
 }
 
 impl Oracle {
     /// Actions from the simulator's current pose to a success pose, ending
     /// with a stop; `None` when no success pose is reachable.
-    pub fn plan(sim: &Sim, target: &str) -> Option<VecDeque<Action>> {
+    pub(crate) fn plan(sim: &Sim, target: &str) -> Option<VecDeque<Action>> {
         let dist = sim.lattice_distances(200_000);
         let world = sim.world();
         let pose = sim.lattice_pose();

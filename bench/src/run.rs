@@ -82,7 +82,7 @@ pub struct EpisodeRow {
 
 /// One letter per action for [`EpisodeRow::actions`]: `F`orward, `B`ackward,
 /// rotate `L`eft, rotate `R`ight, `S`top found, `N`ot found.
-pub fn action_letter(action: Action) -> char {
+pub(crate) fn action_letter(action: Action) -> char {
     match action {
         Action::Forward => 'F',
         Action::Backward => 'B',
@@ -312,7 +312,11 @@ pub fn run_suite_with(
 }
 
 /// `f` over `items` on `jobs` threads, results in item order.
-pub fn par_map<T: Sync, R: Send>(items: &[T], jobs: usize, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+pub(crate) fn par_map<T: Sync, R: Send>(
+    items: &[T],
+    jobs: usize,
+    f: impl Fn(&T) -> R + Sync,
+) -> Vec<R> {
     let next = AtomicUsize::new(0);
     let out: Mutex<Vec<Option<R>>> = Mutex::new((0..items.len()).map(|_| None).collect());
     std::thread::scope(|s| {

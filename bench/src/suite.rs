@@ -37,22 +37,22 @@ pub const DEFAULT_SUITE_YAML: &str = include_str!("../suites/default.yaml");
 /// The wide suite (`bench/suites/wide.yaml`), embedded: one target
 /// instance, targets on shelves and cabinets, apartments and long
 /// corridor floors, sixteen target classes.
-pub const WIDE_SUITE_YAML: &str = include_str!("../suites/wide.yaml");
+pub(crate) const WIDE_SUITE_YAML: &str = include_str!("../suites/wide.yaml");
 /// The embedded suites by name.
-pub const EMBEDDED_SUITES: [(&str, &str); 2] =
+pub(crate) const EMBEDDED_SUITES: [(&str, &str); 2] =
     [("default", DEFAULT_SUITE_YAML), ("wide", WIDE_SUITE_YAML)];
 
 /// At most this many start poses per world and target (`starts`).
 pub const MAX_STARTS: u32 = 1_000;
 /// At most this many targets per entry (`targets`).
-pub const MAX_TARGETS: usize = 100;
+pub(crate) const MAX_TARGETS: usize = 100;
 /// The largest step limit (`max_steps`).
-pub const MAX_STEPS: u32 = 100_000;
+pub(crate) const MAX_STEPS: u32 = 100_000;
 /// The largest `min_shortest`, metres.
-pub const MAX_MIN_SHORTEST: f32 = 1_000.0;
+pub(crate) const MAX_MIN_SHORTEST: f32 = 1_000.0;
 /// At most this many episodes in a suite (worlds x targets x starts, summed
 /// over the entries), so a typo cannot plan for days.
-pub const MAX_EPISODES: u64 = 100_000;
+pub(crate) const MAX_EPISODES: u64 = 100_000;
 
 /// A suite could not be read, parsed or expanded.
 #[derive(Debug, thiserror::Error)]
@@ -656,7 +656,7 @@ impl Suite {
 }
 
 /// A stable mix of numbers into a seed (splitmix64 steps).
-pub fn mix(parts: &[u64]) -> u64 {
+pub(crate) fn mix(parts: &[u64]) -> u64 {
     let mut h: u64 = 0x9e37_79b9_7f4a_7c15;
     for &p in parts {
         h ^= p

@@ -5,13 +5,13 @@ use crate::Type;
 
 /// A name as written, with its position.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Name {
+pub(crate) struct Name {
     pub text: String,
     pub pos: Pos,
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub enum Item {
+pub(crate) enum Item {
     Decl(Decl),
     /// `.input name`
     Input(Name),
@@ -23,33 +23,33 @@ pub enum Item {
 
 /// `.decl name(column: type, ...)`
 #[derive(Debug, Clone, PartialEq)]
-pub struct Decl {
+pub(crate) struct Decl {
     pub name: Name,
     pub columns: Vec<Column>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct Column {
+pub(crate) struct Column {
     pub name: Name,
     pub ty: Type,
 }
 
 /// `head :- body.` or the fact `head.`
 #[derive(Debug, Clone, PartialEq)]
-pub struct Rule {
+pub(crate) struct Rule {
     pub head: Atom,
     pub body: Vec<Literal>,
 }
 
 /// `relation(arg, ...)`
 #[derive(Debug, Clone, PartialEq)]
-pub struct Atom {
+pub(crate) struct Atom {
     pub rel: Name,
     pub args: Vec<Expr>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub enum Literal {
+pub(crate) enum Literal {
     Atom(Atom),
     /// `!atom`
     Not(Atom),
@@ -72,7 +72,7 @@ pub enum Literal {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum CmpOp {
+pub(crate) enum CmpOp {
     Eq,
     Ne,
     Lt,
@@ -82,7 +82,7 @@ pub enum CmpOp {
 }
 
 impl CmpOp {
-    pub fn rust(self) -> &'static str {
+    pub(crate) fn rust(self) -> &'static str {
         match self {
             CmpOp::Eq => "==",
             CmpOp::Ne => "!=",
@@ -92,7 +92,7 @@ impl CmpOp {
             CmpOp::Ge => ">=",
         }
     }
-    pub fn text(self) -> &'static str {
+    pub(crate) fn text(self) -> &'static str {
         match self {
             CmpOp::Eq => "=",
             other => other.rust(),
@@ -101,7 +101,7 @@ impl CmpOp {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum AggFn {
+pub(crate) enum AggFn {
     Count,
     Sum,
     Max,
@@ -109,7 +109,7 @@ pub enum AggFn {
 }
 
 impl AggFn {
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             AggFn::Count => "count",
             AggFn::Sum => "sum",
@@ -120,7 +120,7 @@ impl AggFn {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BinOp {
+pub(crate) enum BinOp {
     Add,
     Sub,
     Mul,
@@ -128,7 +128,7 @@ pub enum BinOp {
 }
 
 impl BinOp {
-    pub fn rust(self) -> &'static str {
+    pub(crate) fn rust(self) -> &'static str {
         match self {
             BinOp::Add => "+",
             BinOp::Sub => "-",
@@ -139,7 +139,7 @@ impl BinOp {
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub enum Expr {
+pub(crate) enum Expr {
     Var(Name),
     /// `_`
     Wildcard(Pos),
@@ -156,7 +156,7 @@ pub enum Expr {
 }
 
 impl Expr {
-    pub fn pos(&self) -> Pos {
+    pub(crate) fn pos(&self) -> Pos {
         match self {
             Expr::Var(n) | Expr::Param(n) => n.pos,
             Expr::Str(t) => t.pos,
@@ -172,14 +172,14 @@ impl Expr {
 
 /// `"target det #{id} conf {c}"`: text and holes.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Template {
+pub(crate) struct Template {
     pub parts: Vec<Part>,
     pub pos: Pos,
 }
 
 impl Template {
     /// The text when it has no holes.
-    pub fn constant(&self) -> Option<String> {
+    pub(crate) fn constant(&self) -> Option<String> {
         let mut s = String::new();
         for p in &self.parts {
             match p {
@@ -192,7 +192,7 @@ impl Template {
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub enum Part {
+pub(crate) enum Part {
     Text(String),
     /// `{var}` or `{var:plain}`.
     Hole {
@@ -203,7 +203,7 @@ pub enum Part {
 
 /// How a hole prints its value.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum HoleFormat {
+pub(crate) enum HoleFormat {
     /// Floats with two decimals (`inf` for infinity), the rest as they are.
     Default,
     /// `{x:plain}`: a float as Rust prints it (`5`, `0.25`): the shortest

@@ -33,16 +33,16 @@ impl Relation {
 }
 
 /// The declarations, by name.
-pub struct Decls {
+pub(crate) struct Decls {
     list: Vec<Relation>,
     index: HashMap<String, usize>,
 }
 
 impl Decls {
-    pub fn get(&self, name: &str) -> Option<&Relation> {
+    pub(crate) fn get(&self, name: &str) -> Option<&Relation> {
         self.index.get(name).map(|&i| &self.list[i])
     }
-    pub fn names(&self) -> impl Iterator<Item = &str> {
+    pub(crate) fn names(&self) -> impl Iterator<Item = &str> {
         self.list.iter().map(|r| r.name.as_str())
     }
 }
@@ -58,7 +58,11 @@ const RUST_KEYWORDS: [&str; 51] = [
 
 const START: Pos = Pos { line: 1, col: 1 };
 
-pub fn check(file: &str, items: &[Item], contract: &Contract) -> Result<Compiled, Vec<Diagnostic>> {
+pub(crate) fn check(
+    file: &str,
+    items: &[Item],
+    contract: &Contract,
+) -> Result<Compiled, Vec<Diagnostic>> {
     let mut errs = Vec::new();
     let mut decls = declarations(items, &mut errs);
     directives(items, &mut decls, &mut errs);

@@ -3,7 +3,7 @@
 use crate::error::{Diagnostic, Pos, Problem};
 
 #[derive(Debug, Clone, PartialEq)]
-pub enum Tok {
+pub(crate) enum Tok {
     Ident(String),
     /// `$name`: a parameter.
     Param(String),
@@ -19,7 +19,7 @@ pub enum Tok {
 
 impl Tok {
     /// How the token reads in an error message.
-    pub fn describe(&self) -> String {
+    pub(crate) fn describe(&self) -> String {
         match self {
             Tok::Ident(s) => format!("`{s}`"),
             Tok::Param(s) => format!("`${s}`"),
@@ -34,7 +34,7 @@ impl Tok {
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct Token {
+pub(crate) struct Token {
     pub tok: Tok,
     pub pos: Pos,
 }
@@ -45,7 +45,7 @@ const PUNCT: [&str; 20] = [
     "{", "}",
 ];
 
-pub fn lex(src: &str) -> Result<Vec<Token>, Diagnostic> {
+pub(crate) fn lex(src: &str) -> Result<Vec<Token>, Diagnostic> {
     let chars: Vec<char> = src.chars().collect();
     let mut out = Vec::new();
     let (mut i, mut line, mut col) = (0usize, 1u32, 1u32);

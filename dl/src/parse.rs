@@ -14,7 +14,7 @@ const AGGREGATES: [(&str, AggFn); 4] = [
     ("min", AggFn::Min),
 ];
 
-pub fn parse(tokens: &[Token]) -> Result<Vec<Item>, Diagnostic> {
+pub(crate) fn parse(tokens: &[Token]) -> Result<Vec<Item>, Diagnostic> {
     let mut p = Parser {
         toks: tokens,
         at: 0,

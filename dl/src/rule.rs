@@ -10,7 +10,7 @@ use crate::{Contract, Type};
 use std::collections::{BTreeMap, HashMap};
 
 /// What a rule needs to know of the rest of the program.
-pub struct Cx<'a> {
+pub(crate) struct Cx<'a> {
     pub decls: &'a Decls,
     pub contract: &'a Contract,
     /// Rule names and patterns (`continue_*`) given by heads.
@@ -19,7 +19,7 @@ pub struct Cx<'a> {
 
 /// A lowered rule: its ascent text (none when it has errors) and the
 /// relations it uses.
-pub struct Lowered {
+pub(crate) struct Lowered {
     pub code: Option<String>,
     /// (relation, under `!` or in an aggregate, where).
     pub uses: Vec<(String, bool, Pos)>,
@@ -81,7 +81,7 @@ fn int_lit(n: i64) -> String {
     }
 }
 
-pub fn lower(rule: &Rule, cx: &Cx, errs: &mut Vec<Diagnostic>) -> Lowered {
+pub(crate) fn lower(rule: &Rule, cx: &Cx<'_>, errs: &mut Vec<Diagnostic>) -> Lowered {
     let before = errs.len();
     singletons(rule, errs);
     let mut l = Lowering {
@@ -191,7 +191,7 @@ fn params_of(e: &Expr, out: &mut Vec<Name>) {
 }
 
 /// Does `name` match a rule name or pattern (`*`: any text)?
-pub fn glob(pattern: &str, name: &str) -> bool {
+pub(crate) fn glob(pattern: &str, name: &str) -> bool {
     match pattern.split_once('*') {
         None => pattern == name,
         Some((pre, post)) => {

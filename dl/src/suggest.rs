@@ -2,7 +2,7 @@
 
 /// The known name nearest to `name` by edit distance, when it is near
 /// enough to be a misspelling (at most a third of the letters differ).
-pub fn nearest<'a>(name: &str, known: impl IntoIterator<Item = &'a str>) -> Option<String> {
+pub(crate) fn nearest<'a>(name: &str, known: impl IntoIterator<Item = &'a str>) -> Option<String> {
     let limit = (name.chars().count() / 3).max(1);
     known
         .into_iter()

@@ -30,25 +30,25 @@ pub(crate) struct Course {
 }
 
 impl Course {
-    pub fn last_action(&self) -> Option<Action> {
+    pub(crate) fn last_action(&self) -> Option<Action> {
         self.last_action
     }
 
-    pub fn last_rule(&self) -> Option<&str> {
+    pub(crate) fn last_rule(&self) -> Option<&str> {
         self.last_rule.as_deref()
     }
 
-    pub fn spins(&self) -> i64 {
+    pub(crate) fn spins(&self) -> i64 {
         self.spins
     }
 
-    pub fn steps(&self) -> u64 {
+    pub(crate) fn steps(&self) -> u64 {
         self.steps
     }
 
     /// The last action ended with `outcome`: a turn adds a spin, a move
     /// ends the spinning, and a new decision begins.
-    pub fn begin_decision(&mut self, outcome: Outcome) {
+    pub(crate) fn begin_decision(&mut self, outcome: Outcome) {
         match (self.last_action, outcome) {
             (Some(Action::RotateLeft | Action::RotateRight), _) => self.spins += 1,
             (Some(Action::Forward | Action::Backward), Outcome::Moved) => self.spins = 0,
@@ -57,29 +57,29 @@ impl Course {
     }
 
     /// Count one more decision.
-    pub fn count_step(&mut self) {
+    pub(crate) fn count_step(&mut self) {
         self.steps += 1;
     }
 
     /// The decision taken: `action`, chosen by `rule`.
-    pub fn decided(&mut self, action: Action, rule: &str) {
+    pub(crate) fn decided(&mut self, action: Action, rule: &str) {
         self.last_action = Some(action);
         self.last_rule = Some(rule.to_string());
     }
 
     /// Count a decision at `state`.
-    pub fn visit(&mut self, state: State) {
+    pub(crate) fn visit(&mut self, state: State) {
         *self.state_visits.entry(state).or_insert(0) += 1;
     }
 
     /// Decisions taken at `state` so far.
-    pub fn visits(&self, state: State) -> i64 {
+    pub(crate) fn visits(&self, state: State) -> i64 {
         self.state_visits.get(&state).copied().unwrap_or(0)
     }
 
     /// The semantic score of a view at `at`: a new location joins the
     /// recent path (at most `keep` locations), the same one keeps its best.
-    pub fn record_semantic(&mut self, at: (i32, i32), semantic: f64, keep: usize) {
+    pub(crate) fn record_semantic(&mut self, at: (i32, i32), semantic: f64, keep: usize) {
         if self.history.back().map(|l| l.at) != Some(at) {
             self.history.push_back(Landmark { at, semantic });
             while self.history.len() > keep {
@@ -91,7 +91,7 @@ impl Course {
     }
 
     /// The best semantic score of the recent path away from `here`.
-    pub fn recent_landmark(&self, here: (i32, i32)) -> Option<f64> {
+    pub(crate) fn recent_landmark(&self, here: (i32, i32)) -> Option<f64> {
         self.history
             .iter()
             .filter(|l| l.at != here)
@@ -100,7 +100,7 @@ impl Course {
     }
 
     /// The `last` fact: the last action and its outcome.
-    pub fn last_fact(&self, outcome: Outcome) -> Option<(String, String)> {
+    pub(crate) fn last_fact(&self, outcome: Outcome) -> Option<(String, String)> {
         self.last_action
             .map(|a| (a.name().to_string(), outcome.name().to_string()))
     }

@@ -27,21 +27,21 @@ pub(crate) struct PlanExecutor {
 
 impl PlanExecutor {
     /// The plan cannot go on (a step was blocked, the robot is elsewhere).
-    pub fn drop_plan(&mut self) {
+    pub(crate) fn drop_plan(&mut self) {
         self.plan = None;
     }
 
     /// One more decision.
-    pub fn count_step(&mut self) {
+    pub(crate) fn count_step(&mut self) {
         self.steps_since_backtrack += 1;
     }
 
-    pub fn steps_since_backtrack(&self) -> i64 {
+    pub(crate) fn steps_since_backtrack(&self) -> i64 {
         self.steps_since_backtrack
     }
 
     /// The `plan_step` fact: the plan's next action and its kind.
-    pub fn plan_step(&self) -> Option<(String, String)> {
+    pub(crate) fn plan_step(&self) -> Option<(String, String)> {
         let p = self.plan.as_ref()?;
         p.steps
             .front()
@@ -52,7 +52,7 @@ impl PlanExecutor {
     /// for a `continue_*` rule, the first of a new plan for `bypass` and
     /// `backtrack` (its way found on `map` over `distances`), else the
     /// action the rule names.
-    pub fn resolve(
+    pub(crate) fn resolve(
         &mut self,
         winner: &Candidate,
         eval: &Evaluation,

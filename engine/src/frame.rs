@@ -43,12 +43,12 @@ pub(crate) struct FrameFacts {
 
 impl FrameFacts {
     /// Free space straight ahead (the `middle` area; 0 without one).
-    pub fn free_ahead(&self) -> f64 {
+    pub(crate) fn free_ahead(&self) -> f64 {
         self.free.get("middle").copied().unwrap_or(0.0)
     }
 
     /// The classes seen and their confidence, as the map and learning take them.
-    pub fn objects(&self) -> Vec<(String, f32)> {
+    pub(crate) fn objects(&self) -> Vec<(String, f32)> {
         self.detections
             .iter()
             .map(|d| (d.class.clone(), d.confidence as f32))
@@ -70,7 +70,7 @@ pub(crate) struct Sources<'a> {
 }
 
 impl FactBuilder {
-    pub fn new(config: &EngineConfig, rows: KnowledgeRows) -> FactBuilder {
+    pub(crate) fn new(config: &EngineConfig, rows: KnowledgeRows) -> FactBuilder {
         FactBuilder {
             sizes: apparent_sizes(config, &rows),
             rows,
@@ -79,20 +79,20 @@ impl FactBuilder {
     }
 
     /// Replace the knowledge rows (the sizes follow them).
-    pub fn set_rows(&mut self, config: &EngineConfig, rows: KnowledgeRows) {
+    pub(crate) fn set_rows(&mut self, config: &EngineConfig, rows: KnowledgeRows) {
         *self = FactBuilder::new(config, rows);
     }
 
-    pub fn rows(&self) -> &KnowledgeRows {
+    pub(crate) fn rows(&self) -> &KnowledgeRows {
         &self.rows
     }
 
-    pub fn sizes(&self) -> &HashMap<String, [f64; 2]> {
+    pub(crate) fn sizes(&self) -> &HashMap<String, [f64; 2]> {
         &self.sizes
     }
 
     /// The first column of every row of knowledge relation `rel` (a class).
-    pub fn classes_in(&self, rel: &str) -> Vec<&str> {
+    pub(crate) fn classes_in(&self, rel: &str) -> Vec<&str> {
         self.rows
             .get(rel)
             .into_iter()
@@ -102,7 +102,7 @@ impl FactBuilder {
     }
 
     /// Run the rules over `snap`, converting the rows first if they changed.
-    pub fn evaluate(
+    pub(crate) fn evaluate(
         &mut self,
         snap: &Snapshot,
         params: &BTreeMap<String, f64>,
@@ -118,7 +118,12 @@ impl FactBuilder {
 
     /// The frame of `obs` seen from the pose of `map`: detections of a
     /// non-finite confidence or outside every area are left out.
-    pub fn frame(&self, obs: &Observation, config: &EngineConfig, map: &GeoSemMap) -> FrameFacts {
+    pub(crate) fn frame(
+        &self,
+        obs: &Observation,
+        config: &EngineConfig,
+        map: &GeoSemMap,
+    ) -> FrameFacts {
         let layout = &config.layout;
         let focal =
             (obs.image_size.0.max(1) as f64 * 0.5) / (config.hfov_deg.to_radians() * 0.5).tan();

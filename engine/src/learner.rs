@@ -21,14 +21,14 @@ enum Job {
 }
 
 /// The worker and its queue.
-pub struct Learner {
+pub(crate) struct Learner {
     tx: Option<Sender<Job>>,
     worker: Option<JoinHandle<()>>,
 }
 
 impl Learner {
     /// Start a worker writing into `knowledge`'s store.
-    pub fn start(mut knowledge: Knowledge) -> Learner {
+    pub(crate) fn start(mut knowledge: Knowledge) -> Learner {
         let (tx, rx): (Sender<Job>, Receiver<Job>) = channel();
         let worker = std::thread::Builder::new()
             .name("geosem-learner".into())
@@ -68,14 +68,14 @@ impl Learner {
     }
 
     /// Queue one scene's evidence.
-    pub fn scene(&self, objects: Vec<(String, f32)>, zone: Option<String>) {
+    pub(crate) fn scene(&self, objects: Vec<(String, f32)>, zone: Option<String>) {
         if let Some(tx) = &self.tx {
             let _ = tx.send(Job::Scene(objects, zone));
         }
     }
 
     /// Wait until every queued scene is in the store.
-    pub fn flush(&self) -> Result<(), KnowledgeError> {
+    pub(crate) fn flush(&self) -> Result<(), KnowledgeError> {
         let Some(tx) = &self.tx else {
             return Err(KnowledgeError::LearnerNotStarted);
         };

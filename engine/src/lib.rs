@@ -59,14 +59,9 @@ pub use types::{
 /// should accept so that it agrees with the rules ("a Mug is a Cup").
 pub fn classes_counting_as(target: &str) -> Vec<String> {
     use std::sync::OnceLock;
-    static KNOWLEDGE: OnceLock<Option<(geosem_knowledge::Knowledge, QuerySet)>> = OnceLock::new();
+    static KNOWLEDGE: OnceLock<Option<(Knowledge, QuerySet)>> = OnceLock::new();
     let Some((k, q)) = KNOWLEDGE
-        .get_or_init(|| {
-            Some((
-                geosem_knowledge::Knowledge::embedded().ok()?,
-                QuerySet::embedded().ok()?,
-            ))
-        })
+        .get_or_init(|| Some((Knowledge::embedded().ok()?, QuerySet::embedded().ok()?)))
         .as_ref()
     else {
         return vec![target.to_string()];
@@ -90,8 +85,6 @@ pub fn classes_counting_as(target: &str) -> Vec<String> {
 pub struct PolicyRelations;
 impl PolicyRelations {
     pub fn has(name: &str) -> bool {
-        policy::PolicyProgram::RELATIONS
-            .iter()
-            .any(|(n, _)| *n == name)
+        PolicyProgram::RELATIONS.iter().any(|(n, _)| *n == name)
     }
 }

@@ -205,7 +205,7 @@ impl ParamFile {
 /// as a `param` fact), taken once from a checked configuration: no part of
 /// the engine looks one up by name or writes a value of its own for it.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EngineParams {
+pub(crate) struct EngineParams {
     /// Free floor that makes a visited heading worth coming back to (m).
     pub clearance: f64,
     /// Seconds of driving a frontier next to a thing worth 1 is worth.
@@ -219,7 +219,10 @@ pub struct EngineParams {
 impl EngineParams {
     /// The values of `values` (a configuration's `params`, checked by
     /// [`crate::EngineConfig::validate`]); a missing one is an error.
-    pub fn from_values(path: &str, values: &BTreeMap<String, f64>) -> Result<Self, ParamsError> {
+    pub(crate) fn from_values(
+        path: &str,
+        values: &BTreeMap<String, f64>,
+    ) -> Result<Self, ParamsError> {
         let get = |name: &str| {
             values
                 .get(name)
@@ -241,7 +244,7 @@ impl EngineParams {
 /// The parameters file of the checkout this binary was built in
 /// (rules/params.yaml beside the rules file it was built from), when it is
 /// there: inside the checkout it is read instead of the copy built in.
-pub fn checkout_params() -> Option<PathBuf> {
+pub(crate) fn checkout_params() -> Option<PathBuf> {
     let path = crate::policy::rules_built_from()
         .parent()?
         .join("params.yaml");

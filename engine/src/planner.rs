@@ -145,7 +145,11 @@ impl TravelledDistances {
     /// least `until` (every reachable location: `None`). A search stopped
     /// early is continued: they change only when the robot moves or a new
     /// move is recorded, not on turns.
-    pub fn lengths(&self, map: &GeoSemMap, until: Option<&[(i32, i32)]>) -> Ref<'_, Distances> {
+    pub(crate) fn lengths(
+        &self,
+        map: &GeoSemMap,
+        until: Option<&[(i32, i32)]>,
+    ) -> Ref<'_, Distances> {
         let p = map.pose();
         let key = (p.x, p.y, map.link_count());
         {
@@ -180,7 +184,7 @@ pub(crate) struct Planner {
 }
 
 impl Planner {
-    pub fn new(grid: FloorGrid) -> Planner {
+    pub(crate) fn new(grid: FloorGrid) -> Planner {
         Planner {
             grid,
             explore: None,
@@ -190,29 +194,29 @@ impl Planner {
         }
     }
 
-    pub fn grid(&self) -> &FloorGrid {
+    pub(crate) fn grid(&self) -> &FloorGrid {
         &self.grid
     }
 
-    pub fn distances(&self) -> &TravelledDistances {
+    pub(crate) fn distances(&self) -> &TravelledDistances {
         &self.distances
     }
 
     /// A step forward from `from` was blocked: the grid keeps it, and the
     /// way to unseen floor is planned anew.
-    pub fn blocked(&mut self, from: Pose) {
+    pub(crate) fn blocked(&mut self, from: Pose) {
         self.grid.block(from);
         self.explore = None;
     }
 
     /// The robot is somewhere else than it was dead-reckoned to be.
-    pub fn relocated(&mut self) {
+    pub(crate) fn relocated(&mut self) {
         self.explore = None;
     }
 
     /// The robot is at `pose` and sees the free floor `floor` per image
     /// column ([`FloorGrid::integrate`]).
-    pub fn arrive(&mut self, pose: Pose, floor: &[f32], hfov_deg: f64, blind_m: f64) {
+    pub(crate) fn arrive(&mut self, pose: Pose, floor: &[f32], hfov_deg: f64, blind_m: f64) {
         self.grid.arrive(pose);
         self.grid.integrate(pose, floor, hfov_deg, blind_m);
     }
@@ -220,7 +224,13 @@ impl Planner {
     /// Keep the way to unseen floor current: a new one when the robot left
     /// it, reached its goal, the goal is seen now, or the next step looks
     /// blocked. False when no floor was seen yet (no ways at all).
-    pub fn update_explore(&mut self, pose: Pose, worth_s: f64, turn_s: f64, move_s: f64) -> bool {
+    pub(crate) fn update_explore(
+        &mut self,
+        pose: Pose,
+        worth_s: f64,
+        turn_s: f64,
+        move_s: f64,
+    ) -> bool {
         if self.grid.is_empty() {
             self.explore = None;
             return false;
@@ -263,7 +273,7 @@ impl Planner {
 
     /// Plan the way to a view of `target` (none: no target) from `range`
     /// metres, not from the views `tried`; false when there is none.
-    pub fn plan_approach(
+    pub(crate) fn plan_approach(
         &mut self,
         pose: Pose,
         target: Option<(f64, f64)>,
@@ -281,7 +291,7 @@ impl Planner {
 
     /// The decision chose `action`: when it is the next step of the way to
     /// unseen floor, that step is taken.
-    pub fn follow(&mut self, action: Action, map: &GeoSemMap) {
+    pub(crate) fn follow(&mut self, action: Action, map: &GeoSemMap) {
         let follows = self
             .explore
             .as_ref()
@@ -297,7 +307,7 @@ impl Planner {
 
     /// The `explore` fact: the next step to unseen floor and the seconds
     /// the whole way takes.
-    pub fn explore_fact(&self) -> Option<(String, f64)> {
+    pub(crate) fn explore_fact(&self) -> Option<(String, f64)> {
         let plan = &self.explore.as_ref()?.plan;
         plan.steps
             .front()
@@ -306,7 +316,7 @@ impl Planner {
 
     /// The `approach` fact: the next step to a view of the target and the
     /// seconds the way takes.
-    pub fn approach_fact(&self) -> Option<(String, f64)> {
+    pub(crate) fn approach_fact(&self) -> Option<(String, f64)> {
         let plan = self.approach.as_ref()?;
         plan.steps
             .front()
@@ -317,7 +327,7 @@ impl Planner {
     /// centre's bearing from `camera`, at its estimated distance, else at
     /// the floor boundary of its column (furniture and doors stand on the
     /// floor). `worth` is asked only when marks are taken.
-    pub fn remember_worth<'a>(
+    pub(crate) fn remember_worth<'a>(
         &mut self,
         detections: &[AreaDetection],
         floor: &[f32],
@@ -366,7 +376,7 @@ impl Planner {
     /// score, the executor the nearest of those), each with its path
     /// length. The search runs only as far as the best reachable ones; the
     /// rest of the frontier would be given to the rules and never chosen.
-    pub fn best_backtrack_candidates(
+    pub(crate) fn best_backtrack_candidates(
         &self,
         map: &GeoSemMap,
         frontier: &[Frontier],

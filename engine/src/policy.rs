@@ -10,12 +10,12 @@ use std::hash::{Hash, Hasher};
 /// Symbols in rules: interned strings, so literals like `"forward"` match
 /// and joins compare pointers' worth of data. The vocabulary (classes, zones,
 /// areas, actions, rule names) is finite, so interning never grows unbounded.
-pub type Sym = &'static str;
+pub(crate) type Sym = &'static str;
 /// Free text in a relation (explanations).
-pub type Text = String;
+pub(crate) type Text = String;
 
 /// The interned copy of `s`.
-pub fn intern(s: &str) -> Sym {
+pub(crate) fn intern(s: &str) -> Sym {
     use std::collections::HashSet;
     use std::sync::{Mutex, OnceLock};
     static POOL: OnceLock<Mutex<HashSet<&'static str>>> = OnceLock::new();
@@ -86,7 +86,7 @@ impl std::iter::Sum for F {
 }
 
 /// Two decimals, for explanations.
-pub fn fmt2(f: F) -> String {
+pub(crate) fn fmt2(f: F) -> String {
     if f.0.is_infinite() {
         "inf".into()
     } else {
@@ -97,12 +97,12 @@ pub fn fmt2(f: F) -> String {
 /// Integer division in rules: a division by zero is 0, not a panic.
 // Called by the generated program only while a rule divides integers.
 #[allow(dead_code)]
-pub fn div_i64(a: i64, b: i64) -> i64 {
+pub(crate) fn div_i64(a: i64, b: i64) -> i64 {
     a.checked_div(b).unwrap_or(0)
 }
 
 /// How a column value is printed in fixtures and `rows`.
-pub trait FactFmt {
+pub(crate) trait FactFmt {
     fn fact_fmt(&self) -> String;
 }
 impl FactFmt for String {
@@ -154,7 +154,7 @@ pub enum RowError {
 }
 
 /// Conversion of a query or fixture value into a column type.
-pub trait FromValue: Sized {
+pub(crate) trait FromValue: Sized {
     fn from_value(v: &Value, column: usize) -> Result<Self, RowError>;
 }
 impl FromValue for String {
@@ -237,12 +237,12 @@ pub fn stale_rules() -> Option<StaleRules> {
 
 /// Where the rules file this binary was built from was (its checkout's
 /// rules/ folder holds the other files a run reads, such as params.yaml).
-pub fn rules_built_from() -> &'static std::path::Path {
+pub(crate) fn rules_built_from() -> &'static std::path::Path {
     std::path::Path::new(program::BUILT_FROM.0)
 }
 
 /// [`stale_rules`] for the file `path` against the text `built`.
-pub fn stale_against(path: &std::path::Path, built: &str) -> Option<StaleRules> {
+pub(crate) fn stale_against(path: &std::path::Path, built: &str) -> Option<StaleRules> {
     let now = std::fs::read_to_string(path).ok()?;
     if now == built {
         return None;

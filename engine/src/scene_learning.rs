@@ -35,7 +35,7 @@ pub(crate) struct SceneLearning {
 }
 
 impl SceneLearning {
-    pub fn new(known_classes: HashSet<String>) -> SceneLearning {
+    pub(crate) fn new(known_classes: HashSet<String>) -> SceneLearning {
         SceneLearning {
             known_classes,
             learner: None,
@@ -46,7 +46,7 @@ impl SceneLearning {
 
     /// A frame at `here` saw `objects` (class, confidence) in the believed
     /// `zone`: the scene of the last location is sent when this is another.
-    pub fn observe(
+    pub(crate) fn observe(
         &mut self,
         here: (i32, i32),
         objects: &[(String, f32)],
@@ -74,7 +74,7 @@ impl SceneLearning {
 
     /// End the current scene and wait until the evidence of every scene is
     /// in `knowledge`'s store.
-    pub fn flush(&mut self, knowledge: &Knowledge) -> Result<(), EngineError> {
+    pub(crate) fn flush(&mut self, knowledge: &Knowledge) -> Result<(), EngineError> {
         self.send_scene(knowledge);
         if let Some(e) = self.error.take() {
             // Found by an earlier flush that could not report it.
@@ -88,7 +88,7 @@ impl SceneLearning {
     }
 
     /// Keep `e` for the next [`SceneLearning::flush`], which reports it.
-    pub fn keep_error(&mut self, e: EngineError) {
+    pub(crate) fn keep_error(&mut self, e: EngineError) {
         self.error = Some(e);
     }
 

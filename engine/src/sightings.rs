@@ -43,7 +43,7 @@ struct Track {
 /// Where a target is believed to be: the mean and covariance (metres, start
 /// frame) of the fix of its track, and how far it was seen from.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Belief {
+pub(crate) struct Belief {
     /// The track it is the fix of.
     pub track: u64,
     pub mean: Point2<f64>,
@@ -68,7 +68,7 @@ impl Belief {
 
     /// The places it could be: the mean and the ends of the `k`-sigma
     /// ellipse's axes.
-    pub fn region(&self, k: f64) -> [Point2<f64>; 5] {
+    pub(crate) fn region(&self, k: f64) -> [Point2<f64>; 5] {
         let e = self.covariance.symmetric_eigen();
         let axis = |i: usize| {
             e.eigenvectors.column(i).into_owned() * (e.eigenvalues[i].max(0.0).sqrt() * k)
@@ -219,7 +219,7 @@ fn ray(view: &Isometry2<f64>, bearing_in_view: f64) -> (Point2<f64>, f64) {
 
 /// The tracks of the target's sightings in one episode.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Sightings {
+pub(crate) struct Sightings {
     tracks: Vec<Track>,
     next_id: u64,
 }
@@ -230,7 +230,7 @@ impl Sightings {
     /// trusted enough to move the fix: cut at a side, partly hidden): the
     /// best fit within the gates, else, with no distance or none fitting,
     /// the best on the bearing alone.
-    pub fn track_of(
+    pub(crate) fn track_of(
         &self,
         view: &Isometry2<f64>,
         bearing: f64,
@@ -259,14 +259,14 @@ impl Sightings {
 
     /// The distance from `from` to the fix of track `id`, when the fix rests
     /// on a distance (a track of bearings alone has no place yet).
-    pub fn fix_distance(&self, id: u64, from: Point2<f64>) -> Option<f64> {
+    pub(crate) fn fix_distance(&self, id: u64, from: Point2<f64>) -> Option<f64> {
         let t = self.tracks.iter().find(|t| t.id == id)?;
         t.has_distance().then(|| (t.at - from).norm())
     }
 
     /// The belief in track `id`'s place (none: no such track, or its
     /// sightings fix no place).
-    pub fn belief(&self, id: u64) -> Option<Belief> {
+    pub(crate) fn belief(&self, id: u64) -> Option<Belief> {
         let t = self.tracks.iter().find(|t| t.id == id)?;
         if !t.has_distance() {
             return None;
@@ -293,7 +293,7 @@ impl Sightings {
     /// image may show a sliver of the object only: when its distance does
     /// not fit a track its bearing does, the bearing alone joins that track.
     /// A `loose` distance (a box not of its class's shape) weighs little.
-    pub fn add(
+    pub(crate) fn add(
         &mut self,
         view: &Isometry2<f64>,
         bearing: f64,

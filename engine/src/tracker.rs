@@ -82,17 +82,17 @@ pub(crate) struct TargetTracker {
 
 impl TargetTracker {
     /// Where the target is believed to be (metres, start frame).
-    pub fn estimate(&self) -> Option<(f64, f64)> {
+    pub(crate) fn estimate(&self) -> Option<(f64, f64)> {
         self.belief.map(|b| b.at)
     }
 
     /// The views of the believed place that missed the target.
-    pub fn view_misses(&self) -> &HashSet<State> {
+    pub(crate) fn view_misses(&self) -> &HashSet<State> {
         &self.view_misses
     }
 
     /// Give up the belief (no way to a view of it is left).
-    pub fn forget(&mut self) {
+    pub(crate) fn forget(&mut self) {
         self.belief = None;
     }
 
@@ -100,7 +100,7 @@ impl TargetTracker {
     /// forward from where the target touched the top of the view hides its
     /// track from nearer, and (unless the robot backed up there before)
     /// says it was lost over the top.
-    pub fn lost_above(
+    pub(crate) fn lost_above(
         &mut self,
         before: State,
         last: Option<Action>,
@@ -127,7 +127,7 @@ impl TargetTracker {
     /// the object's) and boxes whose shape is not the class's (partly
     /// hidden) do not move the fix; they join the track they fit and read
     /// its distance (none without a track). The tracks seen in this frame.
-    pub fn fuse(
+    pub(crate) fn fuse(
         &mut self,
         detections: &mut [AreaDetection],
         boxes: &[BBox],
@@ -187,7 +187,7 @@ impl TargetTracker {
     /// camera at `here` in decision `decision`: remember where, and believe
     /// the best glimpse's place: its track's fix when it has one (kept when
     /// it leaves the view), else this view's estimate.
-    pub fn glimpsed(
+    pub(crate) fn glimpsed(
         &mut self,
         glimpses: &Glimpses,
         detections: &[AreaDetection],
@@ -227,7 +227,7 @@ impl TargetTracker {
     /// The decision at `here` chose `action`. A step back from where the
     /// target was lost over the top is taken once per place; a step forward
     /// with the target touching the top of the view may lose it there.
-    pub fn acted(
+    pub(crate) fn acted(
         &mut self,
         action: Action,
         lost_above: Option<LostAbove>,
@@ -258,7 +258,7 @@ impl TargetTracker {
     /// The distances (metres) to view the believed place from: no nearer
     /// than where a step nearer lost it over the top (and then as far as a
     /// stop there allows).
-    pub fn view_range(&self, params: &EngineParams) -> (f64, f64) {
+    pub(crate) fn view_range(&self, params: &EngineParams) -> (f64, f64) {
         let track = self.belief.and_then(|b| b.track);
         match track.and_then(|t| self.hidden.get(&t)) {
             Some(&lost) => (
@@ -274,7 +274,7 @@ impl TargetTracker {
     /// place within two standard deviations of its belief has been in sight
     /// from a view that missed it (a glimpse without a belief: a few
     /// views), and after twice as many views at most.
-    pub fn count_missed_view(
+    pub(crate) fn count_missed_view(
         &mut self,
         grid: &FloorGrid,
         pose: Pose,
@@ -309,7 +309,12 @@ impl TargetTracker {
 
     /// The `target_memory` fact: the turn back toward where the target was
     /// glimpsed from here, at most `memory_steps` decisions ago.
-    pub fn target_memory(&self, map: &GeoSemMap, steps: u64, memory_steps: u32) -> Option<String> {
+    pub(crate) fn target_memory(
+        &self,
+        map: &GeoSemMap,
+        steps: u64,
+        memory_steps: u32,
+    ) -> Option<String> {
         let pose = map.pose();
         match self.seen_at {
             Some(g)
@@ -324,7 +329,7 @@ impl TargetTracker {
     }
 
     /// The `hidden_nearer` facts: tracks lost over the top and where.
-    pub fn hidden_nearer(&self) -> Vec<(i64, f64)> {
+    pub(crate) fn hidden_nearer(&self) -> Vec<(i64, f64)> {
         self.hidden.iter().map(|(&t, &d)| (t as i64, d)).collect()
     }
 }

@@ -13,7 +13,7 @@ use crate::FreeSpaceError;
 use geosem_engine::{FreeSpace, SceneLayout};
 
 /// Beyond this many metres a floor boundary reads as open floor.
-pub const MAX_RANGE_M: f32 = 30.0;
+pub(crate) const MAX_RANGE_M: f32 = 30.0;
 
 /// Camera height, pitch and field of view.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -61,7 +61,7 @@ pub struct SparqlEndpoint {
 /// How long one request may take unless [`SparqlEndpoint::with_timeout`]
 /// says otherwise: a hanging endpoint stops the run's learning within
 /// seconds, not minutes.
-pub const DEFAULT_TIMEOUT: Duration = Duration::from_secs(5);
+pub(crate) const DEFAULT_TIMEOUT: Duration = Duration::from_secs(5);
 
 /// An HTTP client for `reach` whose every request ends within `timeout`.
 fn agent(reach: Reach, timeout: Duration) -> ureq::Agent {
@@ -379,7 +379,7 @@ fn select_keyword(sparql: &str) -> Option<usize> {
 }
 
 /// Parse `application/sparql-results+json` into a table.
-pub fn parse_json_results(text: &str) -> Result<Table, String> {
+pub(crate) fn parse_json_results(text: &str) -> Result<Table, String> {
     let v: serde_json::Value = serde_json::from_str(text).map_err(|e| e.to_string())?;
     if let Some(b) = v.get("boolean").and_then(serde_json::Value::as_bool) {
         return Ok(Table {

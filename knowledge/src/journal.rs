@@ -63,7 +63,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 /// File name of the default journal, beside the default learned file.
-pub const DEFAULT_JOURNAL_NAME: &str = "endpoint-journal.jsonl";
+pub(crate) const DEFAULT_JOURNAL_NAME: &str = "endpoint-journal.jsonl";
 
 /// One failed update.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -89,7 +89,7 @@ pub struct Journal {
 
 /// How often a degraded run asks its server again unless
 /// [`Journal::retrying_every`] says otherwise.
-pub const DEFAULT_RETRY: Duration = Duration::from_secs(10);
+pub(crate) const DEFAULT_RETRY: Duration = Duration::from_secs(10);
 
 /// What a run journaled: the file and the scenes in it from this run.
 #[derive(Debug, Clone, PartialEq)]

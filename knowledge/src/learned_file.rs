@@ -47,7 +47,7 @@ const HEADER: &str = "# geosem learned graph <https://geosem.dev/graph/learned> 
 const COUNT: &str = "<https://geosem.dev/ontology#count>";
 /// A temporary file whose process still runs is removed once it is older
 /// than this (its PID was reused, or a writer without the lock hung).
-pub const STALE_AFTER: Duration = Duration::from_secs(600);
+pub(crate) const STALE_AFTER: Duration = Duration::from_secs(600);
 /// Slack for comparing counters summed in a different order.
 const TOLERANCE: f64 = 1e-6;
 
@@ -328,7 +328,7 @@ impl LearnedGraph {
 }
 
 /// The lock file of a learned file: `.NAME.lock` beside it.
-pub fn lock_path(path: &Path) -> PathBuf {
+pub(crate) fn lock_path(path: &Path) -> PathBuf {
     sibling(path, "lock")
 }
 
@@ -359,13 +359,13 @@ fn write_error(location: &Path) -> impl FnOnce(std::io::Error) -> KnowledgeError
 }
 
 /// The exclusive lock on `path`'s lock file, released when dropped.
-pub struct FileLock {
+pub(crate) struct FileLock {
     _file: std::fs::File,
 }
 
 /// Take the exclusive lock for writing `path` (waits for another writer),
 /// creating its directory and lock file if needed.
-pub fn lock(path: &Path) -> Result<FileLock, KnowledgeError> {
+pub(crate) fn lock(path: &Path) -> Result<FileLock, KnowledgeError> {
     let dir = directory(path);
     std::fs::create_dir_all(&dir).map_err(write_error(&dir))?;
     let lock = lock_path(path);
@@ -384,7 +384,7 @@ pub fn lock(path: &Path) -> Result<FileLock, KnowledgeError> {
 
 /// Remove the temporary files that saves of `path` left behind when they
 /// were killed. Call with the lock held. Returns how many were removed.
-pub fn clean_stale_temps(path: &Path) -> usize {
+pub(crate) fn clean_stale_temps(path: &Path) -> usize {
     let prefix = format!(".{}.tmp.", file_name(path));
     let Ok(entries) = std::fs::read_dir(directory(path)) else {
         return 0;
@@ -418,7 +418,7 @@ pub fn clean_stale_temps(path: &Path) -> usize {
 
 /// Write `bytes` to `path` so that a crash leaves the old or the new file;
 /// a failed write leaves no temporary file. Takes no lock (see [`lock`]).
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), KnowledgeError> {
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), KnowledgeError> {
     let dir = directory(path);
     std::fs::create_dir_all(&dir).map_err(write_error(&dir))?;
     let tmp = sibling(path, &format!("tmp.{}", std::process::id()));
@@ -445,7 +445,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), KnowledgeError> {
 /// Fail now, not after an episode, if `path` could not be saved: takes the
 /// lock, removes stale temporary files, and writes (then removes) a
 /// temporary file as large as the learned file is now, plus a margin.
-pub fn check_writable(path: &Path) -> Result<(), KnowledgeError> {
+pub(crate) fn check_writable(path: &Path) -> Result<(), KnowledgeError> {
     let _lock = lock(path)?;
     clean_stale_temps(path);
     let size = std::fs::metadata(path).map_or(0, |m| m.len());

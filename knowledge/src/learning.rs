@@ -62,7 +62,7 @@
 use crate::endpoint::SparqlEndpoint;
 use crate::error::{KnowledgeError, Location};
 use crate::learned_file::{self, LearnedGraph};
-pub use crate::learned_file::{write_atomic, Saved};
+pub(crate) use crate::learned_file::{write_atomic, Saved};
 use crate::query::Value;
 use crate::relation::{check_class_name, Relation};
 use crate::store::Knowledge;
@@ -76,12 +76,12 @@ use std::path::{Path, PathBuf};
 /// The named graph that holds learned evidence.
 pub const LEARNED_GRAPH: &str = "https://geosem.dev/graph/learned";
 /// IRIs of learned evidence nodes start with this.
-pub const LEARNED_NODE: &str = "https://geosem.dev/learned/";
+pub(crate) const LEARNED_NODE: &str = "https://geosem.dev/learned/";
 /// Pseudo-scenes of evidence the prior is worth in the blend.
 pub const PRIOR_WEIGHT: f64 = 10.0;
 /// The blend query: columns `?relation ?subject ?object ?probability ?prior
 /// ?count ?trials`; bind any of the first three.
-pub const BLEND_QUERY: &str = include_str!("../queries/blended_relations.rq");
+pub(crate) const BLEND_QUERY: &str = include_str!("../queries/blended_relations.rq");
 
 /// The columns of [`BLEND_QUERY`].
 pub(crate) const BLEND_COLUMNS: [&str; 7] = [
@@ -308,13 +308,13 @@ WHERE {{ {{ SELECT (MAX(?c) AS ?old) WHERE {{ GRAPH <{g}> {{ <{node}> gs:count ?
 
 /// One SPARQL UPDATE for several scenes, as if each were recorded in turn
 /// (counters are sums). A bad class name in any scene records nothing.
-pub fn scenes_update(scenes: &[SceneEvidence]) -> Result<Option<String>, KnowledgeError> {
+pub(crate) fn scenes_update(scenes: &[SceneEvidence]) -> Result<Option<String>, KnowledgeError> {
     scenes_update_into(scenes, LEARNED_GRAPH)
 }
 
 /// [`scenes_update`] into the named graph `graph` (a robot's graph,
 /// [`robot_graph`]).
-pub fn scenes_update_into(
+pub(crate) fn scenes_update_into(
     scenes: &[SceneEvidence],
     graph: &str,
 ) -> Result<Option<String>, KnowledgeError> {
@@ -422,7 +422,7 @@ impl RelationExplanation {
 
 /// Turn the rows of [`BLEND_QUERY`] into blends (rows with an unknown
 /// relation are skipped).
-pub fn blends_from_table(t: &Table) -> Vec<Blend> {
+pub(crate) fn blends_from_table(t: &Table) -> Vec<Blend> {
     let mut out = Vec::new();
     for i in 0..t.rows.len() {
         let name = |v: &str| t.get(i, v).and_then(Value::as_str).map(str::to_string);
@@ -448,7 +448,7 @@ pub fn blends_from_table(t: &Table) -> Vec<Blend> {
 }
 
 /// `VALUES` clause binding variables to geosem names, appended to a query.
-pub fn values_clause(bind: &[(&str, &str)]) -> Result<String, KnowledgeError> {
+pub(crate) fn values_clause(bind: &[(&str, &str)]) -> Result<String, KnowledgeError> {
     let mut vars = String::new();
     let mut vals = String::new();
     for (var, local) in bind {
@@ -460,7 +460,7 @@ pub fn values_clause(bind: &[(&str, &str)]) -> Result<String, KnowledgeError> {
 }
 
 /// The SPARQL that lists prior statements between two classes, with sources.
-pub fn prior_statements_query(a: &str, b: &str) -> Result<String, KnowledgeError> {
+pub(crate) fn prior_statements_query(a: &str, b: &str) -> Result<String, KnowledgeError> {
     check_class_name(a)?;
     check_class_name(b)?;
     Ok(format!(
@@ -477,7 +477,7 @@ SELECT ?relation ?subject ?object ?probability ?source WHERE {{
 /// [`BLEND_QUERY`] with `values` (a `VALUES` block) first in its outer
 /// `WHERE`: Virtuoso 7.2 ignores a `VALUES` block after the query (it
 /// answered every key, relabelled with the bound one).
-pub fn blend_query_with(values: &str) -> String {
+pub(crate) fn blend_query_with(values: &str) -> String {
     match BLEND_QUERY.find("WHERE {") {
         Some(at) => {
             let at = at + "WHERE {".len();
@@ -488,7 +488,7 @@ pub fn blend_query_with(values: &str) -> String {
 }
 
 /// The SPARQL for the blends between two classes, both directions.
-pub fn explain_blend_query(a: &str, b: &str) -> Result<String, KnowledgeError> {
+pub(crate) fn explain_blend_query(a: &str, b: &str) -> Result<String, KnowledgeError> {
     check_class_name(a)?;
     check_class_name(b)?;
     Ok(blend_query_with(&format!(
@@ -503,7 +503,11 @@ pub fn explain_blend_query(a: &str, b: &str) -> Result<String, KnowledgeError> {
 pub const SCENES_QUERY: &str = "SELECT (SUM(?c) AS ?scenes) WHERE { GRAPH ?g { <https://geosem.dev/learned/scenes> <https://geosem.dev/ontology#count> ?c } FILTER(?g = <https://geosem.dev/graph/learned> || STRSTARTS(STR(?g), \"https://geosem.dev/graph/learned/\")) }";
 
 /// Build an explanation from the three result tables.
-pub fn explanation_from(priors: &Table, blends: &Table, scenes: &Table) -> RelationExplanation {
+pub(crate) fn explanation_from(
+    priors: &Table,
+    blends: &Table,
+    scenes: &Table,
+) -> RelationExplanation {
     let mut e = RelationExplanation {
         scenes: scenes
             .get(0, "scenes")

@@ -23,9 +23,9 @@ pub mod visual_genome;
 pub use endpoint::{SparqlEndpoint, PRIOR_GRAPH};
 pub use error::{KnowledgeError, Location};
 pub use journal::{Degraded, Journal, Journaled};
-pub use learned_file::Moved;
+pub use learned_file::{Moved, Saved};
 pub use learning::{
-    blend, default_learned_path, robot_graph, Blend, PriorStatement, RelationExplanation, Saved,
+    blend, default_learned_path, robot_graph, Blend, PriorStatement, RelationExplanation,
     SceneEvidence, Table, LEARNED_GRAPH, PRIOR_WEIGHT, SCENES_QUERY,
 };
 pub use query::{QueryFile, Row, Value};

@@ -62,7 +62,7 @@ fn loopback_addr(uri: &Uri) -> Option<SocketAddr> {
 }
 
 /// Check `url` against `reach` without sending or looking up anything.
-pub fn check_url(url: &str, reach: Reach) -> Result<(), ReachError> {
+pub(crate) fn check_url(url: &str, reach: Reach) -> Result<(), ReachError> {
     let bad = |message: &str| ReachError::BadUrl {
         url: url.into(),
         message: message.into(),
@@ -90,7 +90,7 @@ pub fn check_url(url: &str, reach: Reach) -> Result<(), ReachError> {
 /// before a socket exists. [`check_url`] already refused the URL the user
 /// gave; this also holds for anything else the agent might be asked to reach.
 #[derive(Debug, Default)]
-pub struct LoopbackResolver;
+pub(crate) struct LoopbackResolver;
 
 impl ureq::unversioned::resolver::Resolver for LoopbackResolver {
     fn resolve(

@@ -68,14 +68,14 @@ pub struct Statement {
 
 /// Whether `name` can be written as `gs:name` in Turtle and is a class-like
 /// local name: an ASCII letter, then letters, digits or `_`.
-pub fn is_class_name(name: &str) -> bool {
+pub(crate) fn is_class_name(name: &str) -> bool {
     let mut chars = name.chars();
     chars.next().is_some_and(|c| c.is_ascii_alphabetic())
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
 /// `Ok(name)` if it is a valid class name, else a typed error.
-pub fn check_class_name(name: &str) -> Result<&str, KnowledgeError> {
+pub(crate) fn check_class_name(name: &str) -> Result<&str, KnowledgeError> {
     if is_class_name(name) {
         Ok(name)
     } else {
@@ -86,12 +86,12 @@ pub fn check_class_name(name: &str) -> Result<&str, KnowledgeError> {
 }
 
 /// A probability as a Turtle xsd:double literal with 3 decimals (`0.800e0`).
-pub fn double_literal(p: f64) -> String {
+pub(crate) fn double_literal(p: f64) -> String {
     format!("{p:.3}e0")
 }
 
 /// Escape a string for a Turtle `"..."` literal.
-pub fn escape_literal(s: &str) -> String {
+pub(crate) fn escape_literal(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
     for c in s.chars() {
         match c {
@@ -109,7 +109,7 @@ pub fn escape_literal(s: &str) -> String {
 /// Turtle for `statements`, after a header of `#` comment lines (each line
 /// of `header` becomes a comment). Statements are grouped by relation, in
 /// the order given. Every name must pass [`is_class_name`].
-pub fn to_turtle(header: &str, statements: &[Statement]) -> Result<String, KnowledgeError> {
+pub(crate) fn to_turtle(header: &str, statements: &[Statement]) -> Result<String, KnowledgeError> {
     let mut out = String::new();
     for line in header.lines() {
         if line.is_empty() {

@@ -12,8 +12,8 @@ use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
 mod support {
-    pub mod flaky_proxy;
-    pub mod loopback_server;
+    pub(crate) mod flaky_proxy;
+    pub(crate) mod loopback_server;
 }
 use support::flaky_proxy::{mode, proxy};
 use support::loopback_server::serve;

@@ -7,7 +7,7 @@ use geosem_knowledge::{Knowledge, QueryFile, Relation, SparqlEndpoint, Value};
 use oxigraph::store::Store;
 
 mod support {
-    pub mod loopback_server;
+    pub(crate) mod loopback_server;
 }
 use support::loopback_server::serve;
 

@@ -5,7 +5,7 @@
 use geosem_knowledge::{Knowledge, QueryFile, SparqlEndpoint, Value};
 
 mod support {
-    pub mod servers;
+    pub(crate) mod servers;
 }
 use support::servers;
 

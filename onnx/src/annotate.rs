@@ -138,13 +138,13 @@ fn put(img: &mut RgbImage, x: i64, y: i64, color: [u8; 3]) {
 }
 
 /// Size in pixels of `text` drawn at `scale`.
-pub fn text_size(text: &str, scale: u32) -> (u32, u32) {
+pub(crate) fn text_size(text: &str, scale: u32) -> (u32, u32) {
     let n = text.chars().count() as u32;
     (n * (GLYPH_W + 1) * scale + scale, (GLYPH_H + 2) * scale)
 }
 
 /// Draws `text` with its top-left corner at (x, y) on a filled background.
-pub fn draw_text(
+pub(crate) fn draw_text(
     img: &mut RgbImage,
     x: i64,
     y: i64,
@@ -177,7 +177,7 @@ pub fn draw_text(
 }
 
 /// Draws a box outline `thickness` pixels wide, inside the box.
-pub fn draw_box(img: &mut RgbImage, b: &BBox, color: [u8; 3], thickness: u32) {
+pub(crate) fn draw_box(img: &mut RgbImage, b: &BBox, color: [u8; 3], thickness: u32) {
     let (x0, y0) = (b.x0.round() as i64, b.y0.round() as i64);
     let (x1, y1) = (b.x1.round() as i64 - 1, b.y1.round() as i64 - 1);
     for t in 0..thickness as i64 {
@@ -205,7 +205,7 @@ const PALETTE: [[u8; 3]; 8] = [
 
 /// The label drawn for a detection: `Cup 0.90`, or `(kite) 0.80` when the
 /// label has no ontology class.
-pub fn caption(d: &LabeledDetection) -> String {
+pub(crate) fn caption(d: &LabeledDetection) -> String {
     match &d.class {
         Some(class) => format!("{class} {:.2}", d.confidence),
         None => format!("({}) {:.2}", d.label, d.confidence),

@@ -302,7 +302,7 @@ impl<'de> Deserialize<'de> for Entries {
         struct V;
         impl<'de> Visitor<'de> for V {
             type Value = Entries;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
                 f.write_str("a mapping from model labels to ontology class names")
             }
             fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Entries, A::Error> {

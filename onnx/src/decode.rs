@@ -5,7 +5,7 @@ use crate::BBox;
 
 /// A decoded box before NMS and class mapping, in input-tensor pixels.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Candidate {
+pub(crate) struct Candidate {
     /// The model's class index.
     pub class: usize,
     pub score: f32,
@@ -17,10 +17,10 @@ fn from_center(cx: f32, cy: f32, w: f32, h: f32) -> BBox {
 }
 
 /// YOLOX strides: the grid cells of an input, in the export's order.
-pub const YOLOX_STRIDES: [u32; 3] = [8, 16, 32];
+pub(crate) const YOLOX_STRIDES: [u32; 3] = [8, 16, 32];
 
 /// Number of grid cells (rows) a YOLOX model has for a `w`x`h` input.
-pub fn yolox_anchor_count(w: u32, h: u32) -> usize {
+pub(crate) fn yolox_anchor_count(w: u32, h: u32) -> usize {
     YOLOX_STRIDES
         .iter()
         .map(|s| (w / s) as usize * (h / s) as usize)
@@ -43,7 +43,7 @@ fn best_class(scores: &[f32]) -> (usize, f32) {
 /// per grid cell over strides 8/16/32 for a `w`x`h` input; the caller checked
 /// `N == yolox_anchor_count(w, h)`); without, cx, cy, w, h are input pixels.
 /// Score = objectness * best class score.
-pub fn decode_yolox(
+pub(crate) fn decode_yolox(
     out: &[f32],
     classes: usize,
     input: (u32, u32),
@@ -106,7 +106,7 @@ pub fn decode_yolox(
 /// Ultralytics `[4 + C, N]` (channels first): cx, cy, w, h in input pixels,
 /// then C class scores, no objectness. Scans class-major (contiguous reads);
 /// `best` is scratch space kept by the caller. A too short `out` yields nothing.
-pub fn decode_ultralytics(
+pub(crate) fn decode_ultralytics(
     out: &[f32],
     classes: usize,
     anchors: usize,
@@ -154,7 +154,12 @@ pub fn decode_ultralytics(
 /// its IoU with a kept box of the same class (any class if `agnostic`) is
 /// above `iou`. Returns at most `max` boxes, best first. Sorting is stable,
 /// so equal scores keep the decoder's order.
-pub fn nms(mut candidates: Vec<Candidate>, iou: f32, agnostic: bool, max: usize) -> Vec<Candidate> {
+pub(crate) fn nms(
+    mut candidates: Vec<Candidate>,
+    iou: f32,
+    agnostic: bool,
+    max: usize,
+) -> Vec<Candidate> {
     candidates.sort_by(|a, b| b.score.total_cmp(&a.score));
     let mut kept: Vec<Candidate> = Vec::new();
     for c in candidates {

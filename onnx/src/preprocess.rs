@@ -96,7 +96,11 @@ fn axis_taps(dst: u32, src: u32, stride: usize) -> Vec<(usize, usize, f32)> {
 /// Letterboxes `image` into `tensor` (`3 * spec.height * spec.width`
 /// values, NCHW planes). `None` when the image is empty or the tensor has
 /// the wrong length.
-pub fn letterbox_into(image: &RgbImage, spec: &InputSpec, tensor: &mut [f32]) -> Option<Letterbox> {
+pub(crate) fn letterbox_into(
+    image: &RgbImage,
+    spec: &InputSpec,
+    tensor: &mut [f32],
+) -> Option<Letterbox> {
     let (w, h) = image.dimensions();
     let (tw, th) = (spec.width as usize, spec.height as usize);
     let plane = tw * th;
@@ -157,7 +161,7 @@ pub fn letterbox_into(image: &RgbImage, spec: &InputSpec, tensor: &mut [f32]) ->
 /// image resized to their input, so label map column and image column
 /// stay proportional), each value `(pixel * scale - mean) / std`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StretchSpec {
+pub(crate) struct StretchSpec {
     pub width: u32,
     pub height: u32,
     /// Channel 0 is blue instead of red.
@@ -172,7 +176,7 @@ pub struct StretchSpec {
 /// Stretches `image` into `tensor` (`3 * spec.height * spec.width` values,
 /// NCHW planes), normalised. `None` when the image is empty, the tensor has
 /// the wrong length or a `std` is zero or not finite.
-pub fn stretch_into(image: &RgbImage, spec: &StretchSpec, tensor: &mut [f32]) -> Option<()> {
+pub(crate) fn stretch_into(image: &RgbImage, spec: &StretchSpec, tensor: &mut [f32]) -> Option<()> {
     let (w, h) = image.dimensions();
     let (tw, th) = (spec.width as usize, spec.height as usize);
     let plane = tw * th;

@@ -13,14 +13,14 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 /// The ONNX Runtime version geosem is tested with.
-pub const ORT_VERSION: &str = "1.31.1";
+pub(crate) const ORT_VERSION: &str = "1.31.1";
 /// The library file `scripts/fetch-onnxruntime` installs.
-pub const ORT_LIB_NAME: &str = "libonnxruntime.so.1.31.1";
+pub(crate) const ORT_LIB_NAME: &str = "libonnxruntime.so.1.31.1";
 /// The environment variable that names the library explicitly.
-pub const ORT_DYLIB_ENV: &str = "ORT_DYLIB_PATH";
+pub(crate) const ORT_DYLIB_ENV: &str = "ORT_DYLIB_PATH";
 
 /// The places [`find_library`] looks at, in order.
-pub fn library_candidates() -> Vec<PathBuf> {
+pub(crate) fn library_candidates() -> Vec<PathBuf> {
     if let Some(path) = std::env::var_os(ORT_DYLIB_ENV).filter(|p| !p.is_empty()) {
         return vec![PathBuf::from(path)];
     }
@@ -52,7 +52,7 @@ pub fn library_candidates() -> Vec<PathBuf> {
 
 /// The first existing candidate library, or [`OnnxError::RuntimeMissing`]
 /// listing what was tried and how to get the library.
-pub fn find_library() -> Result<PathBuf, OnnxError> {
+pub(crate) fn find_library() -> Result<PathBuf, OnnxError> {
     let candidates = library_candidates();
     if let Some(found) = candidates.iter().find(|p| p.is_file()) {
         return Ok(found.clone());
@@ -86,7 +86,7 @@ static ENVIRONMENT: OnceLock<Result<(ort::environment::Environment, PathBuf), In
 
 /// The process-wide ONNX Runtime environment, loading the library on first
 /// use. Later calls return the same environment (or the same error).
-pub fn environment() -> Result<ort::environment::Environment, OnnxError> {
+pub(crate) fn environment() -> Result<ort::environment::Environment, OnnxError> {
     ENVIRONMENT
         .get_or_init(init)
         .as_ref()

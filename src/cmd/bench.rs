@@ -10,7 +10,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 #[derive(Args)]
-pub struct BenchArgs {
+pub(crate) struct BenchArgs {
     /// Suite: an embedded one (`default`, `wide`) or a suite file; repeat to run several in one bench (`--suite default --suite wide`), each with its own rows in summary.md. Default: `default`
     #[arg(long, value_name = "NAME|FILE")]
     pub suite: Vec<String>,
@@ -39,7 +39,7 @@ pub struct BenchArgs {
     pub free_space: geosem_bench::FreeSpaceSource,
 }
 
-pub fn run(args: BenchArgs) -> Result<()> {
+pub(crate) fn run(args: BenchArgs) -> Result<()> {
     super::refuse_stale_rules()?;
     super::warn_embedded_changed(true, true, false);
     let started = Instant::now();

@@ -13,7 +13,7 @@ const REPO: &str = env!("CARGO_MANIFEST_DIR");
 const COCO_YAML: &str = include_str!("../../models/classes/coco.yaml");
 
 #[derive(clap::Args)]
-pub struct DetectArgs {
+pub(crate) struct DetectArgs {
     /// Images to detect objects in (PNG or JPEG)
     #[arg(required = true)]
     images: Vec<PathBuf>,
@@ -68,7 +68,7 @@ fn class_map(arg: Option<&Path>) -> Result<ClassMap> {
     )?)
 }
 
-pub fn run(args: DetectArgs) -> Result<()> {
+pub(crate) fn run(args: DetectArgs) -> Result<()> {
     let model = match args.model.clone().or_else(default_model) {
         Some(m) => m,
         None => bail!(

@@ -11,7 +11,7 @@ use std::path::PathBuf;
 
 /// Where the knowledge comes from.
 #[derive(clap::Args, Debug, Clone, Default)]
-pub struct KnowledgeArgs {
+pub(crate) struct KnowledgeArgs {
     /// Load every *.ttl of DIR instead of the ontology built into the binary
     #[arg(long, value_name = "DIR")]
     pub ontology: Option<PathBuf>,
@@ -37,7 +37,7 @@ pub struct KnowledgeArgs {
 
 impl KnowledgeArgs {
     /// The --knowledge endpoint with its timeout (nothing sent yet).
-    pub fn endpoint(&self) -> Result<SparqlEndpoint> {
+    pub(crate) fn endpoint(&self) -> Result<SparqlEndpoint> {
         let url = self.knowledge.as_deref().context("no --knowledge URL")?;
         let reach = super::run::reach(self.allow_remote_knowledge);
         let mut endpoint = SparqlEndpoint::with_reach(url, reach)?;
@@ -59,13 +59,13 @@ impl KnowledgeArgs {
             .with_context(|| format!("--robot-id {robot}"))
     }
 
-    pub fn learned_path(&self) -> PathBuf {
+    pub(crate) fn learned_path(&self) -> PathBuf {
         self.learned.clone().unwrap_or_else(default_learned_path)
     }
 
     /// Open the knowledge: the endpoint, or the ontology plus the learned
     /// graph (unless --ignore-learned; a damaged learned file is an error).
-    pub fn open(&self) -> Result<Knowledge> {
+    pub(crate) fn open(&self) -> Result<Knowledge> {
         if self.knowledge.is_some() {
             let endpoint = self.endpoint()?;
             endpoint.check_ontology()?;
@@ -86,7 +86,7 @@ impl KnowledgeArgs {
 }
 
 #[derive(clap::Subcommand)]
-pub enum KnowledgeCmd {
+pub(crate) enum KnowledgeCmd {
     /// Generate the house priors (ontology/procthor.ttl) from ProcTHOR's
     /// placement statistics (placement-annotations.json, receptacles.json,
     /// object-groups.json in DIR).
@@ -178,7 +178,7 @@ pub enum KnowledgeCmd {
     },
 }
 
-pub fn run(cmd: KnowledgeCmd) -> Result<()> {
+pub(crate) fn run(cmd: KnowledgeCmd) -> Result<()> {
     match cmd {
         KnowledgeCmd::ImportProcthor { from, output } => import_procthor(from, output),
         KnowledgeCmd::Query { sparql, knowledge } => {

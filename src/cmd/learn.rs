@@ -5,7 +5,7 @@ use geosem_knowledge::visual_genome::{count, stderr_progress, turtle, Synonyms, 
 use std::path::PathBuf;
 
 #[derive(clap::Subcommand)]
-pub enum LearnCmd {
+pub(crate) enum LearnCmd {
     /// coLocatedWith, locatedOnTopOf and occlusionBy from Visual Genome by
     /// frequency statistics (streams the files, progress on stderr)
     VisualGenome {
@@ -34,7 +34,7 @@ pub enum LearnCmd {
     },
 }
 
-pub fn run(cmd: LearnCmd) -> Result<()> {
+pub(crate) fn run(cmd: LearnCmd) -> Result<()> {
     match cmd {
         LearnCmd::VisualGenome {
             objects,

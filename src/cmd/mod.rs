@@ -17,23 +17,23 @@ macro_rules! put {
         let _ = write!(std::io::stdout(), $($t)*);
     }};
 }
-pub mod bench;
+pub(crate) mod bench;
 #[cfg(feature = "onnx")]
-pub mod detect;
-pub mod knowledge;
-pub mod learn;
-pub mod play;
+pub(crate) mod detect;
+pub(crate) mod knowledge;
+pub(crate) mod learn;
+pub(crate) mod play;
 #[cfg(feature = "ros")]
-pub mod ros;
-pub mod rules;
-pub mod run;
-pub mod watch;
-pub mod world;
+pub(crate) mod ros;
+pub(crate) mod rules;
+pub(crate) mod run;
+pub(crate) mod watch;
+pub(crate) mod world;
 
 /// Refuse to run or test compiled rules that are no longer those in the
 /// rules file they were built from: after an edit of rules/policy.dl, the
 /// old binary says so instead of testing the old rules.
-pub fn refuse_stale_rules() -> anyhow::Result<()> {
+pub(crate) fn refuse_stale_rules() -> anyhow::Result<()> {
     match geosem_engine::stale_rules() {
         Some(stale) => Err(anyhow::anyhow!("{stale}")),
         None => Ok(()),
@@ -44,7 +44,7 @@ pub fn refuse_stale_rules() -> anyhow::Result<()> {
 /// the copies embedded in this binary, when the embedded ones are used
 /// (`ontology` / `queries`: no directory given): never silently the old one.
 /// `flags`: the command has `--ontology` and `--queries`.
-pub fn warn_embedded_changed(ontology: bool, queries: bool, flags: bool) {
+pub(crate) fn warn_embedded_changed(ontology: bool, queries: bool, flags: bool) {
     let say = |changed: Vec<String>, flag: &str, dir: &str| {
         if changed.is_empty() {
             return;
@@ -79,7 +79,9 @@ pub fn warn_embedded_changed(ontology: bool, queries: bool, flags: bool) {
 /// rules/params.yaml, else the copy built in. Says on stderr which values of
 /// a file differ from the built-in ones, so that a changed value is seen to
 /// be taken.
-pub fn load_params(explicit: Option<&std::path::Path>) -> anyhow::Result<geosem_engine::ParamFile> {
+pub(crate) fn load_params(
+    explicit: Option<&std::path::Path>,
+) -> anyhow::Result<geosem_engine::ParamFile> {
     let (file, path) = geosem_engine::resolve_params(explicit)?;
     if let (Some(path), Ok(built)) = (path, geosem_engine::ParamFile::embedded()) {
         let changed: Vec<String> = file

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 #[derive(Args, Clone)]
-pub struct PlayArgs {
+pub(crate) struct PlayArgs {
     /// A world file, or the name of an embedded world
     #[arg(long, default_value = "paper-cup")]
     pub world: String,
@@ -105,7 +105,7 @@ fn robot_episode(
     Ok(run_episode(world, engine, &options, |_| {})?)
 }
 
-pub fn run(args: PlayArgs) -> Result<()> {
+pub(crate) fn run(args: PlayArgs) -> Result<()> {
     if let Some(results) = &args.report {
         return report(&args, results);
     }

@@ -21,7 +21,7 @@ use std::time::Duration;
 
 #[derive(ClapArgs)]
 #[command(args_conflicts_with_subcommands = true)]
-pub struct Args {
+pub(crate) struct Args {
     #[command(subcommand)]
     cmd: Option<RosCmd>,
     /// ROS 2 parameter file (section `geosem: ros__parameters:`)
@@ -72,7 +72,7 @@ fn load<T: serde::de::DeserializeOwned + Default>(file: &Option<PathBuf>, node: 
     })
 }
 
-pub fn run(args: Args) -> Result<()> {
+pub(crate) fn run(args: Args) -> Result<()> {
     geosem_ros::process::init_logging();
     match args.cmd {
         None => {

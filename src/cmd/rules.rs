@@ -6,13 +6,13 @@ use geosem_engine::fixtures::{fixture_files, render_report, run_file, FixtureCon
 use std::path::PathBuf;
 
 #[derive(Subcommand)]
-pub enum RulesCmd {
+pub(crate) enum RulesCmd {
     /// Run the fixture cases: one line per case; expected and actual side by side on failure
     Test(TestArgs),
 }
 
 #[derive(Args)]
-pub struct TestArgs {
+pub(crate) struct TestArgs {
     /// A fixture file or a directory of them
     #[arg(default_value = "rules/tests")]
     pub dir: PathBuf,
@@ -32,7 +32,7 @@ pub struct TestArgs {
     pub coverage: bool,
 }
 
-pub fn run(cmd: RulesCmd) -> Result<()> {
+pub(crate) fn run(cmd: RulesCmd) -> Result<()> {
     match cmd {
         RulesCmd::Test(args) => {
             super::refuse_stale_rules()?;

@@ -13,7 +13,7 @@ use geosem_sim::{
 use std::path::{Path, PathBuf};
 
 #[derive(Args, Clone)]
-pub struct RunArgs {
+pub(crate) struct RunArgs {
     /// A world file, or the name of an embedded world (paper-office, paper-cup, house-1, ...)
     #[arg(long, default_value = "paper-office")]
     pub world: String,
@@ -100,7 +100,7 @@ pub struct RunArgs {
 /// `--free-space` of `geosem run`: what `geosem bench` takes, or an ONNX
 /// segmentation model, which only the binary (with ONNX Runtime) builds.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub enum FreeSpaceArg {
+pub(crate) enum FreeSpaceArg {
     Source(geosem_bench::FreeSpaceSource),
     /// `onnx:MODEL`: the model file.
     Onnx(PathBuf),
@@ -150,7 +150,7 @@ impl Default for RunArgs {
 /// The base's actuation noise on the command line (`geosem run`, `geosem
 /// bench`): replaces the world file's `actuation:`.
 #[derive(Args, Clone, Debug, Default)]
-pub struct ActuationArgs {
+pub(crate) struct ActuationArgs {
     /// Wheel slip: mean fraction of each step lost (each step draws U[0, 2 SLIP]); shorthand for `--actuation slip=SLIP`
     #[arg(long, value_name = "FRACTION")]
     pub slip: Option<f32>,
@@ -165,7 +165,7 @@ pub struct ActuationArgs {
 impl ActuationArgs {
     /// The actuation for a world whose file says `world`; `None` when
     /// neither says anything.
-    pub fn resolve(
+    pub(crate) fn resolve(
         &self,
         world: Option<geosem_sim::Actuation>,
     ) -> Result<Option<geosem_sim::Actuation>> {
@@ -187,7 +187,7 @@ impl ActuationArgs {
 }
 
 /// A world by file path or embedded name.
-pub fn load_world(spec: &str) -> Result<World> {
+pub(crate) fn load_world(spec: &str) -> Result<World> {
     let path = Path::new(spec);
     if path.exists() {
         return Ok(World::load(path)?);
@@ -208,7 +208,9 @@ type BuildEstimator = dyn Fn(geosem_freespace::CameraGeometry) -> Box<dyn geosem
 /// The estimator `--free-space` names; `None` for the ground truth. An
 /// ONNX model is loaded here, once (a bad file fails before the episode);
 /// each world gets an estimator for its camera on that model.
-pub fn free_space_factory(source: &FreeSpaceArg) -> Result<Option<geosem_sim::FreeSpaceFactory>> {
+pub(crate) fn free_space_factory(
+    source: &FreeSpaceArg,
+) -> Result<Option<geosem_sim::FreeSpaceFactory>> {
     use geosem_freespace::{AppearanceFreeSpace, CameraGeometry};
     let build: std::sync::Arc<BuildEstimator> = match source {
         FreeSpaceArg::Source(geosem_bench::FreeSpaceSource::Appearance) => {
@@ -255,7 +257,7 @@ fn onnx_free_space(model: &Path) -> Result<std::sync::Arc<BuildEstimator>> {
 
 /// Something that follows an episode of `geosem run` as it happens (the
 /// browser viewer of `geosem watch`).
-pub trait Watcher {
+pub(crate) trait Watcher {
     fn begin(&mut self, world: &World, target: &str, options: &EpisodeOptions) -> Result<()>;
     fn step(&mut self, record: &geosem_sim::StepRecord);
     fn end(&mut self, result: &geosem_sim::EpisodeResult);
@@ -264,13 +266,13 @@ pub trait Watcher {
 /// The exit code of `geosem run` when the episode ran but the target was
 /// not found (the robot gave up, declared found out of view or range, or
 /// ran out of steps). 1 is an error, 2 a usage error (clap's).
-pub const NOT_FOUND_EXIT: u8 = 3;
+pub(crate) const NOT_FOUND_EXIT: u8 = 3;
 
 /// The episode ran to its end without finding the target: not an error
 /// (the summary is printed, the learning saved), but `geosem run` exits with
 /// [`NOT_FOUND_EXIT`] so a script can tell.
 #[derive(Debug)]
-pub struct NotFound;
+pub(crate) struct NotFound;
 
 impl std::fmt::Display for NotFound {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -285,12 +287,12 @@ impl std::error::Error for NotFound {}
 /// `--knowledge-timeout`): the decisions used the rows last read from it,
 /// the learning went to the journal. Whether the target was found, the
 /// summary says.
-pub const DEGRADED_EXIT: u8 = 4;
+pub(crate) const DEGRADED_EXIT: u8 = 4;
 
 /// The run ran degraded ([`DEGRADED_EXIT`]): nothing learned is lost, it
 /// waits in the journal.
 #[derive(Debug)]
-pub struct Degraded(pub String);
+pub(crate) struct Degraded(pub String);
 
 impl std::fmt::Display for Degraded {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -316,7 +318,7 @@ fn say_degraded(store: &Knowledge, said: &mut bool) {
     );
 }
 
-pub fn run(args: RunArgs) -> Result<()> {
+pub(crate) fn run(args: RunArgs) -> Result<()> {
     if run_watched(args, None)? {
         Ok(())
     } else {
@@ -326,7 +328,7 @@ pub fn run(args: RunArgs) -> Result<()> {
 
 /// [`run`], with a watcher told of every step; `Ok(true)` when the target
 /// was found.
-pub fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Result<bool> {
+pub(crate) fn run_watched(args: RunArgs, mut watcher: Option<&mut dyn Watcher>) -> Result<bool> {
     super::refuse_stale_rules()?;
     super::warn_embedded_changed(args.ontology.is_none(), args.queries.is_none(), true);
     let mut world = load_world(&args.world)?;

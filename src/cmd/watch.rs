@@ -12,7 +12,7 @@ use std::time::Duration;
 
 /// Where the page is served.
 #[derive(Args, Clone)]
-pub struct ServeArgs {
+pub(crate) struct ServeArgs {
     /// Address to serve on; anything but loopback makes the page reachable from the network
     #[arg(long, default_value_t = IpAddr::V4(Ipv4Addr::LOCALHOST))]
     pub bind: IpAddr,
@@ -23,7 +23,7 @@ pub struct ServeArgs {
 
 impl ServeArgs {
     /// Starts the server and says where it is.
-    pub fn serve(&self, mode: Mode) -> Result<geosem_web::Running> {
+    pub(crate) fn serve(&self, mode: Mode) -> Result<geosem_web::Running> {
         let addr = SocketAddr::new(self.bind, self.port);
         if !self.bind.is_loopback() {
             eprintln!(
@@ -35,7 +35,7 @@ impl ServeArgs {
 }
 
 #[derive(Args, Clone)]
-pub struct WatchArgs {
+pub(crate) struct WatchArgs {
     #[command(flatten)]
     pub run: RunArgs,
     #[command(flatten)]
@@ -80,7 +80,7 @@ impl Watcher for Viewer {
     }
 }
 
-pub fn run(args: WatchArgs) -> Result<()> {
+pub(crate) fn run(args: WatchArgs) -> Result<()> {
     let hub = Hub::new();
     let server = args.serve.serve(Mode::Watch(hub.clone()))?;
     say!("watch:         {} (live, then a replay)", server.url());

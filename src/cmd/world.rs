@@ -8,13 +8,13 @@ use geosem_sim::generate::{GenerateOptions, Generator, Kind};
 use std::path::PathBuf;
 
 #[derive(Subcommand)]
-pub enum WorldCmd {
+pub(crate) enum WorldCmd {
     /// Generate a seeded house, office floor, apartment or corridor floor and write it as YAML
     Generate(GenerateArgs),
 }
 
 #[derive(Args)]
-pub struct GenerateArgs {
+pub(crate) struct GenerateArgs {
     /// Seed: the same seed gives the same world
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -32,7 +32,7 @@ pub struct GenerateArgs {
     pub out: PathBuf,
 }
 
-pub fn run(cmd: WorldCmd) -> Result<()> {
+pub(crate) fn run(cmd: WorldCmd) -> Result<()> {
     match cmd {
         WorldCmd::Generate(args) => generate(args),
     }

@@ -57,16 +57,16 @@ const TOKENS: &[&str] = &[
 ];
 
 /// A splitmix64 stream: the same seed gives the same mutants everywhere.
-pub struct Mutator {
+pub(crate) struct Mutator {
     state: u64,
 }
 
 impl Mutator {
-    pub fn new(seed: u64) -> Mutator {
+    pub(crate) fn new(seed: u64) -> Mutator {
         Mutator { state: seed }
     }
 
-    pub fn next(&mut self) -> u64 {
+    pub(crate) fn next(&mut self) -> u64 {
         self.state = self.state.wrapping_add(0x9e37_79b9_7f4a_7c15);
         let mut z = self.state;
         z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
@@ -74,7 +74,7 @@ impl Mutator {
         z ^ (z >> 31)
     }
 
-    pub fn below(&mut self, n: usize) -> usize {
+    pub(crate) fn below(&mut self, n: usize) -> usize {
         if n == 0 {
             0
         } else {
@@ -83,13 +83,13 @@ impl Mutator {
     }
 
     /// Uniform in [0, 1).
-    pub fn unit(&mut self) -> f64 {
+    pub(crate) fn unit(&mut self) -> f64 {
         (self.next() >> 11) as f64 / (1u64 << 53) as f64
     }
 
     /// `src` with one to three edits: a truncation, a deleted range, a
     /// character or token put in, a line repeated, or a number replaced.
-    pub fn mutate(&mut self, src: &str) -> String {
+    pub(crate) fn mutate(&mut self, src: &str) -> String {
         let mut s: Vec<char> = src.chars().collect();
         for _ in 0..1 + self.below(3) {
             let at = self.below(s.len() + 1);

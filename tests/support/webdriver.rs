@@ -16,7 +16,7 @@ use std::net::{TcpListener, TcpStream};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-pub struct Browser {
+pub(crate) struct Browser {
     driver: Child,
     port: u16,
     session: String,
@@ -106,7 +106,7 @@ fn free_port() -> u16 {
 }
 
 /// Base64 (standard alphabet) to bytes, for screenshots.
-pub fn base64_decode(s: &str) -> Vec<u8> {
+pub(crate) fn base64_decode(s: &str) -> Vec<u8> {
     let val = |c: u8| -> Option<u32> {
         Some(match c {
             b'A'..=b'Z' => c - b'A',
@@ -132,19 +132,19 @@ pub fn base64_decode(s: &str) -> Vec<u8> {
 }
 
 /// WebDriver key codes.
-pub mod key {
-    pub const UP: &str = "\u{E013}";
-    pub const DOWN: &str = "\u{E015}";
-    pub const LEFT: &str = "\u{E012}";
-    pub const RIGHT: &str = "\u{E014}";
-    pub const SPACE: &str = "\u{E00D}";
-    pub const ESCAPE: &str = "\u{E00C}";
+pub(crate) mod key {
+    pub(crate) const UP: &str = "\u{E013}";
+    pub(crate) const DOWN: &str = "\u{E015}";
+    pub(crate) const LEFT: &str = "\u{E012}";
+    pub(crate) const RIGHT: &str = "\u{E014}";
+    pub(crate) const SPACE: &str = "\u{E00D}";
+    pub(crate) const ESCAPE: &str = "\u{E00C}";
 }
 
 impl Browser {
     /// Headless Chromium under chromedriver, or `None` (with the reason
     /// printed) when it cannot be installed on this machine.
-    pub fn start() -> Option<Browser> {
+    pub(crate) fn start() -> Option<Browser> {
         let chromium = std::env::var("GEOSEM_BROWSER").unwrap_or_else(|_| CHROMIUM.into());
         let present =
             std::path::Path::new(&chromium).exists() && std::path::Path::new(CHROMEDRIVER).exists();
@@ -218,12 +218,12 @@ impl Browser {
         v["value"].clone()
     }
 
-    pub fn goto(&self, url: &str) {
+    pub(crate) fn goto(&self, url: &str) {
         self.cmd("POST", "/url", Some(json!({ "url": url })));
     }
 
     /// Runs `script` (a function body; `arguments` holds `args`) in the page.
-    pub fn exec(&self, script: &str, args: Vec<Value>) -> Value {
+    pub(crate) fn exec(&self, script: &str, args: Vec<Value>) -> Value {
         self.cmd(
             "POST",
             "/execute/sync",
@@ -232,7 +232,7 @@ impl Browser {
     }
 
     /// Waits until `script` returns something truthy; returns it.
-    pub fn wait_for(&self, script: &str, timeout: Duration) -> Value {
+    pub(crate) fn wait_for(&self, script: &str, timeout: Duration) -> Value {
         let t0 = Instant::now();
         loop {
             let v = self.exec(script, vec![]);
@@ -249,7 +249,7 @@ impl Browser {
     }
 
     /// Presses and releases one key (see [`key`]) on the focused element.
-    pub fn press(&self, k: &str) {
+    pub(crate) fn press(&self, k: &str) {
         let actions = json!({"actions": [{"type": "key", "id": "keyboard", "actions": [
             {"type": "keyDown", "value": k}, {"type": "keyUp", "value": k}
         ]}]});
@@ -257,7 +257,7 @@ impl Browser {
     }
 
     /// A PNG of the window.
-    pub fn screenshot(&self) -> Vec<u8> {
+    pub(crate) fn screenshot(&self) -> Vec<u8> {
         let v = self.cmd("GET", "/screenshot", None);
         base64_decode(v.as_str().unwrap_or(""))
     }

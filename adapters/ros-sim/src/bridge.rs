@@ -49,7 +49,7 @@ use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 /// How far a command's source timestamp may be from our clock before the
 /// reception time is used instead, seconds.
-pub const MAX_CLOCK_SKEW_S: f64 = 1.0;
+pub(crate) const MAX_CLOCK_SKEW_S: f64 = 1.0;
 
 /// Seconds since the Unix epoch on this host's clock.
 fn unix_now() -> f64 {

@@ -557,8 +557,8 @@ mod tests {
     use crate::params::{FreeSpaceKind, NodeParams};
 
     /// A brown floor below row `floor_from`, a beige wall above.
-    fn room(w: u32, h: u32, floor_from: u32) -> geosem_engine::RgbImage {
-        geosem_engine::RgbImage::from_fn(w, h, |_, v| {
+    fn room(w: u32, h: u32, floor_from: u32) -> RgbImage {
+        RgbImage::from_fn(w, h, |_, v| {
             if v >= floor_from {
                 image::Rgb([112, 96, 84])
             } else {
@@ -613,7 +613,7 @@ mod tests {
             "/../../onnx/tests/fixtures/seg_labels_tiny.onnx"
         )
         .into();
-        let img = geosem_engine::RgbImage::from_fn(320, 240, |_, v| {
+        let img = RgbImage::from_fn(320, 240, |_, v| {
             image::Rgb(if v >= 150 {
                 [150, 100, 60]
             } else {

@@ -7,7 +7,7 @@ use crate::brain::MapView;
 use crate::msg::{ColorRGBA, Header, Marker, MarkerArray, Point, Pose, Vector3};
 
 /// Blue (0) to red (1) through green.
-pub fn score_colour(score: f64) -> ColorRGBA {
+pub(crate) fn score_colour(score: f64) -> ColorRGBA {
     let s = if score.is_finite() {
         score.clamp(0.0, 1.0) as f32
     } else {
@@ -22,7 +22,7 @@ pub fn score_colour(score: f64) -> ColorRGBA {
 }
 
 /// The markers of a map in `frame`.
-pub fn map_markers(map: &MapView, frame: &str) -> MarkerArray {
+pub(crate) fn map_markers(map: &MapView, frame: &str) -> MarkerArray {
     let header = Header::now(frame);
     let m = if map.cell_size_m > 0.0 {
         map.cell_size_m

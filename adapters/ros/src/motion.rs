@@ -12,7 +12,7 @@ use std::time::Duration;
 
 /// Speeds and step sizes of a base.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MotionProfile {
+pub(crate) struct MotionProfile {
     /// m/s, > 0.
     pub linear_speed: f64,
     /// rad/s, > 0.
@@ -25,7 +25,7 @@ pub struct MotionProfile {
 
 /// A velocity held for a duration, then zero.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Motion {
+pub(crate) struct Motion {
     pub twist: Twist,
     pub duration: Duration,
 }
@@ -39,7 +39,7 @@ pub enum MotionError {
 }
 
 impl MotionProfile {
-    pub fn new(
+    pub(crate) fn new(
         linear_speed: f64,
         angular_speed: f64,
         step_m: f64,
@@ -64,7 +64,7 @@ impl MotionProfile {
     }
 
     /// The timed command of an action; `None` for a stop (zero at once).
-    pub fn motion(&self, action: Action) -> Option<Motion> {
+    pub(crate) fn motion(&self, action: Action) -> Option<Motion> {
         let lin = Duration::from_secs_f64(self.step_m / self.linear_speed);
         let ang = Duration::from_secs_f64(self.rotation_step / self.angular_speed);
         let (twist, duration) = match action {
@@ -78,7 +78,7 @@ impl MotionProfile {
     }
 
     /// Headings of the lattice (8 for 45 degree turns, 4 for 90).
-    pub fn headings(&self) -> u32 {
+    pub(crate) fn headings(&self) -> u32 {
         (std::f64::consts::TAU / self.rotation_step)
             .round()
             .max(1.0) as u32
@@ -87,7 +87,7 @@ impl MotionProfile {
     /// The lattice's step at a heading measured from the goal's start:
     /// a diagonal heading of an 8-heading lattice steps `step_m * sqrt 2`
     /// (one cell across), as the engine's map counts it.
-    pub fn step_at(&self, yaw_from_start: f64) -> f64 {
+    pub(crate) fn step_at(&self, yaw_from_start: f64) -> f64 {
         let n = self.headings();
         let k = (wrap_angle(yaw_from_start) / self.rotation_step).round() as i64;
         if n == 8 && k.rem_euclid(2) == 1 {
@@ -100,7 +100,7 @@ impl MotionProfile {
     /// How far `action` has got from `start` to `now`, in metres (moves,
     /// along the start heading) or radians (turns), positive in the
     /// action's direction; `None` for a stop.
-    pub fn progress(&self, action: Action, start: &Planar, now: &Planar) -> Option<f64> {
+    pub(crate) fn progress(&self, action: Action, start: &Planar, now: &Planar) -> Option<f64> {
         let r = start.relative(now);
         Some(match action {
             Action::Forward => r.x,
@@ -113,7 +113,7 @@ impl MotionProfile {
 
     /// What a step of `action` must measure: the lattice's step at the
     /// heading (`yaw_from_start`) or the rotation step.
-    pub fn target(&self, action: Action, yaw_from_start: f64) -> Option<f64> {
+    pub(crate) fn target(&self, action: Action, yaw_from_start: f64) -> Option<f64> {
         match action {
             Action::Forward | Action::Backward => Some(self.step_at(yaw_from_start)),
             Action::RotateLeft | Action::RotateRight => Some(self.rotation_step),

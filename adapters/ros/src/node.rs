@@ -531,7 +531,7 @@ async fn outcome_loop(sub: &Subscription<StringMsg>, shared: &Shared) {
 /// another goal is `running`, the class is empty, or `known` (the object
 /// classes of the knowledge) lacks it; then the reason names the nearest
 /// known classes ("did you mean Cup?").
-pub fn goal_refusal(
+pub(crate) fn goal_refusal(
     target: &str,
     running: bool,
     known: &std::collections::HashSet<String>,
@@ -779,14 +779,14 @@ impl Control {
     /// naming the topic and the QoS the node subscribes with.
     fn camera_silent(&mut self, silent: Duration) {
         let qos = match self.params.image_reliability {
-            crate::params::Reliability::Reliable => "reliable, keep last 1",
-            crate::params::Reliability::BestEffort => "best effort, keep last 1",
+            Reliability::Reliable => "reliable, keep last 1",
+            Reliability::BestEffort => "best effort, keep last 1",
         };
         let hint = match self.params.image_reliability {
-            crate::params::Reliability::Reliable => {
+            Reliability::Reliable => {
                 "; a camera publishing with SensorDataQoS (best effort) does not match: set image_reliability: best_effort"
             }
-            crate::params::Reliability::BestEffort => "",
+            Reliability::BestEffort => "",
         };
         let w = format!(
             "no camera frame for {:.1} s on {} (sensor_msgs/Image, subscribed {qos}){hint}",

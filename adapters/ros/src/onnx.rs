@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 
 /// What the ONNX detector is built from (the `onnx_*` parameters).
 #[derive(Debug, Clone, PartialEq)]
-pub struct OnnxSettings {
+pub(crate) struct OnnxSettings {
     pub model: PathBuf,
     /// Class names file of `model`; `None`: metadata or a file beside it.
     pub classes: Option<PathBuf>,
@@ -38,7 +38,7 @@ fn path(s: &str) -> Option<PathBuf> {
 
 impl OnnxSettings {
     /// Read the `onnx_*` parameters; the class map file is loaded here.
-    pub fn from_params(p: &NodeParams) -> Result<OnnxSettings, BrainError> {
+    pub(crate) fn from_params(p: &NodeParams) -> Result<OnnxSettings, BrainError> {
         let Some(model) = path(&p.onnx_model) else {
             return Err(BrainError::Setup(
                 "detector: onnx needs the onnx_model parameter (a YOLOX or YOLOv8 .onnx file)"
@@ -87,7 +87,7 @@ fn load(
 }
 
 /// Load the detector the settings describe.
-pub fn detector(s: &OnnxSettings) -> Result<Box<dyn Detector>, BrainError> {
+pub(crate) fn detector(s: &OnnxSettings) -> Result<Box<dyn Detector>, BrainError> {
     let primary = load(&s.model, s.classes.as_deref(), s)?;
     Ok(match &s.fallback {
         None => Box::new(primary),

@@ -337,7 +337,7 @@ pub fn parse<T: DeserializeOwned + Default>(text: &str, node: &str) -> Result<T,
 }
 
 /// `ROS_DOMAIN_ID`, 0 when unset or empty.
-pub fn domain_id_from_env() -> Result<u16, ParamError> {
+pub(crate) fn domain_id_from_env() -> Result<u16, ParamError> {
     match std::env::var("ROS_DOMAIN_ID") {
         Err(_) => Ok(0),
         Ok(s) if s.trim().is_empty() => Ok(0),
@@ -349,7 +349,7 @@ pub fn domain_id_from_env() -> Result<u16, ParamError> {
 }
 
 /// Whether the environment asks for localhost-only DDS.
-pub fn localhost_only_from_env() -> bool {
+pub(crate) fn localhost_only_from_env() -> bool {
     std::env::var("ROS_LOCALHOST_ONLY").is_ok_and(|v| v.trim() == "1")
         || std::env::var("ROS_AUTOMATIC_DISCOVERY_RANGE")
             .is_ok_and(|v| v.trim().eq_ignore_ascii_case("localhost"))

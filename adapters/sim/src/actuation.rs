@@ -28,7 +28,7 @@ use std::fmt;
 use std::str::FromStr;
 
 /// The numeric keys of an actuation spec, in the order they are documented.
-pub const ACTUATION_KEYS: [&str; 5] = ["slip", "distance", "angle", "stall", "odometry"];
+pub(crate) const ACTUATION_KEYS: [&str; 5] = ["slip", "distance", "angle", "stall", "odometry"];
 
 /// Actuation noise of the base. `Default` is exact actuation.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]

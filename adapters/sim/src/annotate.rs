@@ -7,9 +7,9 @@ use crate::text;
 use geosem_engine::{Detection, RgbImage};
 
 /// Box colour of the target class.
-pub const TARGET_BOX: [u8; 3] = [255, 220, 0];
+pub(crate) const TARGET_BOX: [u8; 3] = [255, 220, 0];
 /// Box colour of every other class.
-pub const OTHER_BOX: [u8; 3] = [255, 255, 255];
+pub(crate) const OTHER_BOX: [u8; 3] = [255, 255, 255];
 
 /// What to draw over one frame.
 #[derive(Debug, Clone, Default)]

@@ -3,7 +3,7 @@
 //! entry/exit distances, overlap and distance tests. Physics uses rapier2d;
 //! this module only keeps the renderer exact and free of allocation.
 
-pub use rapier2d::math::Vec2;
+pub(crate) use rapier2d::math::Vec2;
 
 /// An oriented rectangle: centre, half extents along its own axes, rotation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -158,7 +158,7 @@ fn project(pts: &[Vec2; 4], axis: Vec2) -> (f32, f32) {
 }
 
 /// Even-odd point in polygon.
-pub fn point_in_polygon(p: Vec2, poly: &[Vec2]) -> bool {
+pub(crate) fn point_in_polygon(p: Vec2, poly: &[Vec2]) -> bool {
     let n = poly.len();
     if n < 3 {
         return false;
@@ -176,7 +176,7 @@ pub fn point_in_polygon(p: Vec2, poly: &[Vec2]) -> bool {
 }
 
 /// The signed area of a polygon (shoelace; positive counter-clockwise).
-pub fn polygon_area(poly: &[Vec2]) -> f32 {
+pub(crate) fn polygon_area(poly: &[Vec2]) -> f32 {
     let n = poly.len();
     (0..n)
         .map(|i| {
@@ -190,7 +190,7 @@ pub fn polygon_area(poly: &[Vec2]) -> f32 {
 /// Whether two edges of a closed polygon that are not neighbours touch or
 /// cross, or two neighbours fold back onto each other (a repeated point, a
 /// figure eight, a spike). O(n^2): room outlines are short.
-pub fn polygon_self_touches(poly: &[Vec2]) -> bool {
+pub(crate) fn polygon_self_touches(poly: &[Vec2]) -> bool {
     let n = poly.len();
     let edge = |i: usize| (poly[i], poly[(i + 1) % n]);
     for i in 0..n {
@@ -236,7 +236,7 @@ fn segments_touch(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
 }
 
 /// Distance from a point to a segment.
-pub fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> f32 {
+pub(crate) fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> f32 {
     let ab = b - a;
     let len2 = ab.length_squared();
     if len2 <= 0.0 {

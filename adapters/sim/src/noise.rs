@@ -21,10 +21,10 @@ use std::fmt;
 use std::str::FromStr;
 
 /// The keys of a noise spec, in the order they are documented.
-pub const NOISE_KEYS: [&str; 4] = ["miss", "miss_frames", "confusion", "false_positive"];
+pub(crate) const NOISE_KEYS: [&str; 4] = ["miss", "miss_frames", "confusion", "false_positive"];
 
 /// Mean length of a miss when the spec does not say, frames.
-pub const DEFAULT_MISS_FRAMES: f32 = 5.0;
+pub(crate) const DEFAULT_MISS_FRAMES: f32 = 5.0;
 
 /// Detector noise rates. `Default` is noise-free.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -164,10 +164,10 @@ impl Palette {
 }
 
 /// Brightness factor of wall faces seen end-on (a ray caster's two tones).
-pub const WALL_SIDE_SHADE: f32 = 0.8;
+pub(crate) const WALL_SIDE_SHADE: f32 = 0.8;
 
 /// Scales a colour's brightness.
-pub fn shade(c: Rgb, k: f32) -> Rgb {
+pub(crate) fn shade(c: Rgb, k: f32) -> Rgb {
     [
         (c[0] as f32 * k).round().clamp(0.0, 255.0) as u8,
         (c[1] as f32 * k).round().clamp(0.0, 255.0) as u8,
@@ -181,14 +181,14 @@ mod ordered {
     use serde::de::{Deserialize, Deserializer, MapAccess, Visitor};
     use std::fmt;
 
-    pub struct OrderedMap(pub Vec<(String, Rgb)>);
+    pub(super) struct OrderedMap(pub Vec<(String, Rgb)>);
 
     impl<'de> Deserialize<'de> for OrderedMap {
         fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
             struct V;
             impl<'de> Visitor<'de> for V {
                 type Value = OrderedMap;
-                fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
                     f.write_str("a mapping of class name to [r, g, b]")
                 }
                 fn visit_map<A: MapAccess<'de>>(self, mut m: A) -> Result<OrderedMap, A::Error> {

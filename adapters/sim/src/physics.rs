@@ -17,25 +17,24 @@ use crate::scene::Scene;
 use rapier2d::prelude::*;
 
 /// Extra radius of the robot in collision tests, metres.
-pub const SKIN: f32 = 0.01;
+pub(crate) const SKIN: f32 = 0.01;
 /// Spacing of the collision samples along a translation, metres (much less
 /// than the robot's diameter, so nothing thin is skipped).
 const SWEEP_STEP: f32 = 0.02;
 
 /// Static colliders of a world and the robot's shape.
-pub struct Physics {
+pub(crate) struct Physics {
     bodies: RigidBodySet,
     colliders: ColliderSet,
     broad_phase: BroadPhaseBvh,
     narrow_phase: NarrowPhase,
     robot: SharedShape,
-    radius: f32,
 }
 
 impl Physics {
     /// Colliders for every blocking piece of the scene; the collider's user
     /// data is the piece index.
-    pub fn new(scene: &Scene, robot_radius: f32) -> Physics {
+    pub(crate) fn new(scene: &Scene, robot_radius: f32) -> Physics {
         let mut bodies = RigidBodySet::new();
         let mut colliders = ColliderSet::new();
         for (i, p) in scene.pieces.iter().enumerate() {
@@ -69,7 +68,6 @@ impl Physics {
             broad_phase,
             narrow_phase,
             robot: SharedShape::ball(robot_radius + SKIN),
-            radius: robot_radius,
         }
     }
 
@@ -83,7 +81,7 @@ impl Physics {
     }
 
     /// The piece the robot would touch standing at `p`, if any.
-    pub fn collision_at(&self, p: Vec2) -> Option<usize> {
+    pub(crate) fn collision_at(&self, p: Vec2) -> Option<usize> {
         let q = self.query();
         let hit = q
             .intersect_shape(Pose::from_translation(p), self.robot.as_ref())
@@ -94,7 +92,7 @@ impl Physics {
 
     /// The first piece the robot would touch moving in a straight line from
     /// `from` to `to` (the end included, the start not).
-    pub fn sweep(&self, from: Vec2, to: Vec2) -> Option<usize> {
+    pub(crate) fn sweep(&self, from: Vec2, to: Vec2) -> Option<usize> {
         let d = to - from;
         let n = ((d.length() / SWEEP_STEP).ceil() as usize).max(1);
         (1..=n).find_map(|k| self.collision_at(from + d * (k as f32 / n as f32)))
@@ -103,7 +101,7 @@ impl Physics {
     /// Distance from `p` to the nearest collider surface (0 inside one;
     /// `f32::INFINITY` in an empty world). The robot overlaps a collider
     /// when this is below its radius.
-    pub fn clearance(&self, p: Vec2) -> f32 {
+    pub(crate) fn clearance(&self, p: Vec2) -> f32 {
         let q = self.query();
         match q.project_point(p, f32::MAX, true) {
             Some((_, proj)) if proj.is_inside => 0.0,

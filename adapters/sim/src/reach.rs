@@ -21,7 +21,7 @@ const STEP_M: f32 = 0.02;
 
 /// Why the camera can never see object `index` from where the robot may
 /// stand within the success distance; `None` when it may.
-pub fn never_visible(world: &World, index: usize) -> Option<String> {
+pub(crate) fn never_visible(world: &World, index: usize) -> Option<String> {
     let o = world.objects.get(index)?;
     let camera = &world.camera;
     let z0 = world.base_height(index)?;
@@ -139,7 +139,7 @@ fn floor_support(world: &World, index: usize) -> Option<usize> {
 
 /// Whether a point is inside a room, or within `slack` metres of one's
 /// outline.
-pub fn in_some_room(world: &World, p: Vec2, slack: f32) -> bool {
+pub(crate) fn in_some_room(world: &World, p: Vec2, slack: f32) -> bool {
     world.rooms.iter().any(|r| {
         let outline = r.outline();
         point_in_polygon(p, &outline)

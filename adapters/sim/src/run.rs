@@ -47,7 +47,7 @@ pub struct EpisodeOptions {
 }
 
 /// A function that builds a free-space estimator for a world.
-pub type BuildFreeSpace = dyn Fn(&World) -> Box<dyn FreeSpaceEstimator> + Send + Sync;
+pub(crate) type BuildFreeSpace = dyn Fn(&World) -> Box<dyn FreeSpaceEstimator> + Send + Sync;
 
 /// Builds a free-space estimator for a world (its camera).
 #[derive(Clone)]

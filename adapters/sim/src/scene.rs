@@ -8,9 +8,9 @@ use crate::geometry::{point_segment_distance, Obb, Vec2};
 use crate::world::{Gap, World};
 
 /// Width of a door post along the wall, metres.
-pub const POST_WIDTH: f32 = 0.1;
+pub(crate) const POST_WIDTH: f32 = 0.1;
 /// Height of a lintel's face, metres.
-pub const LINTEL_HEIGHT: f32 = 0.15;
+pub(crate) const LINTEL_HEIGHT: f32 = 0.15;
 /// How far a gap's centre may be off a wall's centre line beyond half its thickness.
 const GAP_TOLERANCE: f32 = 0.05;
 
@@ -48,7 +48,7 @@ pub struct Scene {
 
 /// The wall segment a gap lies on: (wall index, segment index, distance of
 /// the gap's centre from the segment's start). Every gap must have one.
-pub fn wall_of_gap(world: &World, gap: &Gap) -> Option<(usize, usize, f32)> {
+pub(crate) fn wall_of_gap(world: &World, gap: &Gap) -> Option<(usize, usize, f32)> {
     walls_of_gap(world, gap).next()
 }
 

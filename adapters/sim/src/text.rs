@@ -34,18 +34,18 @@ fn advance(c: char) -> u32 {
 }
 
 /// Height of a line of text at `scale` in pixels.
-pub fn line_height(scale: u32) -> u32 {
+pub(crate) fn line_height(scale: u32) -> u32 {
     9 * scale.max(1)
 }
 
 /// Width of `text` at `scale` in pixels.
-pub fn width(text: &str, scale: u32) -> u32 {
+pub(crate) fn width(text: &str, scale: u32) -> u32 {
     text.chars().map(advance).sum::<u32>() * scale.max(1)
 }
 
 /// Draws `text` with its top-left corner at `(x, y)`; pixels outside the
 /// image are clipped.
-pub fn draw(img: &mut RgbImage, x: i64, y: i64, text: &str, colour: Rgb, scale: u32) {
+pub(crate) fn draw(img: &mut RgbImage, x: i64, y: i64, text: &str, colour: Rgb, scale: u32) {
     let s = scale.max(1) as i64;
     let mut pen = x;
     for c in text.chars() {
@@ -72,7 +72,7 @@ pub fn draw(img: &mut RgbImage, x: i64, y: i64, text: &str, colour: Rgb, scale: 
 
 /// Draws `text` with a one-pixel halo of `halo` around every stroke, so it
 /// reads on any background.
-pub fn draw_halo(
+pub(crate) fn draw_halo(
     img: &mut RgbImage,
     x: i64,
     y: i64,
@@ -98,7 +98,7 @@ pub fn draw_halo(
 
 /// Draws `text` on a filled box with `pad` pixels around it; returns the
 /// box's width and height.
-pub fn draw_boxed(
+pub(crate) fn draw_boxed(
     img: &mut RgbImage,
     x: i64,
     y: i64,
@@ -116,7 +116,7 @@ pub fn draw_boxed(
 }
 
 /// Fills a rectangle, clipped to the image.
-pub fn fill_rect(img: &mut RgbImage, x: i64, y: i64, w: i64, h: i64, colour: Rgb) {
+pub(crate) fn fill_rect(img: &mut RgbImage, x: i64, y: i64, w: i64, h: i64, colour: Rgb) {
     for yy in y.max(0)..(y + h).min(img.height() as i64) {
         for xx in x.max(0)..(x + w).min(img.width() as i64) {
             img.put_pixel(xx as u32, yy as u32, image::Rgb(colour));
@@ -125,7 +125,7 @@ pub fn fill_rect(img: &mut RgbImage, x: i64, y: i64, w: i64, h: i64, colour: Rgb
 }
 
 /// Outlines a rectangle `t` pixels thick, clipped to the image.
-pub fn stroke_rect(img: &mut RgbImage, x: i64, y: i64, w: i64, h: i64, t: i64, colour: Rgb) {
+pub(crate) fn stroke_rect(img: &mut RgbImage, x: i64, y: i64, w: i64, h: i64, t: i64, colour: Rgb) {
     fill_rect(img, x, y, w, t, colour);
     fill_rect(img, x, y + h - t, w, t, colour);
     fill_rect(img, x, y, t, h, colour);

@@ -56,17 +56,17 @@ impl MapTransform {
 }
 
 /// The path's colour.
-pub const PATH: Rgb = [20, 20, 200];
+pub(crate) const PATH: Rgb = [20, 20, 200];
 /// The start pose's colour.
-pub const START: Rgb = [0, 170, 0];
+pub(crate) const START: Rgb = [0, 170, 0];
 /// The end pose's colour.
-pub const END: Rgb = [220, 0, 0];
+pub(crate) const END: Rgb = [220, 0, 0];
 /// The ring around the target's instances.
 pub const TARGET_RING: Rgb = [200, 0, 200];
 const WALL: Rgb = [60, 60, 60];
 
 /// Pastel tint of a zone.
-pub fn zone_tint(z: Zone) -> Rgb {
+pub(crate) fn zone_tint(z: Zone) -> Rgb {
     match z {
         Zone::Kitchen => [255, 236, 200],
         Zone::LivingRoom => [220, 240, 220],

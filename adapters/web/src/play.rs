@@ -94,7 +94,7 @@ pub struct Game {
 
 /// A player's label as shown and saved: trimmed, printable, at most 40
 /// characters; `anonymous` when empty.
-pub fn player_label(raw: &str) -> String {
+pub(crate) fn player_label(raw: &str) -> String {
     let s: String = raw
         .trim()
         .chars()

@@ -83,7 +83,7 @@ pub struct GameRecord {
 }
 
 /// Appends one record and syncs it to disk.
-pub fn append(path: &Path, record: &GameRecord) -> Result<(), ResultsError> {
+pub(crate) fn append(path: &Path, record: &GameRecord) -> Result<(), ResultsError> {
     let io = |source| ResultsError::Io {
         path: path.to_path_buf(),
         source,
@@ -125,7 +125,7 @@ pub fn load(path: &Path) -> Result<Vec<GameRecord>, ResultsError> {
 }
 
 /// Reads records from text; `path` is for messages.
-pub fn parse(text: &str, path: &Path) -> Result<Vec<GameRecord>, ResultsError> {
+pub(crate) fn parse(text: &str, path: &Path) -> Result<Vec<GameRecord>, ResultsError> {
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate() {
         if line.trim().is_empty() {

@@ -30,7 +30,7 @@ pub enum WebError {
 }
 
 /// The robot's run from the players' start, computed once in the background.
-pub type RobotRunner = Box<dyn FnOnce(&PlaySetup) -> Result<RobotRun, String> + Send>;
+pub(crate) type RobotRunner = Box<dyn FnOnce(&PlaySetup) -> Result<RobotRun, String> + Send>;
 
 /// Called with every game saved (the command prints a line).
 pub type OnGame = Arc<dyn Fn(&GameRecord, Result<(), &results::ResultsError>) + Send + Sync>;

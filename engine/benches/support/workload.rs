@@ -20,10 +20,10 @@ const CLASSES: [&str; 10] = [
 ];
 
 /// Side of the default map's grid of cells.
-pub const SIDE: i32 = 45;
+pub(crate) const SIDE: i32 = 45;
 
 /// One frame: 50 detections, free space in the three default areas.
-pub fn observation() -> Observation {
+pub(crate) fn observation() -> Observation {
     let detections = (0..50)
         .map(|i| {
             let x = (i * 6) as f32;
@@ -46,12 +46,12 @@ pub fn observation() -> Observation {
 
 /// The embedded defaults looking for a cup, on the 2,025-cell map.
 #[allow(dead_code)]
-pub fn engine_with_map() -> Engine {
+pub(crate) fn engine_with_map() -> Engine {
     engine_with_side(SIDE)
 }
 
 /// The embedded defaults looking for a cup, on a `side` x `side` map.
-pub fn engine_with_side(side: i32) -> Engine {
+pub(crate) fn engine_with_side(side: i32) -> Engine {
     let mut engine = Engine::with_defaults("Cup").expect("embedded defaults load");
     if std::env::var_os("NO_LEARN").is_some() {
         engine.set_learn_online(false);

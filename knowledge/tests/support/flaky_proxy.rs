@@ -9,19 +9,19 @@ use std::sync::Arc;
 
 /// What the proxy does with a request.
 #[allow(dead_code)]
-pub mod mode {
-    pub const FORWARD: usize = 0;
+pub(crate) mod mode {
+    pub(crate) const FORWARD: usize = 0;
     /// `/update` gets 502, queries are forwarded.
-    pub const UPDATES_502: usize = 1;
+    pub(crate) const UPDATES_502: usize = 1;
     /// `/update` gets no answer at all (the connection stays open).
-    pub const UPDATES_HANG: usize = 2;
+    pub(crate) const UPDATES_HANG: usize = 2;
     /// Nothing gets an answer (a server that stalled): queries and updates.
-    pub const ALL_HANG: usize = 3;
+    pub(crate) const ALL_HANG: usize = 3;
 }
 
 /// The proxy's switch and counters.
 #[derive(Default)]
-pub struct Proxy {
+pub(crate) struct Proxy {
     pub mode: AtomicUsize,
     /// Update requests received (forwarded or not).
     pub updates: AtomicUsize,
@@ -30,7 +30,7 @@ pub struct Proxy {
 /// Start a proxy on 127.0.0.1 in front of `upstream` (`http://127.0.0.1:PORT/`);
 /// returns its URL and its switch.
 #[allow(dead_code)]
-pub fn proxy(upstream: &str) -> (String, Arc<Proxy>) {
+pub(crate) fn proxy(upstream: &str) -> (String, Arc<Proxy>) {
     let listener = TcpListener::bind("127.0.0.1:0").unwrap();
     let url = format!("http://{}/", listener.local_addr().unwrap());
     let upstream = upstream

@@ -12,7 +12,7 @@ use std::net::TcpListener;
 /// Serve SPARQL on 127.0.0.1 (a random port) from `store` on a thread of
 /// its own; returns the endpoint's URL.
 #[allow(dead_code)]
-pub fn serve(store: Store) -> String {
+pub(crate) fn serve(store: Store) -> String {
     let listener = TcpListener::bind("127.0.0.1:0").unwrap();
     let url = format!("http://{}/", listener.local_addr().unwrap());
     std::thread::spawn(move || serve_on(store, listener));
@@ -21,7 +21,7 @@ pub fn serve(store: Store) -> String {
 
 /// Answer SPARQL 1.1 Protocol requests from `store` on `listener`, one at
 /// a time, until the listener fails: POST /query and POST /update.
-pub fn serve_on(store: Store, listener: TcpListener) {
+pub(crate) fn serve_on(store: Store, listener: TcpListener) {
     for conn in listener.incoming() {
         let Ok(conn) = conn else { continue };
         answer_connection(&store, conn);
@@ -32,7 +32,7 @@ pub fn serve_on(store: Store, listener: TcpListener) {
 /// server that went down; [`Stoppable::restart`] serves the same store on
 /// the same port again.
 #[allow(dead_code)]
-pub struct Stoppable {
+pub(crate) struct Stoppable {
     pub url: String,
     store: Store,
     port: u16,
@@ -43,7 +43,7 @@ pub struct Stoppable {
 #[allow(dead_code)]
 impl Stoppable {
     /// Serve `store` on a free port of 127.0.0.1.
-    pub fn start(store: Store) -> Stoppable {
+    pub(crate) fn start(store: Store) -> Stoppable {
         Stoppable::on(store, 0)
     }
 
@@ -75,7 +75,7 @@ impl Stoppable {
     }
 
     /// Close the port (connections are refused from now on).
-    pub fn stop(&mut self) {
+    pub(crate) fn stop(&mut self) {
         self.stop.store(true, std::sync::atomic::Ordering::SeqCst);
         if let Some(t) = self.thread.take() {
             let _ = t.join();
@@ -83,7 +83,7 @@ impl Stoppable {
     }
 
     /// Serve the same store on the same port again.
-    pub fn restart(&mut self) {
+    pub(crate) fn restart(&mut self) {
         self.stop();
         *self = Stoppable::on(self.store.clone(), self.port);
     }

@@ -11,7 +11,7 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 /// A running server; dropping it stops it (its own child, by pid).
-pub struct Server {
+pub(crate) struct Server {
     pub name: &'static str,
     /// The SPARQL endpoint URL geosem is given.
     pub url: String,
@@ -44,18 +44,18 @@ impl Drop for Server {
 
 impl Server {
     /// Stop the server now (SIGKILL), as a crash would.
-    pub fn kill(&mut self) {
+    pub(crate) fn kill(&mut self) {
         let _ = self.child.kill();
         let _ = self.child.wait();
     }
 
-    pub fn dir(&self) -> &Path {
+    pub(crate) fn dir(&self) -> &Path {
         self.dir.path()
     }
 
     /// Start the server again (after [`Server::kill`]) on the same database
     /// and port, and wait until it answers.
-    pub fn restart(&mut self) {
+    pub(crate) fn restart(&mut self) {
         self.kill();
         self.child = match &self.kind {
             Kind::Virtuoso {
@@ -133,7 +133,7 @@ fn grant_update(isql: &Path, sql_port: u16) {
 }
 
 /// A free port on 127.0.0.1 (the listener is closed again at once).
-pub fn free_port() -> u16 {
+pub(crate) fn free_port() -> u16 {
     TcpListener::bind("127.0.0.1:0")
         .and_then(|l| l.local_addr())
         .map(|a| a.port())
@@ -183,7 +183,7 @@ fn wait_online(url: &str, child: &mut Child, limit: Duration) -> Result<(), Stri
 
 /// Virtuoso on two free loopback ports, SPARQL update granted; the endpoint
 /// is `http://127.0.0.1:PORT/sparql`. The README's recipe, in Rust.
-pub fn virtuoso() -> Option<Server> {
+pub(crate) fn virtuoso() -> Option<Server> {
     let (Some(bin), Some(isql)) = (on_path("virtuoso-t"), on_path("isql-vt")) else {
         return missing("Virtuoso (virtuoso-t, isql-vt: apt-get install virtuoso-opensource)");
     };
@@ -237,7 +237,7 @@ pub fn virtuoso() -> Option<Server> {
 /// union of its graphs as the default graph; the endpoint is
 /// `http://127.0.0.1:PORT/` (`/query`, `/update`). The binary:
 /// `$GEOSEM_OXIGRAPH_SERVER`, else `oxigraph` on the PATH.
-pub fn oxigraph() -> Option<Server> {
+pub(crate) fn oxigraph() -> Option<Server> {
     let bin = match std::env::var_os("GEOSEM_OXIGRAPH_SERVER") {
         Some(b) => Some(PathBuf::from(b)),
         None => on_path("oxigraph"),
@@ -253,7 +253,7 @@ pub fn oxigraph() -> Option<Server> {
 
 /// `oxigraph serve` on `port` with its database in `dir` (a restart keeps
 /// what the last one stored).
-pub fn oxigraph_in(bin: PathBuf, dir: tempfile::TempDir, port: u16) -> Option<Server> {
+pub(crate) fn oxigraph_in(bin: PathBuf, dir: tempfile::TempDir, port: u16) -> Option<Server> {
     let mut child = spawn_oxigraph(&bin, dir.path(), port);
     let base = format!("http://127.0.0.1:{port}/");
     online_or_panic(
@@ -272,6 +272,6 @@ pub fn oxigraph_in(bin: PathBuf, dir: tempfile::TempDir, port: u16) -> Option<Se
 }
 
 /// Every server installed here (a message for each one that is not).
-pub fn all() -> Vec<Server> {
+pub(crate) fn all() -> Vec<Server> {
     [virtuoso(), oxigraph()].into_iter().flatten().collect()
 }
