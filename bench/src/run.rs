@@ -74,7 +74,7 @@ pub struct EpisodeRow {
     pub sim_seconds: f64,
     /// Per decision, microseconds.
     pub latencies_us: Vec<u32>,
-    /// Every action taken, one letter each (see [`action_letter`]): what
+    /// Every action taken, one letter each (see `action_letter`): what
     /// makes two runs comparable action for action.
     pub actions: String,
     pub error: Option<String>,

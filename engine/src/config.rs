@@ -60,7 +60,7 @@ pub struct EngineConfig {
     pub apparent_up: f64,
     pub apparent_top: f64,
     /// Values the rules read as `param(name, value)`: rules/params.yaml
-    /// ([`crate::params`]); a configuration file may set some of them.
+    /// (`params.rs`); a configuration file may set some of them.
     pub params: BTreeMap<String, f64>,
 }
 

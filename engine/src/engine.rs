@@ -220,7 +220,7 @@ impl Engine {
     }
 
     /// [`Engine::decide`] with the free floor per image column
-    /// ([`Perception::observe_floor`]): it feeds the floor grid, whose way to
+    /// ([`crate::Perception::observe_floor`]): it feeds the floor grid, whose way to
     /// unseen floor the rules read as `explore_step`.
     pub fn decide_with_floor(
         &mut self,

@@ -61,7 +61,7 @@ pub struct SparqlEndpoint {
 /// How long one request may take unless [`SparqlEndpoint::with_timeout`]
 /// says otherwise: a hanging endpoint stops the run's learning within
 /// seconds, not minutes.
-pub(crate) const DEFAULT_TIMEOUT: Duration = Duration::from_secs(5);
+pub const DEFAULT_TIMEOUT: Duration = Duration::from_secs(5);
 
 /// An HTTP client for `reach` whose every request ends within `timeout`.
 fn agent(reach: Reach, timeout: Duration) -> ureq::Agent {
@@ -80,7 +80,7 @@ impl SparqlEndpoint {
     }
 
     /// An endpoint at `url` that may be on the hosts `reach` allows: the URL
-    /// is checked here, before any socket or name lookup ([`crate::reach`]).
+    /// is checked here, before any socket or name lookup ([`crate::Reach`]).
     pub fn with_reach(url: &str, reach: Reach) -> Result<SparqlEndpoint, KnowledgeError> {
         check_url(url, reach)?;
         let (query_url, update_url) = if url.ends_with('/') {

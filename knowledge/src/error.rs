@@ -155,14 +155,14 @@ pub enum KnowledgeError {
     /// A SPARQL endpoint that could not be reached or did not answer in
     /// time: connection refused or cut, no answer within the request
     /// timeout, or a gateway's 502/503/504. A run with a journal then runs
-    /// degraded ([`crate::journal`]) instead of failing.
+    /// degraded ([`crate::Journal`]) instead of failing.
     #[error("SPARQL endpoint {url}: {message}")]
     Unreachable { url: String, message: String },
     /// An endpoint URL refused before anything was sent (not loopback, not http://).
     #[error(transparent)]
     Reach(#[from] crate::reach::ReachError),
     /// Learning a SPARQL endpoint did not take, kept in the journal for the
-    /// next run (see [`crate::journal`]).
+    /// next run (see [`crate::Journal`]).
     #[error("SPARQL endpoint {url}: {scenes} scene update(s) not sent ({cause}); kept in {}, replayed by the next run with this endpoint", journal.display())]
     Journaled {
         url: String,

@@ -344,7 +344,7 @@ pub fn robot_graph(robot: &str) -> Result<String, KnowledgeError> {
     Ok(format!("{LEARNED_GRAPH}/{robot}"))
 }
 
-/// One scene for [`scenes_update`]: (class, confidence) seen, believed zone.
+/// One scene for the SPARQL UPDATE that records scenes (`scenes_update`): (class, confidence) seen, believed zone.
 pub type SceneEvidence = (Vec<(String, f32)>, Option<String>);
 
 /// The blended belief in one relation statement.

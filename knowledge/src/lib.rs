@@ -20,7 +20,7 @@ mod relation;
 mod store;
 pub mod visual_genome;
 
-pub use endpoint::{SparqlEndpoint, PRIOR_GRAPH};
+pub use endpoint::{SparqlEndpoint, DEFAULT_TIMEOUT, PRIOR_GRAPH};
 pub use error::{KnowledgeError, Location};
 pub use journal::{Degraded, Journal, Journaled};
 pub use learned_file::{Moved, Saved};

@@ -150,7 +150,7 @@ impl Knowledge {
     }
 
     /// Keep the learning updates the endpoint does not take in `journal`
-    /// (a remote knowledge only; see [`crate::journal`]). Clones made after
+    /// (a remote knowledge only; see [`crate::Journal`]). Clones made after
     /// this share the journal.
     pub fn with_journal(mut self, journal: Journal) -> Self {
         if let Some(endpoint) = &self.remote {
@@ -160,7 +160,7 @@ impl Knowledge {
     }
 
     /// Wait until the rows read from the endpoint so far are kept on disk
-    /// (they are written in the background; see [`crate::journal`]). `Err`
+    /// (they are written in the background; see [`crate::Journal`]). `Err`
     /// says why the last write failed. Without a journal: `Ok` at once.
     pub fn flush_kept_rows(&self) -> Result<(), KnowledgeError> {
         match self.journal_state() {
@@ -179,7 +179,7 @@ impl Knowledge {
     }
 
     /// Why and since when this run goes on without its server (see
-    /// [`crate::journal`]'s degraded mode); `None` while the endpoint takes
+    /// [`crate::Journal`]'s degraded mode); `None` while the endpoint takes
     /// every request, and always for the embedded store.
     pub fn degraded(&self) -> Option<Degraded> {
         self.journal.as_ref().and_then(|j| j.degraded())
@@ -423,7 +423,7 @@ impl Knowledge {
     }
 
     /// The blended belief in (relation, subject, object), see
-    /// [`crate::learning`].
+    /// [`crate::blend`].
     pub fn blended(
         &self,
         relation: Relation,
@@ -454,7 +454,7 @@ impl Knowledge {
     }
 
     /// Save the learned graph to `path` without losing what another run
-    /// saved there meanwhile (see [`crate::learned_file`]): under the file's
+    /// saved there meanwhile (see `learned_file.rs`): under the file's
     /// lock, what is on disk now plus this store's evidence since it loaded
     /// `path`, written atomically. A store that did not load `path` replaces
     /// it.
@@ -463,7 +463,7 @@ impl Knowledge {
     }
 
     /// Fail before an episode, not after it, if `path` cannot be saved
-    /// (see [`learned_file::check_writable`]).
+    /// (see `learned_file.rs`).
     pub fn check_learned_writable(&self, path: &Path) -> Result<(), KnowledgeError> {
         learned_file::check_writable(path)
     }

@@ -14,7 +14,7 @@
 //! geosem-freespace's camera geometry.
 //!
 //! ONNX Runtime is loaded at run time from `$ORT_DYLIB_PATH` or
-//! `<repo>/.ort/libonnxruntime.so.1.31.1` ([`runtime`]); `scripts/fetch-onnxruntime`
+//! `<repo>/.ort/libonnxruntime.so.1.31.1` (`runtime.rs`); `scripts/fetch-onnxruntime`
 //! puts it there. Nothing in the simulator path touches this crate.
 //!
 //! ```no_run

@@ -16,8 +16,10 @@ pub enum RosError {
     Params(#[from] crate::params::ParamError),
     #[error("bad ROS name {name:?}: {message}")]
     Name { name: String, message: String },
+    /// ros2-client or RustDDS refused (a participant, node, topic, reader,
+    /// writer or action call); the cause is theirs.
     #[error("DDS: {0}")]
-    Dds(String),
+    Dds(#[source] Box<dyn std::error::Error + Send + Sync>),
     #[error(transparent)]
     Motion(#[from] crate::motion::MotionError),
     #[error(transparent)]
@@ -36,9 +38,9 @@ pub enum RosError {
     Other(String),
 }
 
-/// A ros2-client / RustDDS error as a [`RosError::Dds`].
-pub fn dds_err(e: impl std::fmt::Debug) -> RosError {
-    RosError::Dds(format!("{e:?}"))
+/// A ros2-client / RustDDS error as a [`RosError::Dds`], the cause kept.
+pub fn dds_err(e: impl std::error::Error + Send + Sync + 'static) -> RosError {
+    RosError::Dds(Box::new(e))
 }
 
 /// A subscription to `topic` (a ROS name from the parameters).

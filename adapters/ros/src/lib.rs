@@ -4,7 +4,7 @@
 //! - [`node::GeosemNode`]: camera (`sensor_msgs/Image`) in, `cmd_vel`
 //!   (`geometry_msgs/Twist`) out, a `find_object` action server, the GeoSem
 //!   map as `visualization_msgs/MarkerArray` and a JSON status topic.
-//! - [`client`]: a `find_object` goal client.
+//! - `client.rs`: a `find_object` goal client.
 //! - `onnx` (Cargo feature `onnx`): the YOLOX / YOLOv8 detector on real
 //!   cameras (`detector: onnx`).
 //! - [`observer::GoalObserver`]: what watches the goals from outside ROS

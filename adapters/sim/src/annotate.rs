@@ -15,7 +15,7 @@ pub(crate) const OTHER_BOX: [u8; 3] = [255, 255, 255];
 #[derive(Debug, Clone, Default)]
 pub struct Annotation<'a> {
     pub detections: &'a [Detection],
-    /// Detections of this class (exact name) get [`TARGET_BOX`].
+    /// Detections of this class (exact name) get `TARGET_BOX`.
     pub target: Option<&'a str>,
     /// A line of text under the frame.
     pub caption: Option<String>,

@@ -1,11 +1,11 @@
 //! geosem-sim: the simulator adapter of geosem.
 //!
 //! It stands in for the paper's Webots set-up: a building described in YAML
-//! ([`world`]), discrete actuation with rapier2d collision ([`physics`]), an
-//! RGB ego view from a 2.5D column ray caster ([`render`]), a colour-key
-//! detector ([`detector`]) and a floor-boundary free-space estimator
-//! ([`freespace`]) implementing the engine's perception traits, and a
-//! top-down picture of an episode ([`topdown`]). [`Sim`] ties them together.
+//! (`world.rs`), discrete actuation with rapier2d collision (`physics.rs`), an
+//! RGB ego view from a 2.5D column ray caster (`render.rs`), a colour-key
+//! detector (`detector.rs`) and a floor-boundary free-space estimator
+//! (`freespace.rs`) implementing the engine's perception traits, and a
+//! top-down picture of an episode (`topdown.rs`). [`Sim`] ties them together.
 //! One episode loop ([`episode::drive`]) runs whatever decides (a
 //! [`Driver`]: geosem's engine in [`run::run_episode`], the bench's
 //! policies), and one set of metrics scores it ([`metrics`]).

@@ -154,7 +154,7 @@ impl Sim {
     }
 
     /// Textured, lit floors and walls in the ego view (the world's floor
-    /// material, [`crate::surface`]), or flat ones (the default). Objects
+    /// material, `surface.rs`), or flat ones (the default). Objects
     /// keep their exact class colours either way, so the colour-key
     /// detector's boxes do not change; the palette-colour floor estimator
     /// ([`Sim::free_space_estimator`]) needs flat floors, the ground truth
@@ -186,7 +186,7 @@ impl Sim {
     }
 
     /// Whether the next [`Sim::execute`] draws a stall (see
-    /// [`crate::actuation`]), without drawing it: the draw is made again,
+    /// `actuation.rs`), without drawing it: the draw is made again,
     /// the same, when the step is executed. For a base that must stand
     /// still while a stalled step is commanded (the ROS sim bridge), before
     /// the step ends as blocked.

@@ -340,12 +340,12 @@ pub struct World {
     #[serde(default)]
     pub objects: Vec<Object>,
     /// The simulated detector's noise in this world (`noise: { miss: 0.2,
-    /// confusion: 0.1 }`, see [`crate::noise`]); none when absent. A suite's
+    /// confusion: 0.1 }`, see `noise.rs`); none when absent. A suite's
     /// or the command line's noise replaces it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub noise: Option<crate::noise::Noise>,
     /// The base's actuation noise (`actuation: { slip: 0.05 }`, see
-    /// [`crate::actuation`]); exact when absent. The command line's
+    /// `actuation.rs`); exact when absent. The command line's
     /// `--slip` / `--actuation` replaces it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub actuation: Option<crate::actuation::Actuation>,
@@ -776,7 +776,7 @@ impl World {
     /// That the robot can do what the world asks: it starts inside a room,
     /// every object is in a room (worlds with no rooms skip both), and some
     /// instance of the target is where the camera can see it from within
-    /// the success distance (see [`crate::reach`]).
+    /// the success distance (see `reach.rs`).
     pub fn validate_task(&self) -> Result<(), WorldError> {
         let src = &self.source;
         if !self.rooms.is_empty() {

@@ -1,14 +1,14 @@
 //! geosem-web: geosem in the browser, served from the binary on loopback.
 //!
-//! Two modes of one page ([`assets`]): **play**, where a person drives the
+//! Two modes of one page (`assets.rs`): **play**, where a person drives the
 //! simulated robot from its ego view with the robot's five actions and the
-//! simulator's own motion, collisions and success check ([`play`]), each
-//! game appended to a JSON-lines results file ([`results`]) that
+//! simulator's own motion, collisions and success check (`play.rs`), each
+//! game appended to a JSON-lines results file (`results.rs`) that
 //! [`report`] turns into the paper's Table 1 beside the robot; and
 //! **watch**, a viewer of robot episodes live and as a replay: any episode
-//! source (the simulator through [`sim_feed`], the ROS node) feeds a
+//! source (the simulator through `sim_feed.rs`, the ROS node) feeds a
 //! [`view::Hub`] with step records, and the page streams them over
-//! Server-Sent Events ([`server`]).
+//! Server-Sent Events (`server.rs`).
 //!
 //! The server binds 127.0.0.1 unless told otherwise and answers only
 //! requests addressed to the host it serves, so a web page elsewhere cannot
