@@ -51,8 +51,10 @@ fn colour_key_factory(
 }
 
 fn sim_world(params: &NodeParams) -> Result<geosem_sim::World, BrainError> {
-    geosem_sim::World::embedded(&params.sim_world)
-        .map_err(|e| BrainError::Setup(format!("sim_world {}: {e}", params.sim_world)))
+    geosem_sim::World::embedded(&params.sim_world).map_err(|e| BrainError::Part {
+        what: format!("sim_world {}", params.sim_world),
+        source: Box::new(e),
+    })
 }
 
 /// Which engine configuration the node's brains get: the simulator's for

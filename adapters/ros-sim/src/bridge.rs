@@ -109,12 +109,14 @@ struct Core {
 impl SimBridge {
     /// Load the embedded world `params.world` and join the DDS domain.
     pub fn new(params: BridgeParams, network: Network) -> Result<SimBridge, RosError> {
-        let mut world = World::embedded(&params.world)
-            .map_err(|e| RosError::Other(format!("world {}: {e}", params.world)))?;
+        let setup = |e: Box<dyn std::error::Error + Send + Sync>| RosError::Setup {
+            what: format!("world {}", params.world),
+            source: e,
+        };
+        let mut world = World::embedded(&params.world).map_err(|e| setup(e.into()))?;
         world.actuation = actuation(&params, world.actuation)?;
         let slip = world.actuation.map_or(0.0, |a| a.slip as f64);
-        let sim = Sim::new(&world, 0)
-            .map_err(|e| RosError::Other(format!("world {}: {e}", params.world)))?;
+        let sim = Sim::new(&world, 0).map_err(|e| setup(e.into()))?;
         if !(params.camera_rate_hz.is_finite() && params.camera_rate_hz > 0.0) {
             return Err(RosError::Other(format!(
                 "camera_rate_hz must be > 0 (got {})",
@@ -282,10 +284,10 @@ fn actuation(
     let mut a = if params.actuation.trim().is_empty() {
         world
     } else {
-        let spec: Actuation = params
-            .actuation
-            .parse()
-            .map_err(|e| RosError::Other(format!("actuation {:?}: {e}", params.actuation)))?;
+        let spec: Actuation = params.actuation.parse().map_err(|e| RosError::Setup {
+            what: format!("actuation {:?}", params.actuation),
+            source: Box::new(e),
+        })?;
         Some(spec)
     };
     if params.slip > 0.0 {

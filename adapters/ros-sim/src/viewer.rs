@@ -31,8 +31,13 @@ impl WebViewer {
         })?;
         let hub = Hub::new();
         let addr = std::net::SocketAddr::new(ip, params.serve_port);
-        let server = geosem_web::serve(addr, geosem_web::Mode::Watch(hub.clone()))
-            .map_err(|e| RosError::Other(e.to_string()))?;
+        let server =
+            geosem_web::serve(addr, geosem_web::Mode::Watch(hub.clone())).map_err(|e| {
+                RosError::Setup {
+                    what: "viewer".into(),
+                    source: Box::new(e),
+                }
+            })?;
         if !ip.is_loopback() {
             log::warn!("the viewer on {addr} is reachable from that network");
         }

@@ -173,3 +173,21 @@ fn a_bad_actuation_spec_is_refused_with_its_key() {
     .to_string();
     assert!(e.contains("stall") && e.contains("not a number"), "{e}");
 }
+
+#[test]
+fn an_unknown_world_is_a_setup_error_that_keeps_its_cause() {
+    let params = BridgeParams {
+        world: "no-such-world".into(),
+        ..BridgeParams::default()
+    };
+    // The world is loaded before the DDS domain is joined: no namespace needed.
+    let Err(err) = SimBridge::new(params, NET) else {
+        panic!("a bridge on a world that does not exist");
+    };
+    assert!(
+        err.to_string().starts_with("world no-such-world: "),
+        "{err}"
+    );
+    let cause = std::error::Error::source(&err).expect("the world's error is kept");
+    assert!(cause.to_string().contains("no-such-world"), "{cause}");
+}

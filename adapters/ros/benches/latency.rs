@@ -158,8 +158,10 @@ fn main() {
 /// lattice and camera.
 fn colour_key(world: geosem_sim::World) -> BrainFactory {
     Box::new(move |target: &str| {
-        let sim = geosem_sim::Sim::new(&world, 0)
-            .map_err(|e| geosem_ros::BrainError::Setup(e.to_string()))?;
+        let sim = geosem_sim::Sim::new(&world, 0).map_err(|e| geosem_ros::BrainError::Part {
+            what: "the simulator".into(),
+            source: Box::new(e),
+        })?;
         Ok(Box::new(EngineBrain::with_config(
             geosem_sim::engine_config_for(&world),
             target,

@@ -64,6 +64,14 @@ pub enum BrainError {
     Engine(#[from] geosem_engine::EngineError),
     #[error("cannot set up the brain: {0}")]
     Setup(String),
+    /// A part the brain is built from (a world, a simulator) failed;
+    /// `what` names it.
+    #[error("cannot set up the brain: {what}: {source}")]
+    Part {
+        what: String,
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
     /// `free_space: appearance` or `onnx` with a camera the estimator refuses.
     #[error("cannot set up the brain: free_space: {kind}: the camera (camera_height_m, camera_pitch_deg, camera_hfov_deg): {source}")]
     Camera {

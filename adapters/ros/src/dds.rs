@@ -34,6 +34,14 @@ pub enum RosError {
     Knowledge(#[source] Box<geosem_engine::KnowledgeError>),
     #[error("cannot install the Ctrl-C handler: {0}")]
     Signal(#[source] ctrlc::Error),
+    /// Something the node or bridge was set up with (a world, an
+    /// actuation, the viewer's server) failed; `what` names it.
+    #[error("{what}: {source}")]
+    Setup {
+        what: String,
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
     #[error("{0}")]
     Other(String),
 }

@@ -453,7 +453,7 @@ pub enum WorldError {
     #[error("no embedded world named {name:?} (known: {})", known.join(", "))]
     UnknownEmbedded { name: String, known: Vec<String> },
     #[error("cannot write world as YAML: {0}")]
-    Serialize(String),
+    Serialize(#[source] serde_saphyr::SerializeError),
 }
 
 struct DisplayLine(u32);
@@ -650,7 +650,7 @@ impl World {
 
     /// The world as YAML that [`World::from_yaml_str`] reads back.
     pub fn to_yaml(&self) -> Result<String, WorldError> {
-        serde_saphyr::to_string(self).map_err(|e| WorldError::Serialize(e.to_string()))
+        serde_saphyr::to_string(self).map_err(WorldError::Serialize)
     }
 
     /// Where this world came from (a path or `worlds/<name>.yaml`).
