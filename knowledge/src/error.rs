@@ -137,6 +137,31 @@ pub enum KnowledgeError {
     /// A JSON input file (ProcTHOR, Visual Genome) that does not parse.
     #[error("{location}: JSON error: {message}")]
     Json { location: Location, message: String },
+    /// A file that is not JSON (or not the JSON expected); `hint` says
+    /// which file it is and what to do.
+    #[error("{location}: JSON error: {source}{hint}")]
+    JsonSyntax {
+        location: Location,
+        #[source]
+        source: serde_json::Error,
+        hint: &'static str,
+    },
+    /// A YAML file that is not the YAML expected; `field` names what it
+    /// should hold.
+    #[error("{location}: {field}: {source}")]
+    Yaml {
+        location: Location,
+        field: String,
+        #[source]
+        source: Box<serde_saphyr::Error>,
+    },
+    /// A journal entry whose scenes make no valid update.
+    #[error("{location}: scenes: {source}")]
+    JournalScenes {
+        location: Location,
+        #[source]
+        source: Box<KnowledgeError>,
+    },
     /// Input that parses but holds a value geosem cannot use; `field` names it.
     #[error("{location}: {field}: {message}")]
     Data {

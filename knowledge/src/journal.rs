@@ -155,9 +155,10 @@ impl Journal {
                 })
             }
         };
-        serde_json::from_str(&text).map_err(|e| KnowledgeError::Json {
+        serde_json::from_str(&text).map_err(|e| KnowledgeError::JsonSyntax {
             location: Location::at(&path, e.line() as u64, e.column() as u64),
-            message: format!("{e} (the rows kept for a degraded run; delete the file, the next run against a live server writes it again)"),
+            source: e,
+            hint: " (the rows kept for a degraded run; delete the file, the next run against a live server writes it again)",
         })
     }
 
@@ -255,15 +256,16 @@ impl Journal {
             if line.trim().is_empty() {
                 continue;
             }
-            let entry: Entry = serde_json::from_str(line).map_err(|e| KnowledgeError::Json {
-                location: Location::at(&self.path, number, e.column() as u64),
-                message: format!("{e} (a journal entry; an incomplete last line is an update cut off by a killed run)"),
-            })?;
+            let entry: Entry =
+                serde_json::from_str(line).map_err(|e| KnowledgeError::JsonSyntax {
+                    location: Location::at(&self.path, number, e.column() as u64),
+                    source: e,
+                    hint: " (a journal entry; an incomplete last line is an update cut off by a killed run)",
+                })?;
             // The scenes must make a valid update (class names checked).
-            scenes_update(&entry.scenes).map_err(|e| KnowledgeError::Data {
+            scenes_update(&entry.scenes).map_err(|e| KnowledgeError::JournalScenes {
                 location: Location::at(&self.path, number, 1),
-                field: "scenes".into(),
-                message: e.to_string(),
+                source: Box::new(e),
             })?;
             out.push((number, entry));
         }

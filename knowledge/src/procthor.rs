@@ -98,9 +98,10 @@ fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T, KnowledgeError> {
         location: Location::file(path),
         source,
     })?;
-    serde_json::from_str(&text).map_err(|e| KnowledgeError::Json {
+    serde_json::from_str(&text).map_err(|e| KnowledgeError::JsonSyntax {
         location: Location::at(path, e.line() as u64, e.column() as u64),
-        message: e.to_string(),
+        source: e,
+        hint: "",
     })
 }
 
@@ -505,9 +506,13 @@ mod tests {
         write(d.path(), RECEPTACLES, "{\n\"DiningTable\": {\"Cup\": \n}");
         let e = ProcthorData::read(d.path()).unwrap_err();
         match e {
-            KnowledgeError::Json { location, .. } => {
+            KnowledgeError::JsonSyntax {
+                location, source, ..
+            } => {
                 assert!(location.file.ends_with(RECEPTACLES));
                 assert_eq!(location.line, Some(3));
+                // The parser's error is kept, not only its text.
+                assert_eq!(source.line(), 3);
             }
             other => panic!("{other}"),
         }

@@ -70,10 +70,10 @@ impl Synonyms {
     /// Parse the YAML map; every value must be a valid class name.
     pub fn parse(path: &Path, text: &str) -> Result<Synonyms, KnowledgeError> {
         let raw: BTreeMap<String, String> =
-            serde_saphyr::from_str(text).map_err(|e| KnowledgeError::Data {
+            serde_saphyr::from_str(text).map_err(|e| KnowledgeError::Yaml {
                 location: Location::file(path),
                 field: "synonyms".into(),
-                message: e.to_string(),
+                source: Box::new(e),
             })?;
         let mut map = HashMap::new();
         for (k, v) in raw {
@@ -354,9 +354,10 @@ fn parse_element<T: serde::de::DeserializeOwned>(
     bytes: &[u8],
     line: u64,
 ) -> Result<T, KnowledgeError> {
-    serde_json::from_slice(bytes).map_err(|e| KnowledgeError::Json {
+    serde_json::from_slice(bytes).map_err(|e| KnowledgeError::JsonSyntax {
         location: Location::at(path, line + e.line() as u64 - 1, e.column() as u64),
-        message: e.to_string(),
+        source: e,
+        hint: "",
     })
 }
 

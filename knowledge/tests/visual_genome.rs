@@ -142,7 +142,7 @@ fn a_malformed_image_names_the_file_and_line() {
     )
     .unwrap_err();
     match e {
-        KnowledgeError::Json { location, .. } => {
+        KnowledgeError::JsonSyntax { location, .. } => {
             assert_eq!(location.file, bad);
             assert_eq!(location.line, Some(4));
         }
