@@ -127,20 +127,18 @@ impl OnnxDetector {
         }
         let explicit = classes.map(ClassNames::load).transpose()?;
         let env = runtime::environment()?;
-        let load_err = |message: String| OnnxError::ModelLoad {
+        let load_err = |source: ort::Error| OnnxError::ModelLoad {
             path: path.clone(),
-            message,
+            source,
         };
-        let builder = Session::builder(&env).map_err(|e| load_err(e.to_string()))?;
+        let builder = Session::builder(&env).map_err(load_err)?;
         let builder = builder
             .with_intra_threads(config.threads)
-            .map_err(|e| load_err(e.to_string()))?;
+            .map_err(|e| load_err(e.into()))?;
         let mut builder = builder
             .with_inter_threads(1)
-            .map_err(|e| load_err(e.to_string()))?;
-        let mut session = builder
-            .commit_from_file(&path)
-            .map_err(|e| load_err(e.to_string()))?;
+            .map_err(|e| load_err(e.into()))?;
+        let mut session = builder.commit_from_file(&path).map_err(load_err)?;
 
         let unsupported = |session: &Session, reason: String| OnnxError::UnsupportedModel {
             path: path.clone(),

@@ -29,8 +29,12 @@ pub enum OnnxError {
     #[error("model file {path} not found")]
     ModelMissing { path: PathBuf },
     /// ONNX Runtime refused the model file (truncated, not ONNX, unsupported operators).
-    #[error("ONNX Runtime cannot load model {path}: {message}")]
-    ModelLoad { path: PathBuf, message: String },
+    #[error("ONNX Runtime cannot load model {path}: {source}")]
+    ModelLoad {
+        path: PathBuf,
+        #[source]
+        source: ort::Error,
+    },
     /// The model loads but its inputs or outputs match no detector layout this crate decodes.
     #[error("model {path} is not a detector geosem-onnx can read: {reason} (found inputs {inputs}, outputs {outputs})")]
     UnsupportedModel {
@@ -75,8 +79,12 @@ pub enum OnnxError {
         error: std::io::Error,
     },
     /// An image file could not be decoded.
-    #[error("cannot decode image {path}: {message}")]
-    Image { path: PathBuf, message: String },
+    #[error("cannot decode image {path}: {source}")]
+    Image {
+        path: PathBuf,
+        #[source]
+        source: image::ImageError,
+    },
     /// The frame cannot be processed (for example an empty image).
     #[error("image is {width}x{height}: {message}")]
     BadFrame {

@@ -66,9 +66,9 @@ pub fn load_image(path: &Path) -> Result<RgbImage, OnnxError> {
 
 /// Decodes image bytes into RGB; `path` names them in errors.
 pub fn decode_image(bytes: &[u8], path: &Path) -> Result<RgbImage, OnnxError> {
-    let img = image::load_from_memory(bytes).map_err(|e| OnnxError::Image {
+    let img = image::load_from_memory(bytes).map_err(|source| OnnxError::Image {
         path: path.to_path_buf(),
-        message: e.to_string(),
+        source,
     })?;
     Ok(img.into_rgb8())
 }

@@ -189,18 +189,18 @@ impl SegmentationModel {
             return Err(OnnxError::ModelMissing { path });
         }
         let env = runtime::environment()?;
-        let load_err = |message: String| OnnxError::ModelLoad {
+        let load_err = |source: ort::Error| OnnxError::ModelLoad {
             path: path.clone(),
-            message,
+            source,
         };
         let session = Session::builder(&env)
-            .map_err(|e| load_err(e.to_string()))?
+            .map_err(load_err)?
             .with_intra_threads(config.threads)
-            .map_err(|e| load_err(e.to_string()))?
+            .map_err(|e| load_err(e.into()))?
             .with_inter_threads(1)
-            .map_err(|e| load_err(e.to_string()))?
+            .map_err(|e| load_err(e.into()))?
             .commit_from_file(&path)
-            .map_err(|e| load_err(e.to_string()))?;
+            .map_err(load_err)?;
         let unsupported = |reason: String| OnnxError::UnsupportedSegmenter {
             path: path.clone(),
             reason,

@@ -277,6 +277,8 @@ fn truncated_model_is_a_load_error() {
         .expect("truncated");
     assert!(matches!(e, OnnxError::ModelLoad { .. }), "{e}");
     assert!(e.to_string().contains("truncated.onnx"), "{e}");
+    // ONNX Runtime's error is kept as the cause, not only as text.
+    assert!(std::error::Error::source(&e).is_some(), "{e}");
 }
 
 #[test]
@@ -327,6 +329,10 @@ fn corrupt_and_empty_images_are_clear_errors() {
     let png = std::fs::read(fixture("yolox_tiny.onnx")).unwrap();
     let e = geosem_onnx::decode_image(&png, Path::new("frame.png")).unwrap_err();
     assert!(matches!(e, OnnxError::Image { .. }), "{e}");
+    assert!(
+        std::error::Error::source(&e).is_some(),
+        "the decoder's error is kept"
+    );
     assert!(
         e.to_string().starts_with("cannot decode image frame.png"),
         "{e}"
