@@ -506,15 +506,18 @@ impl Lowering<'_, '_> {
             });
         }
         let named = |v: &Val| v.ty.is_symbolic() || v.ty == Type::Text || v.text.is_some();
-        if !(named(l) && named(r)) {
-            self.err(
+        let mismatch = |this: &mut Self| {
+            this.err(
                 pos,
                 Problem::CompareTypes {
                     lhs: l.what.clone(),
                     rhs: r.what.clone(),
                 },
             );
-            return None;
+            None
+        };
+        if !(named(l) && named(r)) {
+            return mismatch(self);
         }
         // A constant takes the type of what it meets, and is checked as one.
         match (&l.text, &r.text) {
@@ -529,14 +532,7 @@ impl Lowering<'_, '_> {
                 && r.ty.is_symbolic()
                 && (l.ty == Type::Symbol || r.ty == Type::Symbol));
         if !compatible {
-            self.err(
-                pos,
-                Problem::CompareTypes {
-                    lhs: l.what.clone(),
-                    rhs: r.what.clone(),
-                },
-            );
-            return None;
+            return mismatch(self);
         }
         if !eq {
             let ty = if l.text.is_some() { r.ty } else { l.ty };

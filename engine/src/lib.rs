@@ -43,7 +43,7 @@ pub use facts::{
 // user can name them without depending on geosem-knowledge.
 pub use geosem_knowledge::{Knowledge, KnowledgeError, QueryFile, Value};
 pub use grid::{ExplorePlan, FloorGrid, State};
-pub use map::{turns_between, Cell, Distances, GeoSemMap, Plan};
+pub use map::{turns_between, Cell, Distances, GeoSemMap, Plan, EIGHT};
 pub use params::{resolve as resolve_params, ParamFile, ParamSpec, ParamsError};
 pub use perception::{DetectError, Detector, DetectorChain, FreeSpaceEstimator, Perception};
 pub use policy::{stale_rules, PolicyProgram, RowError, StaleRules, F};

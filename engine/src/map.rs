@@ -16,8 +16,9 @@ use crate::grid::Dense;
 use crate::types::{Action, Outcome, Pose};
 use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet, VecDeque};
 
-/// The eight lattice neighbours, counter-clockwise from +x (heading order).
-pub(crate) const EIGHT: [(i32, i32); 8] = [
+/// The eight lattice neighbours, counter-clockwise from +x (heading order):
+/// the one table of forward steps, the simulator's lattice included.
+pub const EIGHT: [(i32, i32); 8] = [
     (1, 0),
     (1, 1),
     (0, 1),

@@ -6,7 +6,7 @@
 use crate::facts::KnowledgeRows;
 use crate::policy::PolicyProgram;
 use geosem_knowledge::{Knowledge, KnowledgeError, Location, QueryFile};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 const EMBEDDED: &[(&str, &str)] = &[
     (
@@ -72,15 +72,7 @@ impl QuerySet {
 
     /// Every `*.rq` of a directory.
     pub fn load_dir(dir: &Path) -> Result<Self, KnowledgeError> {
-        let entries = std::fs::read_dir(dir).map_err(|source| KnowledgeError::Io {
-            location: Location::file(dir),
-            source,
-        })?;
-        let mut files: Vec<PathBuf> = entries
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.extension().is_some_and(|x| x == "rq"))
-            .collect();
-        files.sort();
+        let files = geosem_knowledge::files_with_extension(dir, "rq")?;
         let queries: Vec<QueryFile> = files
             .iter()
             .map(|f| checked(QueryFile::load(f)?))

@@ -31,7 +31,7 @@ pub use learning::{
 pub use query::{QueryFile, Row, Value};
 pub use reach::{Reach, ReachError};
 pub use relation::{Relation, Statement};
-pub use store::{changed_on_disk, Knowledge, SourceFile, COMPACT_EVERY};
+pub use store::{changed_on_disk, files_with_extension, Knowledge, SourceFile, COMPACT_EVERY};
 
 /// The geosem ontology namespace.
 pub const GS: &str = "https://geosem.dev/ontology#";

@@ -228,15 +228,7 @@ impl Knowledge {
     /// would run on no knowledge at all.
     pub fn load_dir(dir: &Path) -> Result<Self, KnowledgeError> {
         let mut k = Knowledge::empty()?;
-        let entries = std::fs::read_dir(dir).map_err(|source| KnowledgeError::Io {
-            location: Location::file(dir),
-            source,
-        })?;
-        let mut files: Vec<PathBuf> = entries
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.extension().is_some_and(|x| x == "ttl"))
-            .collect();
-        files.sort();
+        let files = files_with_extension(dir, "ttl")?;
         let incomplete = |missing: &str| KnowledgeError::Incomplete {
             location: Location::file(dir),
             missing: missing.to_string(),
@@ -531,4 +523,19 @@ pub(crate) fn parse_turtle(
         }
     }
     Ok(quads)
+}
+
+/// The files of `dir` whose extension is `ext`, sorted by path: the
+/// ontology's `*.ttl` and the queries' `*.rq` are read in this order.
+pub fn files_with_extension(dir: &Path, ext: &str) -> Result<Vec<PathBuf>, KnowledgeError> {
+    let entries = std::fs::read_dir(dir).map_err(|source| KnowledgeError::Io {
+        location: Location::file(dir),
+        source,
+    })?;
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == ext))
+        .collect();
+    files.sort();
+    Ok(files)
 }

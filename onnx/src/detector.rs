@@ -126,19 +126,7 @@ impl OnnxDetector {
             return Err(OnnxError::ModelMissing { path });
         }
         let explicit = classes.map(ClassNames::load).transpose()?;
-        let env = runtime::environment()?;
-        let load_err = |source: ort::Error| OnnxError::ModelLoad {
-            path: path.clone(),
-            source,
-        };
-        let builder = Session::builder(&env).map_err(load_err)?;
-        let builder = builder
-            .with_intra_threads(config.threads)
-            .map_err(|e| load_err(e.into()))?;
-        let mut builder = builder
-            .with_inter_threads(1)
-            .map_err(|e| load_err(e.into()))?;
-        let mut session = builder.commit_from_file(&path).map_err(load_err)?;
+        let mut session = runtime::open_session(&path, config.threads)?;
 
         let unsupported = |session: &Session, reason: String| OnnxError::UnsupportedModel {
             path: path.clone(),

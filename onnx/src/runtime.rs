@@ -97,6 +97,26 @@ pub(crate) fn environment() -> Result<ort::environment::Environment, OnnxError> 
         })
 }
 
+/// A session on the model file `path`: `threads` for one operator, one
+/// operator at a time (the detector's and the segmenter's way).
+pub(crate) fn open_session(
+    path: &Path,
+    threads: usize,
+) -> Result<ort::session::Session, OnnxError> {
+    let env = environment()?;
+    let load_err = |source: ort::Error| OnnxError::ModelLoad {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut builder = ort::session::Session::builder(&env)
+        .map_err(load_err)?
+        .with_intra_threads(threads)
+        .map_err(|e| load_err(e.into()))?
+        .with_inter_threads(1)
+        .map_err(|e| load_err(e.into()))?;
+    builder.commit_from_file(path).map_err(load_err)
+}
+
 fn init() -> Result<(ort::environment::Environment, PathBuf), InitFailure> {
     let path = find_library().map_err(|e| match e {
         OnnxError::RuntimeMissing { tried } => InitFailure::Missing(tried),

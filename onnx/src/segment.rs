@@ -188,19 +188,7 @@ impl SegmentationModel {
         if !path.is_file() {
             return Err(OnnxError::ModelMissing { path });
         }
-        let env = runtime::environment()?;
-        let load_err = |source: ort::Error| OnnxError::ModelLoad {
-            path: path.clone(),
-            source,
-        };
-        let session = Session::builder(&env)
-            .map_err(load_err)?
-            .with_intra_threads(config.threads)
-            .map_err(|e| load_err(e.into()))?
-            .with_inter_threads(1)
-            .map_err(|e| load_err(e.into()))?
-            .commit_from_file(&path)
-            .map_err(load_err)?;
+        let session = runtime::open_session(&path, config.threads)?;
         let unsupported = |reason: String| OnnxError::UnsupportedSegmenter {
             path: path.clone(),
             reason,

@@ -583,22 +583,20 @@ impl Generator {
                 thickness: WALL_THICKNESS,
             });
         }
-        for (i, d) in plan.doors.iter().enumerate() {
-            world.doors.push(Gap {
-                id: format!("door-{i}"),
-                at: d.at,
-                width: d.width,
-                height: None,
-            });
-        }
-        for (i, d) in plan.openings.iter().enumerate() {
-            world.openings.push(Gap {
-                id: format!("opening-{i}"),
-                at: d.at,
-                width: d.width,
-                height: None,
-            });
-        }
+        // Doors and openings are the same gaps, told apart by their list.
+        let gaps = |kind: &str, gaps: &[Door]| -> Vec<Gap> {
+            gaps.iter()
+                .enumerate()
+                .map(|(i, d)| Gap {
+                    id: format!("{kind}-{i}"),
+                    at: d.at,
+                    width: d.width,
+                    height: None,
+                })
+                .collect()
+        };
+        world.doors.extend(gaps("door", &plan.doors));
+        world.openings.extend(gaps("opening", &plan.openings));
         let mut layout = Layout::new(plan);
         for (i, (r, z)) in plan.rooms.iter().zip(&zones).enumerate() {
             world.rooms.push(Room {

@@ -137,17 +137,7 @@ impl Lattice {
     /// `(1, 0)`, `(1, 1)`, `(0, 1)`, ... in the start frame.
     pub fn forward_delta(&self) -> (i32, i32) {
         let eighth = (self.heading as u32 * 8 / self.headings as u32) % 8;
-        const D: [(i32, i32); 8] = [
-            (1, 0),
-            (1, 1),
-            (0, 1),
-            (-1, 1),
-            (-1, 0),
-            (-1, -1),
-            (0, -1),
-            (1, -1),
-        ];
-        D[eighth as usize]
+        geosem_engine::EIGHT[eighth as usize]
     }
 
     /// Heading angle from the start heading, radians.
