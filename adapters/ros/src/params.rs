@@ -27,13 +27,26 @@ pub enum ParamError {
         #[source]
         source: std::io::Error,
     },
-    #[error("parameter file {path}: {message}")]
-    Yaml { path: PathBuf, message: String },
+    #[error("parameter file {path}: {source}")]
+    Yaml {
+        path: PathBuf,
+        #[source]
+        source: Box<serde_saphyr::Error>,
+    },
     #[error("parameter file {path}, node {node}: {message}")]
     Invalid {
         path: PathBuf,
         node: String,
         message: String,
+    },
+    /// The node's `ros__parameters` are not its parameters (an unknown
+    /// key, a wrong type).
+    #[error("parameter file {path}, node {node}: {source}")]
+    Schema {
+        path: PathBuf,
+        node: String,
+        #[source]
+        source: serde_json::Error,
     },
     #[error("ROS_DOMAIN_ID={0:?} is not a domain id (0..=232)")]
     DomainId(String),
@@ -287,9 +300,14 @@ pub fn load<T: DeserializeOwned + Default>(path: &Path, node: &str) -> Result<T,
         source,
     })?;
     parse(&text, node).map_err(|e| match e {
-        ParamError::Yaml { message, .. } => ParamError::Yaml {
+        ParamError::Yaml { source, .. } => ParamError::Yaml {
             path: path.to_path_buf(),
-            message,
+            source,
+        },
+        ParamError::Schema { node, source, .. } => ParamError::Schema {
+            path: path.to_path_buf(),
+            node,
+            source,
         },
         ParamError::Invalid { node, message, .. } => ParamError::Invalid {
             path: path.to_path_buf(),
@@ -307,7 +325,7 @@ pub fn parse<T: DeserializeOwned + Default>(text: &str, node: &str) -> Result<T,
     } else {
         serde_saphyr::from_str(text).map_err(|e| ParamError::Yaml {
             path: PathBuf::new(),
-            message: e.to_string(),
+            source: Box::new(e),
         })?
     };
     let invalid = |message: String| ParamError::Invalid {
@@ -333,7 +351,11 @@ pub fn parse<T: DeserializeOwned + Default>(text: &str, node: &str) -> Result<T,
             ))
         }
     };
-    serde_json::from_value(params).map_err(|e| invalid(e.to_string()))
+    serde_json::from_value(params).map_err(|source| ParamError::Schema {
+        path: PathBuf::new(),
+        node: node.to_string(),
+        source,
+    })
 }
 
 /// `ROS_DOMAIN_ID`, 0 when unset or empty.
@@ -385,6 +407,9 @@ mod tests {
         )
         .unwrap_err();
         assert!(e.to_string().contains("linear_sped"), "{e}");
+        // serde's error is kept as the cause, not only as text.
+        assert!(matches!(e, ParamError::Schema { .. }), "{e:?}");
+        assert!(std::error::Error::source(&e).is_some());
         assert!(parse::<NodeParams>("geosem:\n  linear_speed: 0.3\n", "geosem").is_err());
     }
 }
