@@ -23,8 +23,12 @@ pub enum OnnxError {
         tried: String,
     },
     /// libonnxruntime was found but could not be loaded or initialised.
-    #[error("cannot load ONNX Runtime from {path}: {message} (scripts/fetch-onnxruntime installs a working {lib})", lib = crate::runtime::ORT_LIB_NAME)]
-    RuntimeLoad { path: PathBuf, message: String },
+    #[error("cannot load ONNX Runtime from {path}: {source} (scripts/fetch-onnxruntime installs a working {lib})", lib = crate::runtime::ORT_LIB_NAME)]
+    RuntimeLoad {
+        path: PathBuf,
+        #[source]
+        source: std::sync::Arc<dyn std::error::Error + Send + Sync>,
+    },
     /// The model file does not exist.
     #[error("model file {path} not found")]
     ModelMissing { path: PathBuf },

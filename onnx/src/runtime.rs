@@ -75,10 +75,12 @@ pub(crate) fn find_library() -> Result<PathBuf, OnnxError> {
     })
 }
 
+// Cached for the process and handed out to every caller: ONNX Runtime's
+// error is shared, not copied.
 #[derive(Clone)]
 enum InitFailure {
     Missing(String),
-    Load(PathBuf, String),
+    Load(PathBuf, std::sync::Arc<dyn std::error::Error + Send + Sync>),
 }
 
 static ENVIRONMENT: OnceLock<Result<(ort::environment::Environment, PathBuf), InitFailure>> =
@@ -93,7 +95,7 @@ pub(crate) fn environment() -> Result<ort::environment::Environment, OnnxError> 
         .map(|(env, _)| env.clone())
         .map_err(|failure| match failure.clone() {
             InitFailure::Missing(tried) => OnnxError::RuntimeMissing { tried },
-            InitFailure::Load(path, message) => OnnxError::RuntimeLoad { path, message },
+            InitFailure::Load(path, source) => OnnxError::RuntimeLoad { path, source },
         })
 }
 
@@ -122,12 +124,12 @@ fn init() -> Result<(ort::environment::Environment, PathBuf), InitFailure> {
         OnnxError::RuntimeMissing { tried } => InitFailure::Missing(tried),
         other => InitFailure::Missing(other.to_string()),
     })?;
-    let builder =
-        ort::init_from(&path).map_err(|e| InitFailure::Load(path.clone(), e.to_string()))?;
+    let builder = ort::init_from(&path)
+        .map_err(|e| InitFailure::Load(path.clone(), std::sync::Arc::new(e)))?;
     let env = builder
         .with_name("geosem")
         .build()
-        .map_err(|e| InitFailure::Load(path.clone(), e.to_string()))?;
+        .map_err(|e| InitFailure::Load(path.clone(), std::sync::Arc::new(e)))?;
     Ok((env, path))
 }
 
