@@ -78,6 +78,16 @@ pub enum SuiteError {
         field: String,
         problem: String,
     },
+    /// What `field` names could not be built (the knowledge, the world
+    /// generator, a world, a generator kind); the cause is kept.
+    #[error("{file}:{line}: {field}: {source}")]
+    Failed {
+        file: String,
+        line: u32,
+        field: String,
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -290,6 +300,20 @@ impl Suite {
         }
     }
 
+    fn failed(
+        &self,
+        line: u32,
+        field: String,
+        source: impl Into<Box<dyn std::error::Error + Send + Sync>>,
+    ) -> SuiteError {
+        SuiteError::Failed {
+            file: self.file.clone(),
+            line,
+            field,
+            source: source.into(),
+        }
+    }
+
     fn check(&self) -> Result<(), SuiteError> {
         if self.max_steps == Some(0) {
             return Err(self.invalid(self.max_steps_line, "max_steps".into(), "must be positive"));
@@ -325,7 +349,7 @@ impl Suite {
             }
         }
         let knowledge = geosem_engine::Knowledge::embedded()
-            .map_err(|e| self.invalid(0, "targets".into(), e.to_string()))?;
+            .map_err(|e| self.failed(0, "targets".into(), e))?;
         let mut episodes: u64 = 0;
         for (i, (line, e)) in self.entries.iter().enumerate() {
             let f = |s: &str| format!("entries[{i}]{s}");
@@ -376,7 +400,7 @@ impl Suite {
                 (None, Some(g)) => {
                     g.kind
                         .parse::<Kind>()
-                        .map_err(|err| self.invalid(*line, f(".generate.kind"), err.to_string()))?;
+                        .map_err(|err| self.failed(*line, f(".generate.kind"), err))?;
                     if g.seeds[0] > g.seeds[1] {
                         return Err(self.invalid(
                             *line,
@@ -448,8 +472,7 @@ impl Suite {
     /// What the worlds not built would have left out is not reported.
     pub fn plan_first(&self, seed: u64, limit: Option<usize>) -> Result<Plan, SuiteError> {
         let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
-        let generator = Generator::embedded()
-            .map_err(|e| self.invalid(0, "generator".into(), e.to_string()))?;
+        let generator = Generator::embedded().map_err(|e| self.failed(0, "generator".into(), e))?;
         // 1. Where each world comes from.
         enum Source {
             Named(String),
@@ -488,7 +511,7 @@ impl Suite {
             }
         }
         let knowledge = geosem_engine::Knowledge::embedded()
-            .map_err(|e| self.invalid(0, "targets".into(), e.to_string()))?;
+            .map_err(|e| self.failed(0, "targets".into(), e))?;
         let mut warnings = Vec::new();
         let mut episodes = Vec::new();
         // Worlds are built `chunk` at a time (all at once without a limit);
@@ -583,8 +606,8 @@ impl Suite {
                 let mut starts: Vec<(StartPose, f64)> = Vec::new();
                 let mut left_out = Vec::new();
                 if e.world_start {
-                    let sim = Sim::new(world, 0)
-                        .map_err(|err| self.invalid(*line, f(".world"), err.to_string()))?;
+                    let sim =
+                        Sim::new(world, 0).map_err(|err| self.failed(*line, f(".world"), err))?;
                     match sim.shortest_success_path(target) {
                     Some(d) => starts.push((world.robot.start, d)),
                     None => left_out.push(self.invalid(
