@@ -10,10 +10,10 @@
 //! table, a CSV with one row per episode and an SVG plot.
 //!
 //! ```no_run
-//! use geosem_bench::{report, run, PolicyKind, Suite};
+//! use geosem_bench::{report, run_suite, PolicyKind, Suite};
 //! let suite = Suite::default_suite()?;
 //! let episodes = suite.plan(suite.seed)?;
-//! let rows = run::run_suite(&episodes, &[PolicyKind::Geosem, PolicyKind::Frontier], 2, &|_| {});
+//! let rows = run_suite(&episodes, &[PolicyKind::Geosem, PolicyKind::Frontier], 2, &|_| {});
 //! println!("{}", report::markdown("default suite", &rows));
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
