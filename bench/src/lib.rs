@@ -10,21 +10,24 @@
 //! table, a CSV with one row per episode and an SVG plot.
 //!
 //! ```no_run
-//! use geosem_bench::{report, run, PolicyKind, Suite};
+//! use geosem_bench::{report, run_suite, PolicyKind, Suite};
 //! let suite = Suite::default_suite()?;
 //! let episodes = suite.plan(suite.seed)?;
-//! let rows = run::run_suite(&episodes, &[PolicyKind::Geosem, PolicyKind::Frontier], 2, &|_| {});
+//! let rows = run_suite(&episodes, &[PolicyKind::Geosem, PolicyKind::Frontier], 2, &|_| {});
 //! println!("{}", report::markdown("default suite", &rows));
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-pub mod policy;
+mod policy;
 pub mod report;
-pub mod run;
-pub mod suite;
+mod run;
+mod suite;
 
 pub use policy::{
-    EgoView, EpisodeStart, FreeSpaceSource, FreeSpaceSourceError, Policy, PolicyError, PolicyKind,
+    flatten_probabilities, EgoView, EpisodeStart, FreeSpaceSource, FreeSpaceSourceError, Policy,
+    PolicyError, PolicyKind, PROBABILITY_RELATIONS,
 };
-pub use run::{run_policy, run_suite, run_suite_with, EndReason, EpisodeRow, RunOptions};
-pub use suite::{Episode, Plan, Suite, SuiteError, DEFAULT_SUITE_YAML};
+pub use run::{
+    progress_bar, run_policy, run_suite, run_suite_with, EndReason, EpisodeRow, RunOptions,
+};
+pub use suite::{Episode, Plan, Suite, SuiteError, DEFAULT_SUITE_YAML, MAX_STARTS};

@@ -12,7 +12,7 @@
 //! |---|---|
 //! | `geosem` | the engine: rules/policy.dl over the embedded knowledge |
 //! | `geosem-no-knowledge` | the same rules with every relation probability (`rel`, `target_zone`, `located_at`) flattened to one constant and online learning off: what the knowledge buys |
-//! | `frontier` | nearest-frontier exploration (Yamauchi 1997) on the engine's own floor grid (`geosem_engine::grid::FloorGrid`), built from the same RGB floor free space, dead-reckoned on the same lattice |
+//! | `frontier` | nearest-frontier exploration (Yamauchi 1997) on the engine's own floor grid (`geosem_engine::FloorGrid`), built from the same RGB floor free space, dead-reckoned on the same lattice |
 //! | `random` | a random walk |
 //! | `oracle` | the shortest lattice path to the nearest success pose (ground truth) |
 //!
@@ -25,16 +25,16 @@
 //! stream) lives in rules/policy.dl and is evaluated only inside the engine;
 //! the baselines keep the rule they were measured with (`Approach`).
 
-use geosem_engine::grid::{FloorGrid, State};
-use geosem_engine::knowledge::{Knowledge, KnowledgeError, Value};
-use geosem_engine::map::turns_between;
+use geosem_engine::turns_between;
 use geosem_engine::{
     Action, DetectError, Detection, Detector, Engine, EngineConfig, EngineError, FreeSpace,
     FreeSpaceEstimator, KnowledgeRows, Outcome, ParamFile, Pose, QuerySet, SceneLayout, StopReason,
 };
+use geosem_engine::{FloorGrid, State};
+use geosem_engine::{Knowledge, KnowledgeError, Value};
 use geosem_freespace::{AppearanceFreeSpace, CameraGeometry};
-use geosem_sim::physics::Lattice;
 pub use geosem_sim::EgoView;
+use geosem_sim::Lattice;
 use geosem_sim::{
     engine_config_for, ColourKeyDetector, ColourKeyOptions, Driver, EngineDriver, EpisodeError,
     FloorSense, Palette, Sim, SimError, World,
@@ -286,7 +286,7 @@ impl FromStr for PolicyKind {
 // ------------------------------------------------------------------ geosem
 
 /// The probability every relation gets in `geosem-no-knowledge`.
-pub const FLAT_PROBABILITY: f64 = 0.5;
+pub(crate) const FLAT_PROBABILITY: f64 = 0.5;
 /// The knowledge relations whose last column is a probability.
 pub const PROBABILITY_RELATIONS: [&str; 3] = ["rel", "target_zone", "located_at"];
 
@@ -310,7 +310,7 @@ pub fn flatten_probabilities(rows: &KnowledgeRows, p: f64) -> KnowledgeRows {
 
 /// The engine with the embedded rules, queries and ontology, on the
 /// colour-key detector and the floor free-space estimator.
-pub struct GeosemPolicy {
+pub(crate) struct GeosemPolicy {
     flatten: Option<f64>,
     /// The store every episode starts from, when learning lasts across
     /// episodes; each episode starts from the embedded prior otherwise.
@@ -319,7 +319,7 @@ pub struct GeosemPolicy {
 }
 
 impl GeosemPolicy {
-    pub fn new() -> GeosemPolicy {
+    pub(crate) fn new() -> GeosemPolicy {
         GeosemPolicy {
             flatten: None,
             lasting: None,
@@ -327,7 +327,7 @@ impl GeosemPolicy {
         }
     }
     /// The ablation: every relation probability set to `p`, no online learning.
-    pub fn no_knowledge(p: f64) -> GeosemPolicy {
+    pub(crate) fn no_knowledge(p: f64) -> GeosemPolicy {
         GeosemPolicy {
             flatten: Some(p),
             lasting: None,
@@ -336,7 +336,7 @@ impl GeosemPolicy {
     }
     /// Learns online, and each episode starts from what the earlier ones
     /// of this policy learned.
-    pub fn learning() -> GeosemPolicy {
+    pub(crate) fn learning() -> GeosemPolicy {
         GeosemPolicy {
             flatten: None,
             lasting: Some(None),
@@ -447,7 +447,7 @@ impl Approach {
     fn new(world: &World, target: &str, config: EngineConfig) -> Result<Approach, PolicyError> {
         let p = |k: &str| {
             config.params.get(k).map(|v| *v as f32).ok_or_else(|| {
-                PolicyError::Engine(geosem_engine::EngineError::Config(
+                PolicyError::Engine(EngineError::Config(
                     geosem_engine::ParamsError::Missing {
                         path: "rules/params.yaml".into(),
                         name: k.into(),
@@ -526,7 +526,7 @@ fn reckon(pose: Lattice, last: Option<Action>, outcome: Outcome) -> Lattice {
 /// implementation of ray casting and frontier search for both: what differs
 /// between `frontier` and `geosem` is the choice, not the geometry.
 #[derive(Default)]
-pub struct FrontierPolicy {
+pub(crate) struct FrontierPolicy {
     state: Option<Frontier>,
 }
 
@@ -677,7 +677,7 @@ impl Frontier {
 /// A random walk: forward while the floor ahead is free, otherwise (and now
 /// and then) a few turns in a random direction.
 #[derive(Default)]
-pub struct RandomPolicy {
+pub(crate) struct RandomPolicy {
     state: Option<RandomWalk>,
 }
 
@@ -756,14 +756,14 @@ impl Policy for RandomPolicy {
 /// simulator, driven with the same actions). SPL is 1 up to turns, which
 /// cost time but no path length.
 #[derive(Default)]
-pub struct Oracle {
+pub(crate) struct Oracle {
     state: Option<(Sim, String, VecDeque<Action>)>,
 }
 
 impl Oracle {
     /// Actions from the simulator's current pose to a success pose, ending
     /// with a stop; `None` when no success pose is reachable.
-    pub fn plan(sim: &Sim, target: &str) -> Option<VecDeque<Action>> {
+    pub(crate) fn plan(sim: &Sim, target: &str) -> Option<VecDeque<Action>> {
         let dist = sim.lattice_distances(200_000);
         let world = sim.world();
         let pose = sim.lattice_pose();

@@ -13,7 +13,7 @@
 //! ```
 //!
 //! A suite may set the detector noise of all its episodes
-//! (`noise: { confusion: 0.2 }`, the keys of [`geosem_sim::noise`]); it
+//! (`noise: { confusion: 0.2 }`, the keys of [`geosem_sim::Noise`]); it
 //! replaces a world file's own `noise:`, and `geosem bench --noise` replaces
 //! both.
 //!
@@ -37,22 +37,22 @@ pub const DEFAULT_SUITE_YAML: &str = include_str!("../suites/default.yaml");
 /// The wide suite (`bench/suites/wide.yaml`), embedded: one target
 /// instance, targets on shelves and cabinets, apartments and long
 /// corridor floors, sixteen target classes.
-pub const WIDE_SUITE_YAML: &str = include_str!("../suites/wide.yaml");
+pub(crate) const WIDE_SUITE_YAML: &str = include_str!("../suites/wide.yaml");
 /// The embedded suites by name.
-pub const EMBEDDED_SUITES: [(&str, &str); 2] =
+pub(crate) const EMBEDDED_SUITES: [(&str, &str); 2] =
     [("default", DEFAULT_SUITE_YAML), ("wide", WIDE_SUITE_YAML)];
 
 /// At most this many start poses per world and target (`starts`).
 pub const MAX_STARTS: u32 = 1_000;
 /// At most this many targets per entry (`targets`).
-pub const MAX_TARGETS: usize = 100;
+pub(crate) const MAX_TARGETS: usize = 100;
 /// The largest step limit (`max_steps`).
-pub const MAX_STEPS: u32 = 100_000;
+pub(crate) const MAX_STEPS: u32 = 100_000;
 /// The largest `min_shortest`, metres.
-pub const MAX_MIN_SHORTEST: f32 = 1_000.0;
+pub(crate) const MAX_MIN_SHORTEST: f32 = 1_000.0;
 /// At most this many episodes in a suite (worlds x targets x starts, summed
 /// over the entries), so a typo cannot plan for days.
-pub const MAX_EPISODES: u64 = 100_000;
+pub(crate) const MAX_EPISODES: u64 = 100_000;
 
 /// A suite could not be read, parsed or expanded.
 #[derive(Debug, thiserror::Error)]
@@ -77,6 +77,16 @@ pub enum SuiteError {
         line: u32,
         field: String,
         problem: String,
+    },
+    /// What `field` names could not be built (the knowledge, the world
+    /// generator, a world, a generator kind); the cause is kept.
+    #[error("{file}:{line}: {field}: {source}")]
+    Failed {
+        file: String,
+        line: u32,
+        field: String,
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
 }
 
@@ -236,7 +246,7 @@ impl Suite {
         base: Option<PathBuf>,
     ) -> Result<Suite, SuiteError> {
         let raw: SuiteFile = serde_saphyr::from_str(src).map_err(|e| {
-            let (line, column, message) = geosem_sim::world::yaml_error_parts(&e);
+            let (line, column, message) = geosem_sim::yaml_error_parts(&e);
             SuiteError::Parse {
                 file: file.to_string(),
                 line,
@@ -290,6 +300,20 @@ impl Suite {
         }
     }
 
+    fn failed(
+        &self,
+        line: u32,
+        field: String,
+        source: impl Into<Box<dyn std::error::Error + Send + Sync>>,
+    ) -> SuiteError {
+        SuiteError::Failed {
+            file: self.file.clone(),
+            line,
+            field,
+            source: source.into(),
+        }
+    }
+
     fn check(&self) -> Result<(), SuiteError> {
         if self.max_steps == Some(0) {
             return Err(self.invalid(self.max_steps_line, "max_steps".into(), "must be positive"));
@@ -324,8 +348,8 @@ impl Suite {
                 return Err(self.invalid(self.noise_line, "noise".into(), e.to_string()));
             }
         }
-        let knowledge = geosem_engine::knowledge::Knowledge::embedded()
-            .map_err(|e| self.invalid(0, "targets".into(), e.to_string()))?;
+        let knowledge = geosem_engine::Knowledge::embedded()
+            .map_err(|e| self.failed(0, "targets".into(), e))?;
         let mut episodes: u64 = 0;
         for (i, (line, e)) in self.entries.iter().enumerate() {
             let f = |s: &str| format!("entries[{i}]{s}");
@@ -376,7 +400,7 @@ impl Suite {
                 (None, Some(g)) => {
                     g.kind
                         .parse::<Kind>()
-                        .map_err(|err| self.invalid(*line, f(".generate.kind"), err.to_string()))?;
+                        .map_err(|err| self.failed(*line, f(".generate.kind"), err))?;
                     if g.seeds[0] > g.seeds[1] {
                         return Err(self.invalid(
                             *line,
@@ -448,8 +472,7 @@ impl Suite {
     /// What the worlds not built would have left out is not reported.
     pub fn plan_first(&self, seed: u64, limit: Option<usize>) -> Result<Plan, SuiteError> {
         let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
-        let generator = Generator::embedded()
-            .map_err(|e| self.invalid(0, "generator".into(), e.to_string()))?;
+        let generator = Generator::embedded().map_err(|e| self.failed(0, "generator".into(), e))?;
         // 1. Where each world comes from.
         enum Source {
             Named(String),
@@ -487,8 +510,8 @@ impl Suite {
                 }
             }
         }
-        let knowledge = geosem_engine::knowledge::Knowledge::embedded()
-            .map_err(|e| self.invalid(0, "targets".into(), e.to_string()))?;
+        let knowledge = geosem_engine::Knowledge::embedded()
+            .map_err(|e| self.failed(0, "targets".into(), e))?;
         let mut warnings = Vec::new();
         let mut episodes = Vec::new();
         // Worlds are built `chunk` at a time (all at once without a limit);
@@ -583,8 +606,8 @@ impl Suite {
                 let mut starts: Vec<(StartPose, f64)> = Vec::new();
                 let mut left_out = Vec::new();
                 if e.world_start {
-                    let sim = Sim::new(world, 0)
-                        .map_err(|err| self.invalid(*line, f(".world"), err.to_string()))?;
+                    let sim =
+                        Sim::new(world, 0).map_err(|err| self.failed(*line, f(".world"), err))?;
                     match sim.shortest_success_path(target) {
                     Some(d) => starts.push((world.robot.start, d)),
                     None => left_out.push(self.invalid(
@@ -656,7 +679,7 @@ impl Suite {
 }
 
 /// A stable mix of numbers into a seed (splitmix64 steps).
-pub fn mix(parts: &[u64]) -> u64 {
+pub(crate) fn mix(parts: &[u64]) -> u64 {
     let mut h: u64 = 0x9e37_79b9_7f4a_7c15;
     for &p in parts {
         h ^= p

@@ -901,7 +901,7 @@ fn project(t: &[Value], cols: &[usize]) -> Vec<Value> {
 type Fx = std::hash::BuildHasherDefault<rustc_hash::FxHasher>;
 /// An index on some of the columns: key to the tuples' positions (ascent's
 /// `RelIndexType1`, a std HashMap).
-type Part = std::collections::HashMap<Key, Vec<usize>, Fx>;
+type Part = HashMap<Key, Vec<usize>, Fx>;
 /// The index on all columns (ascent's full index, a hashbrown map).
 type Full = hashbrown::HashMap<Key, usize, Fx>;
 

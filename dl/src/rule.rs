@@ -10,7 +10,7 @@ use crate::{Contract, Type};
 use std::collections::{BTreeMap, HashMap};
 
 /// What a rule needs to know of the rest of the program.
-pub struct Cx<'a> {
+pub(crate) struct Cx<'a> {
     pub decls: &'a Decls,
     pub contract: &'a Contract,
     /// Rule names and patterns (`continue_*`) given by heads.
@@ -19,7 +19,7 @@ pub struct Cx<'a> {
 
 /// A lowered rule: its ascent text (none when it has errors) and the
 /// relations it uses.
-pub struct Lowered {
+pub(crate) struct Lowered {
     pub code: Option<String>,
     /// (relation, under `!` or in an aggregate, where).
     pub uses: Vec<(String, bool, Pos)>,
@@ -81,7 +81,7 @@ fn int_lit(n: i64) -> String {
     }
 }
 
-pub fn lower(rule: &Rule, cx: &Cx, errs: &mut Vec<Diagnostic>) -> Lowered {
+pub(crate) fn lower(rule: &Rule, cx: &Cx<'_>, errs: &mut Vec<Diagnostic>) -> Lowered {
     let before = errs.len();
     singletons(rule, errs);
     let mut l = Lowering {
@@ -191,7 +191,7 @@ fn params_of(e: &Expr, out: &mut Vec<Name>) {
 }
 
 /// Does `name` match a rule name or pattern (`*`: any text)?
-pub fn glob(pattern: &str, name: &str) -> bool {
+pub(crate) fn glob(pattern: &str, name: &str) -> bool {
     match pattern.split_once('*') {
         None => pattern == name,
         Some((pre, post)) => {
@@ -506,15 +506,18 @@ impl Lowering<'_, '_> {
             });
         }
         let named = |v: &Val| v.ty.is_symbolic() || v.ty == Type::Text || v.text.is_some();
-        if !(named(l) && named(r)) {
-            self.err(
+        let mismatch = |this: &mut Self| {
+            this.err(
                 pos,
                 Problem::CompareTypes {
                     lhs: l.what.clone(),
                     rhs: r.what.clone(),
                 },
             );
-            return None;
+            None
+        };
+        if !(named(l) && named(r)) {
+            return mismatch(self);
         }
         // A constant takes the type of what it meets, and is checked as one.
         match (&l.text, &r.text) {
@@ -529,14 +532,7 @@ impl Lowering<'_, '_> {
                 && r.ty.is_symbolic()
                 && (l.ty == Type::Symbol || r.ty == Type::Symbol));
         if !compatible {
-            self.err(
-                pos,
-                Problem::CompareTypes {
-                    lhs: l.what.clone(),
-                    rhs: r.what.clone(),
-                },
-            );
-            return None;
+            return mismatch(self);
         }
         if !eq {
             let ty = if l.text.is_some() { r.ty } else { l.ty };

@@ -14,6 +14,7 @@ fn contract() -> Contract {
         actions: names(&["forward", "rotate_left"]),
         outcomes: names(&["moved", "blocked"]),
         plans: names(&["bypass"]),
+        continue_prefix: String::new(),
         areas: names(&["left", "middle"]),
         params: names(&["turn", "found"]),
         fills: vec![

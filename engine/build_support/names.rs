@@ -8,20 +8,20 @@
 
 /// The Manhattan block around an obstacle: a plan, and the pseudo-action a
 /// rule proposes to start it.
-pub const PLAN_BYPASS: &str = "bypass";
+pub(crate) const PLAN_BYPASS: &str = "bypass";
 /// The way back to a promising visited place: a plan, and its pseudo-action.
-pub const PLAN_BACKTRACK: &str = "backtrack";
+pub(crate) const PLAN_BACKTRACK: &str = "backtrack";
 /// Every plan: what `plan_step` facts carry.
-pub const PLANS: [&str; 2] = [PLAN_BYPASS, PLAN_BACKTRACK];
+pub(crate) const PLANS: [&str; 2] = [PLAN_BYPASS, PLAN_BACKTRACK];
 /// The way ahead: its free floor is how far the robot sees it can drive.
-pub const AREA_MIDDLE: &str = "middle";
+pub(crate) const AREA_MIDDLE: &str = "middle";
 /// The sides a bypass chooses between (the one with more free floor).
-pub const AREA_LEFT: &str = "left";
-pub const AREA_RIGHT: &str = "right";
+pub(crate) const AREA_LEFT: &str = "left";
+pub(crate) const AREA_RIGHT: &str = "right";
 /// The areas of the default layout, left to right (a configured layout
 /// must keep [`AREA_MIDDLE`]).
-pub const AREAS: [&str; 3] = [AREA_LEFT, AREA_MIDDLE, AREA_RIGHT];
+pub(crate) const AREAS: [&str; 3] = [AREA_LEFT, AREA_MIDDLE, AREA_RIGHT];
 /// A winning candidate of a rule named this and a plan (`continue_bypass`,
 /// or `continue_{plan}`) takes the next step of the plan being followed;
 /// any other winner ends the plan.
-pub const CONTINUE_PREFIX: &str = "continue_";
+pub(crate) const CONTINUE_PREFIX: &str = "continue_";

@@ -24,8 +24,7 @@ use crate::tracker::{LostAbove, TargetTracker};
 use crate::types::{Action, Observation, Outcome, Pose};
 use geosem_knowledge::{Knowledge, KnowledgeError};
 
-pub use crate::decision::{Decision, ExplainedDetection, Explanation, ZoneBelief};
-pub use crate::perception::Perception;
+use crate::decision::{Decision, Explanation};
 
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -221,7 +220,7 @@ impl Engine {
     }
 
     /// [`Engine::decide`] with the free floor per image column
-    /// ([`Perception::observe_floor`]): it feeds the floor grid, whose way to
+    /// ([`crate::Perception::observe_floor`]): it feeds the floor grid, whose way to
     /// unseen floor the rules read as `explore_step`.
     pub fn decide_with_floor(
         &mut self,

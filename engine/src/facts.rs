@@ -11,7 +11,6 @@
 
 use crate::interpreted::InterpretedRules;
 use crate::policy::{intern, FactFmt, PolicyProgram, RowError, F};
-use crate::types::Action;
 use geosem_knowledge::Value;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -463,9 +462,4 @@ fn rank(mut candidates: Vec<Candidate>) -> Vec<Candidate> {
             .then(a.action.cmp(&b.action))
     });
     candidates
-}
-
-/// Parse a rule's action name; pseudo-actions are not actions.
-pub fn action_of(name: &str) -> Option<Action> {
-    Action::from_name(name)
 }

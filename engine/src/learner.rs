@@ -21,14 +21,14 @@ enum Job {
 }
 
 /// The worker and its queue.
-pub struct Learner {
+pub(crate) struct Learner {
     tx: Option<Sender<Job>>,
     worker: Option<JoinHandle<()>>,
 }
 
 impl Learner {
     /// Start a worker writing into `knowledge`'s store.
-    pub fn start(mut knowledge: Knowledge) -> Learner {
+    pub(crate) fn start(mut knowledge: Knowledge) -> Learner {
         let (tx, rx): (Sender<Job>, Receiver<Job>) = channel();
         let worker = std::thread::Builder::new()
             .name("geosem-learner".into())
@@ -68,14 +68,14 @@ impl Learner {
     }
 
     /// Queue one scene's evidence.
-    pub fn scene(&self, objects: Vec<(String, f32)>, zone: Option<String>) {
+    pub(crate) fn scene(&self, objects: Vec<(String, f32)>, zone: Option<String>) {
         if let Some(tx) = &self.tx {
             let _ = tx.send(Job::Scene(objects, zone));
         }
     }
 
     /// Wait until every queued scene is in the store.
-    pub fn flush(&self) -> Result<(), KnowledgeError> {
+    pub(crate) fn flush(&self) -> Result<(), KnowledgeError> {
         let Some(tx) = &self.tx else {
             return Err(KnowledgeError::LearnerNotStarted);
         };
@@ -94,6 +94,7 @@ impl Learner {
 /// Put the calling thread in the idle scheduling class (Linux: per thread):
 /// it runs only when no ordinary thread wants the core, so a decision never
 /// waits for learning even on a one-core computer. Falls back to nice 19.
+#[allow(unsafe_code)] // the one system call std has no wrapper for
 fn lower_priority() {
     #[cfg(target_os = "linux")]
     // SAFETY: plain system calls on the calling thread with a valid

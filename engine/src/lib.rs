@@ -9,45 +9,50 @@
 //! ontology. The engine knows nothing of simulators or ROS.
 
 mod camera;
-pub mod config;
+mod config;
 mod course;
-pub mod decision;
-pub mod engine;
+mod decision;
+mod engine;
 mod executor;
-pub mod facts;
+mod facts;
 pub mod fixtures;
 mod frame;
-pub mod grid;
-pub mod interpreted;
-pub mod learner;
-pub mod map;
+mod grid;
+mod interpreted;
+mod learner;
+mod map;
 mod names;
-pub mod params;
-pub mod perception;
+mod params;
+mod perception;
 mod planner;
-pub mod policy;
-pub mod queries;
-pub mod scene;
+mod policy;
+mod queries;
+mod scene;
 mod scene_learning;
-pub mod sightings;
-pub mod stream;
+mod sightings;
+mod stream;
 mod tracker;
-pub mod types;
+mod types;
 
 pub use config::{ConfigError, EngineConfig};
 pub use decision::{Decision, ExplainedDetection, Explanation, ZoneBelief};
 pub use engine::{Engine, EngineError};
 pub use facts::{
-    evaluate, evaluate_interpreted, evaluate_prepared, Candidate, Evaluation, KnowledgeRows,
-    PreparedKnowledge, Snapshot,
+    evaluate, evaluate_interpreted, evaluate_prepared, AreaDetection, Candidate, Evaluation,
+    FactError, KnowledgeRows, PreparedKnowledge, Snapshot,
 };
-pub use geosem_knowledge as knowledge;
-pub use map::GeoSemMap;
-pub use params::{ParamFile, ParamsError};
+// The knowledge types the engine's own API takes and returns, so that a
+// user can name them without depending on geosem-knowledge.
+pub use geosem_knowledge::{Knowledge, KnowledgeError, QueryFile, Value};
+pub use grid::{ExplorePlan, FloorGrid, State};
+pub use interpreted::{InterpretedRules, RulesError};
+pub use map::{turns_between, Cell, Distances, GeoSemMap, Plan, EIGHT};
+pub use params::{resolve as resolve_params, ParamFile, ParamSpec, ParamsError};
 pub use perception::{DetectError, Detector, DetectorChain, FreeSpaceEstimator, Perception};
+pub use policy::{rules_built_from, stale_rules, PolicyProgram, RowError, StaleRules, F};
 pub use queries::QuerySet;
 pub use scene::{SceneArea, SceneLayout};
-pub use stream::{DetectionWindow, FilterStats, FrameFilter};
+pub use stream::{DetectionWindow, FilterStats, FrameFilter, Offered, RecentSighting, WindowFrame};
 pub use types::{
     Action, BBox, Detection, FreeSpace, Observation, Outcome, Pose, RgbImage, StopReason,
 };
@@ -57,14 +62,9 @@ pub use types::{
 /// should accept so that it agrees with the rules ("a Mug is a Cup").
 pub fn classes_counting_as(target: &str) -> Vec<String> {
     use std::sync::OnceLock;
-    static KNOWLEDGE: OnceLock<Option<(geosem_knowledge::Knowledge, QuerySet)>> = OnceLock::new();
+    static KNOWLEDGE: OnceLock<Option<(Knowledge, QuerySet)>> = OnceLock::new();
     let Some((k, q)) = KNOWLEDGE
-        .get_or_init(|| {
-            Some((
-                geosem_knowledge::Knowledge::embedded().ok()?,
-                QuerySet::embedded().ok()?,
-            ))
-        })
+        .get_or_init(|| Some((Knowledge::embedded().ok()?, QuerySet::embedded().ok()?)))
         .as_ref()
     else {
         return vec![target.to_string()];
@@ -88,8 +88,6 @@ pub fn classes_counting_as(target: &str) -> Vec<String> {
 pub struct PolicyRelations;
 impl PolicyRelations {
     pub fn has(name: &str) -> bool {
-        policy::PolicyProgram::RELATIONS
-            .iter()
-            .any(|(n, _)| *n == name)
+        PolicyProgram::RELATIONS.iter().any(|(n, _)| *n == name)
     }
 }

@@ -6,9 +6,7 @@
 use geosem_engine::fixtures::{
     evaluate_both, fixture_files, render_report, run_file, run_text, FixtureContext,
 };
-use geosem_engine::interpreted::InterpretedRules;
-use geosem_engine::policy::PolicyProgram;
-use geosem_engine::{Evaluation, QuerySet};
+use geosem_engine::{Evaluation, InterpretedRules, PolicyProgram, QuerySet};
 use std::path::{Path, PathBuf};
 
 fn repo() -> PathBuf {

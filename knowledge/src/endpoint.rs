@@ -19,7 +19,7 @@
 //! default graph: Virtuoso does; `oxigraph serve` needs
 //! `--union-default-graph`. [`SparqlEndpoint::check_ontology`] refuses a
 //! server where no ontology can be read that way, naming the fix. Plain HTTP only (ureq without TLS). Learning writes the
-//! same SPARQL UPDATE as the embedded store ([`crate::learning::scene_update`]),
+//! same SPARQL UPDATE as the embedded store ([`crate::learning::scenes_update`]),
 //! so the endpoint holds the same learned graph.
 //!
 //! A [`Knowledge`] built with [`Knowledge::remote`] sends its queries and
@@ -80,7 +80,7 @@ impl SparqlEndpoint {
     }
 
     /// An endpoint at `url` that may be on the hosts `reach` allows: the URL
-    /// is checked here, before any socket or name lookup ([`crate::reach`]).
+    /// is checked here, before any socket or name lookup ([`crate::Reach`]).
     pub fn with_reach(url: &str, reach: Reach) -> Result<SparqlEndpoint, KnowledgeError> {
         check_url(url, reach)?;
         let (query_url, update_url) = if url.ends_with('/') {
@@ -379,7 +379,7 @@ fn select_keyword(sparql: &str) -> Option<usize> {
 }
 
 /// Parse `application/sparql-results+json` into a table.
-pub fn parse_json_results(text: &str) -> Result<Table, String> {
+pub(crate) fn parse_json_results(text: &str) -> Result<Table, String> {
     let v: serde_json::Value = serde_json::from_str(text).map_err(|e| e.to_string())?;
     if let Some(b) = v.get("boolean").and_then(serde_json::Value::as_bool) {
         return Ok(Table {

@@ -137,6 +137,31 @@ pub enum KnowledgeError {
     /// A JSON input file (ProcTHOR, Visual Genome) that does not parse.
     #[error("{location}: JSON error: {message}")]
     Json { location: Location, message: String },
+    /// A file that is not JSON (or not the JSON expected); `hint` says
+    /// which file it is and what to do.
+    #[error("{location}: JSON error: {source}{hint}")]
+    JsonSyntax {
+        location: Location,
+        #[source]
+        source: serde_json::Error,
+        hint: &'static str,
+    },
+    /// A YAML file that is not the YAML expected; `field` names what it
+    /// should hold.
+    #[error("{location}: {field}: {source}")]
+    Yaml {
+        location: Location,
+        field: String,
+        #[source]
+        source: Box<serde_saphyr::Error>,
+    },
+    /// A journal entry whose scenes make no valid update.
+    #[error("{location}: scenes: {source}")]
+    JournalScenes {
+        location: Location,
+        #[source]
+        source: Box<KnowledgeError>,
+    },
     /// Input that parses but holds a value geosem cannot use; `field` names it.
     #[error("{location}: {field}: {message}")]
     Data {
@@ -155,14 +180,14 @@ pub enum KnowledgeError {
     /// A SPARQL endpoint that could not be reached or did not answer in
     /// time: connection refused or cut, no answer within the request
     /// timeout, or a gateway's 502/503/504. A run with a journal then runs
-    /// degraded ([`crate::journal`]) instead of failing.
+    /// degraded ([`crate::Journal`]) instead of failing.
     #[error("SPARQL endpoint {url}: {message}")]
     Unreachable { url: String, message: String },
     /// An endpoint URL refused before anything was sent (not loopback, not http://).
     #[error(transparent)]
     Reach(#[from] crate::reach::ReachError),
     /// Learning a SPARQL endpoint did not take, kept in the journal for the
-    /// next run (see [`crate::journal`]).
+    /// next run (see [`crate::Journal`]).
     #[error("SPARQL endpoint {url}: {scenes} scene update(s) not sent ({cause}); kept in {}, replayed by the next run with this endpoint", journal.display())]
     Journaled {
         url: String,

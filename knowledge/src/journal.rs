@@ -63,7 +63,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 /// File name of the default journal, beside the default learned file.
-pub const DEFAULT_JOURNAL_NAME: &str = "endpoint-journal.jsonl";
+pub(crate) const DEFAULT_JOURNAL_NAME: &str = "endpoint-journal.jsonl";
 
 /// One failed update.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -89,7 +89,7 @@ pub struct Journal {
 
 /// How often a degraded run asks its server again unless
 /// [`Journal::retrying_every`] says otherwise.
-pub const DEFAULT_RETRY: Duration = Duration::from_secs(10);
+pub(crate) const DEFAULT_RETRY: Duration = Duration::from_secs(10);
 
 /// What a run journaled: the file and the scenes in it from this run.
 #[derive(Debug, Clone, PartialEq)]
@@ -155,9 +155,10 @@ impl Journal {
                 })
             }
         };
-        serde_json::from_str(&text).map_err(|e| KnowledgeError::Json {
+        serde_json::from_str(&text).map_err(|e| KnowledgeError::JsonSyntax {
             location: Location::at(&path, e.line() as u64, e.column() as u64),
-            message: format!("{e} (the rows kept for a degraded run; delete the file, the next run against a live server writes it again)"),
+            source: e,
+            hint: " (the rows kept for a degraded run; delete the file, the next run against a live server writes it again)",
         })
     }
 
@@ -255,15 +256,16 @@ impl Journal {
             if line.trim().is_empty() {
                 continue;
             }
-            let entry: Entry = serde_json::from_str(line).map_err(|e| KnowledgeError::Json {
-                location: Location::at(&self.path, number, e.column() as u64),
-                message: format!("{e} (a journal entry; an incomplete last line is an update cut off by a killed run)"),
-            })?;
+            let entry: Entry =
+                serde_json::from_str(line).map_err(|e| KnowledgeError::JsonSyntax {
+                    location: Location::at(&self.path, number, e.column() as u64),
+                    source: e,
+                    hint: " (a journal entry; an incomplete last line is an update cut off by a killed run)",
+                })?;
             // The scenes must make a valid update (class names checked).
-            scenes_update(&entry.scenes).map_err(|e| KnowledgeError::Data {
+            scenes_update(&entry.scenes).map_err(|e| KnowledgeError::JournalScenes {
                 location: Location::at(&self.path, number, 1),
-                field: "scenes".into(),
-                message: e.to_string(),
+                source: Box::new(e),
             })?;
             out.push((number, entry));
         }

@@ -5,7 +5,7 @@
 //!
 //! Each processed scene adds evidence to the named graph
 //! `<https://geosem.dev/graph/learned>` ([`LEARNED_GRAPH`]), written with
-//! SPARQL UPDATE ([`scene_update`]); the prior in the default graph is never
+//! SPARQL UPDATE ([`scenes_update`]); the prior in the default graph is never
 //! touched, so `geosem knowledge reset` drops what was learned and nothing
 //! else. A class seen twice in one scene counts once, with its highest
 //! confidence; a confidence `c` counts as `c` of a sighting.
@@ -62,7 +62,7 @@
 use crate::endpoint::SparqlEndpoint;
 use crate::error::{KnowledgeError, Location};
 use crate::learned_file::{self, LearnedGraph};
-pub use crate::learned_file::{write_atomic, Saved};
+pub(crate) use crate::learned_file::{write_atomic, Saved};
 use crate::query::Value;
 use crate::relation::{check_class_name, Relation};
 use crate::store::Knowledge;
@@ -76,12 +76,12 @@ use std::path::{Path, PathBuf};
 /// The named graph that holds learned evidence.
 pub const LEARNED_GRAPH: &str = "https://geosem.dev/graph/learned";
 /// IRIs of learned evidence nodes start with this.
-pub const LEARNED_NODE: &str = "https://geosem.dev/learned/";
+pub(crate) const LEARNED_NODE: &str = "https://geosem.dev/learned/";
 /// Pseudo-scenes of evidence the prior is worth in the blend.
 pub const PRIOR_WEIGHT: f64 = 10.0;
 /// The blend query: columns `?relation ?subject ?object ?probability ?prior
 /// ?count ?trials`; bind any of the first three.
-pub const BLEND_QUERY: &str = include_str!("../queries/blended_relations.rq");
+pub(crate) const BLEND_QUERY: &str = include_str!("../queries/blended_relations.rq");
 
 /// The columns of [`BLEND_QUERY`].
 pub(crate) const BLEND_COLUMNS: [&str; 7] = [
@@ -306,25 +306,15 @@ WHERE {{ {{ SELECT (MAX(?c) AS ?old) WHERE {{ GRAPH <{g}> {{ <{node}> gs:count ?
     }
 }
 
-/// The SPARQL UPDATE that records one scene: the objects seen together (class,
-/// confidence) and the zone the robot believes it is in. `None` when there
-/// is nothing to record (no zone and no object).
-pub fn scene_update(
-    objects: &[(String, f32)],
-    zone: Option<&str>,
-) -> Result<Option<String>, KnowledgeError> {
-    scenes_update(&[(objects.to_vec(), zone.map(str::to_string))])
-}
-
 /// One SPARQL UPDATE for several scenes, as if each were recorded in turn
 /// (counters are sums). A bad class name in any scene records nothing.
-pub fn scenes_update(scenes: &[SceneEvidence]) -> Result<Option<String>, KnowledgeError> {
+pub(crate) fn scenes_update(scenes: &[SceneEvidence]) -> Result<Option<String>, KnowledgeError> {
     scenes_update_into(scenes, LEARNED_GRAPH)
 }
 
 /// [`scenes_update`] into the named graph `graph` (a robot's graph,
 /// [`robot_graph`]).
-pub fn scenes_update_into(
+pub(crate) fn scenes_update_into(
     scenes: &[SceneEvidence],
     graph: &str,
 ) -> Result<Option<String>, KnowledgeError> {
@@ -354,7 +344,7 @@ pub fn robot_graph(robot: &str) -> Result<String, KnowledgeError> {
     Ok(format!("{LEARNED_GRAPH}/{robot}"))
 }
 
-/// One scene for [`scenes_update`]: (class, confidence) seen, believed zone.
+/// One scene for the SPARQL UPDATE that records scenes (`scenes_update`): (class, confidence) seen, believed zone.
 pub type SceneEvidence = (Vec<(String, f32)>, Option<String>);
 
 /// The blended belief in one relation statement.
@@ -432,7 +422,7 @@ impl RelationExplanation {
 
 /// Turn the rows of [`BLEND_QUERY`] into blends (rows with an unknown
 /// relation are skipped).
-pub fn blends_from_table(t: &Table) -> Vec<Blend> {
+pub(crate) fn blends_from_table(t: &Table) -> Vec<Blend> {
     let mut out = Vec::new();
     for i in 0..t.rows.len() {
         let name = |v: &str| t.get(i, v).and_then(Value::as_str).map(str::to_string);
@@ -458,7 +448,7 @@ pub fn blends_from_table(t: &Table) -> Vec<Blend> {
 }
 
 /// `VALUES` clause binding variables to geosem names, appended to a query.
-pub fn values_clause(bind: &[(&str, &str)]) -> Result<String, KnowledgeError> {
+pub(crate) fn values_clause(bind: &[(&str, &str)]) -> Result<String, KnowledgeError> {
     let mut vars = String::new();
     let mut vals = String::new();
     for (var, local) in bind {
@@ -470,7 +460,7 @@ pub fn values_clause(bind: &[(&str, &str)]) -> Result<String, KnowledgeError> {
 }
 
 /// The SPARQL that lists prior statements between two classes, with sources.
-pub fn prior_statements_query(a: &str, b: &str) -> Result<String, KnowledgeError> {
+pub(crate) fn prior_statements_query(a: &str, b: &str) -> Result<String, KnowledgeError> {
     check_class_name(a)?;
     check_class_name(b)?;
     Ok(format!(
@@ -487,7 +477,7 @@ SELECT ?relation ?subject ?object ?probability ?source WHERE {{
 /// [`BLEND_QUERY`] with `values` (a `VALUES` block) first in its outer
 /// `WHERE`: Virtuoso 7.2 ignores a `VALUES` block after the query (it
 /// answered every key, relabelled with the bound one).
-pub fn blend_query_with(values: &str) -> String {
+pub(crate) fn blend_query_with(values: &str) -> String {
     match BLEND_QUERY.find("WHERE {") {
         Some(at) => {
             let at = at + "WHERE {".len();
@@ -498,7 +488,7 @@ pub fn blend_query_with(values: &str) -> String {
 }
 
 /// The SPARQL for the blends between two classes, both directions.
-pub fn explain_blend_query(a: &str, b: &str) -> Result<String, KnowledgeError> {
+pub(crate) fn explain_blend_query(a: &str, b: &str) -> Result<String, KnowledgeError> {
     check_class_name(a)?;
     check_class_name(b)?;
     Ok(blend_query_with(&format!(
@@ -513,7 +503,11 @@ pub fn explain_blend_query(a: &str, b: &str) -> Result<String, KnowledgeError> {
 pub const SCENES_QUERY: &str = "SELECT (SUM(?c) AS ?scenes) WHERE { GRAPH ?g { <https://geosem.dev/learned/scenes> <https://geosem.dev/ontology#count> ?c } FILTER(?g = <https://geosem.dev/graph/learned> || STRSTARTS(STR(?g), \"https://geosem.dev/graph/learned/\")) }";
 
 /// Build an explanation from the three result tables.
-pub fn explanation_from(priors: &Table, blends: &Table, scenes: &Table) -> RelationExplanation {
+pub(crate) fn explanation_from(
+    priors: &Table,
+    blends: &Table,
+    scenes: &Table,
+) -> RelationExplanation {
     let mut e = RelationExplanation {
         scenes: scenes
             .get(0, "scenes")
@@ -742,11 +736,6 @@ fn read_learned(path: &Path) -> Result<Option<LearnedGraph>, KnowledgeError> {
             source,
         }),
     }
-}
-
-/// Parse a learned-graph file fully, checking the end marker and the counts.
-pub fn parse_learned(path: &Path, text: &str) -> Result<Vec<Quad>, KnowledgeError> {
-    Ok(LearnedGraph::parse(path, text)?.0)
 }
 
 /// Where the learned graph lives unless told otherwise: `$GEOSEM_LEARNED`,

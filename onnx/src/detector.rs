@@ -15,8 +15,8 @@ use crate::config::{DetectorConfig, LayoutKind};
 use crate::decode::{self, Candidate};
 use crate::preprocess::{letterbox_into, InputSpec, Letterbox};
 use crate::{runtime, BBox, OnnxError, RgbImage};
-use geosem_engine::perception::{DetectError, Detector};
-use geosem_engine::types::Detection;
+use geosem_engine::Detection;
+use geosem_engine::{DetectError, Detector};
 use ort::session::Session;
 use ort::value::{Outlet, TensorElementType, TensorRef, ValueType};
 use std::collections::BTreeMap;
@@ -126,21 +126,7 @@ impl OnnxDetector {
             return Err(OnnxError::ModelMissing { path });
         }
         let explicit = classes.map(ClassNames::load).transpose()?;
-        let env = runtime::environment()?;
-        let load_err = |message: String| OnnxError::ModelLoad {
-            path: path.clone(),
-            message,
-        };
-        let builder = Session::builder(&env).map_err(|e| load_err(e.to_string()))?;
-        let builder = builder
-            .with_intra_threads(config.threads)
-            .map_err(|e| load_err(e.to_string()))?;
-        let mut builder = builder
-            .with_inter_threads(1)
-            .map_err(|e| load_err(e.to_string()))?;
-        let mut session = builder
-            .commit_from_file(&path)
-            .map_err(|e| load_err(e.to_string()))?;
+        let mut session = runtime::open_session(&path, config.threads)?;
 
         let unsupported = |session: &Session, reason: String| OnnxError::UnsupportedModel {
             path: path.clone(),

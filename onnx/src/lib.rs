@@ -3,8 +3,8 @@
 //!
 //! [`OnnxDetector`] runs YOLOX (raw grid output, like the YOLOX-nano COCO
 //! export) and Ultralytics YOLOv8/YOLO11 detection exports through the `ort`
-//! crate, and implements the engine's [`Detector`](geosem_engine::perception::Detector)
-//! trait, so it drops into a [`DetectorChain`](geosem_engine::perception::DetectorChain)
+//! crate, and implements the engine's [`Detector`](geosem_engine::Detector)
+//! trait, so it drops into a [`DetectorChain`](geosem_engine::DetectorChain)
 //! as primary or fallback.
 //!
 //! [`OnnxFreeSpace`] reads the floor from a semantic-segmentation model
@@ -14,12 +14,12 @@
 //! geosem-freespace's camera geometry.
 //!
 //! ONNX Runtime is loaded at run time from `$ORT_DYLIB_PATH` or
-//! `<repo>/.ort/libonnxruntime.so.1.31.1` ([`runtime`]); `scripts/fetch-onnxruntime`
+//! `<repo>/.ort/libonnxruntime.so.1.31.1` (`runtime.rs`); `scripts/fetch-onnxruntime`
 //! puts it there. Nothing in the simulator path touches this crate.
 //!
 //! ```no_run
 //! use geosem_onnx::{ClassMap, DetectorConfig, OnnxDetector};
-//! use geosem_engine::perception::Detector;
+//! use geosem_engine::Detector;
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
 //! let mut det = OnnxDetector::load("yolox_nano.onnx", &ClassMap::coco(), DetectorConfig::default())?;
 //! let frame = geosem_onnx::load_image("coffee.png".as_ref())?;
@@ -29,23 +29,25 @@
 //! # Ok(()) }
 //! ```
 
-pub mod annotate;
-pub mod classes;
-pub mod config;
-pub mod decode;
-pub mod detector;
+mod annotate;
+mod classes;
+mod config;
+mod decode;
+mod detector;
 mod error;
-pub mod preprocess;
-pub mod runtime;
-pub mod segment;
+mod preprocess;
+mod runtime;
+mod segment;
 
+pub use annotate::annotate;
 pub use classes::{ClassMap, ClassNames, Mapping, COCO_CLASS_MAP};
 pub use config::{DetectorConfig, LayoutKind};
 pub use detector::{LabeledDetection, ModelInfo, OnnxDetector};
 pub use error::OnnxError;
-pub use geosem_engine::types::{BBox, Detection, RgbImage};
+pub use geosem_engine::{BBox, Detection, RgbImage};
 /// Re-exported so users decode and draw images with the same version.
 pub use image;
+pub use preprocess::{InputSpec, Letterbox};
 pub use segment::{
     LabelMap, OnnxFreeSpace, SegmentationConfig, SegmentationInfo, SegmentationModel,
     SegmentationOutput, ADE20K_FLOOR_LABELS,
@@ -64,9 +66,9 @@ pub fn load_image(path: &Path) -> Result<RgbImage, OnnxError> {
 
 /// Decodes image bytes into RGB; `path` names them in errors.
 pub fn decode_image(bytes: &[u8], path: &Path) -> Result<RgbImage, OnnxError> {
-    let img = image::load_from_memory(bytes).map_err(|e| OnnxError::Image {
+    let img = image::load_from_memory(bytes).map_err(|source| OnnxError::Image {
         path: path.to_path_buf(),
-        message: e.to_string(),
+        source,
     })?;
     Ok(img.into_rgb8())
 }

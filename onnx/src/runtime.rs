@@ -13,14 +13,14 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 /// The ONNX Runtime version geosem is tested with.
-pub const ORT_VERSION: &str = "1.31.1";
+pub(crate) const ORT_VERSION: &str = "1.31.1";
 /// The library file `scripts/fetch-onnxruntime` installs.
-pub const ORT_LIB_NAME: &str = "libonnxruntime.so.1.31.1";
+pub(crate) const ORT_LIB_NAME: &str = "libonnxruntime.so.1.31.1";
 /// The environment variable that names the library explicitly.
-pub const ORT_DYLIB_ENV: &str = "ORT_DYLIB_PATH";
+pub(crate) const ORT_DYLIB_ENV: &str = "ORT_DYLIB_PATH";
 
 /// The places [`find_library`] looks at, in order.
-pub fn library_candidates() -> Vec<PathBuf> {
+pub(crate) fn library_candidates() -> Vec<PathBuf> {
     if let Some(path) = std::env::var_os(ORT_DYLIB_ENV).filter(|p| !p.is_empty()) {
         return vec![PathBuf::from(path)];
     }
@@ -52,7 +52,7 @@ pub fn library_candidates() -> Vec<PathBuf> {
 
 /// The first existing candidate library, or [`OnnxError::RuntimeMissing`]
 /// listing what was tried and how to get the library.
-pub fn find_library() -> Result<PathBuf, OnnxError> {
+pub(crate) fn find_library() -> Result<PathBuf, OnnxError> {
     let candidates = library_candidates();
     if let Some(found) = candidates.iter().find(|p| p.is_file()) {
         return Ok(found.clone());
@@ -75,10 +75,12 @@ pub fn find_library() -> Result<PathBuf, OnnxError> {
     })
 }
 
+// Cached for the process and handed out to every caller: ONNX Runtime's
+// error is shared, not copied.
 #[derive(Clone)]
 enum InitFailure {
     Missing(String),
-    Load(PathBuf, String),
+    Load(PathBuf, std::sync::Arc<dyn std::error::Error + Send + Sync>),
 }
 
 static ENVIRONMENT: OnceLock<Result<(ort::environment::Environment, PathBuf), InitFailure>> =
@@ -86,20 +88,35 @@ static ENVIRONMENT: OnceLock<Result<(ort::environment::Environment, PathBuf), In
 
 /// The process-wide ONNX Runtime environment, loading the library on first
 /// use. Later calls return the same environment (or the same error).
-pub fn environment() -> Result<ort::environment::Environment, OnnxError> {
+pub(crate) fn environment() -> Result<ort::environment::Environment, OnnxError> {
     ENVIRONMENT
         .get_or_init(init)
         .as_ref()
         .map(|(env, _)| env.clone())
         .map_err(|failure| match failure.clone() {
             InitFailure::Missing(tried) => OnnxError::RuntimeMissing { tried },
-            InitFailure::Load(path, message) => OnnxError::RuntimeLoad { path, message },
+            InitFailure::Load(path, source) => OnnxError::RuntimeLoad { path, source },
         })
 }
 
-/// The library the environment was loaded from, once loaded.
-pub fn loaded_library() -> Option<&'static Path> {
-    ENVIRONMENT.get()?.as_ref().ok().map(|(_, p)| p.as_path())
+/// A session on the model file `path`: `threads` for one operator, one
+/// operator at a time (the detector's and the segmenter's way).
+pub(crate) fn open_session(
+    path: &Path,
+    threads: usize,
+) -> Result<ort::session::Session, OnnxError> {
+    let env = environment()?;
+    let load_err = |source: ort::Error| OnnxError::ModelLoad {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut builder = ort::session::Session::builder(&env)
+        .map_err(load_err)?
+        .with_intra_threads(threads)
+        .map_err(|e| load_err(e.into()))?
+        .with_inter_threads(1)
+        .map_err(|e| load_err(e.into()))?;
+    builder.commit_from_file(path).map_err(load_err)
 }
 
 fn init() -> Result<(ort::environment::Environment, PathBuf), InitFailure> {
@@ -107,12 +124,12 @@ fn init() -> Result<(ort::environment::Environment, PathBuf), InitFailure> {
         OnnxError::RuntimeMissing { tried } => InitFailure::Missing(tried),
         other => InitFailure::Missing(other.to_string()),
     })?;
-    let builder =
-        ort::init_from(&path).map_err(|e| InitFailure::Load(path.clone(), e.to_string()))?;
+    let builder = ort::init_from(&path)
+        .map_err(|e| InitFailure::Load(path.clone(), std::sync::Arc::new(e)))?;
     let env = builder
         .with_name("geosem")
         .build()
-        .map_err(|e| InitFailure::Load(path.clone(), e.to_string()))?;
+        .map_err(|e| InitFailure::Load(path.clone(), std::sync::Arc::new(e)))?;
     Ok((env, path))
 }
 

@@ -4,13 +4,13 @@
 
 use anyhow::{Context, Result};
 use clap::Args;
-use geosem_bench::{report, run, PolicyKind, Suite};
+use geosem_bench::{report, PolicyKind, Suite};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 #[derive(Args)]
-pub struct BenchArgs {
+pub(crate) struct BenchArgs {
     /// Suite: an embedded one (`default`, `wide`) or a suite file; repeat to run several in one bench (`--suite default --suite wide`), each with its own rows in summary.md. Default: `default`
     #[arg(long, value_name = "NAME|FILE")]
     pub suite: Vec<String>,
@@ -43,7 +43,7 @@ pub struct BenchArgs {
     pub params: Option<PathBuf>,
 }
 
-pub fn run(args: BenchArgs) -> Result<()> {
+pub(crate) fn run(args: BenchArgs) -> Result<()> {
     super::refuse_stale_rules()?;
     super::warn_embedded_changed(true, true, false);
     let started = Instant::now();
@@ -131,13 +131,13 @@ pub fn run(args: BenchArgs) -> Result<()> {
         seeds.join(", "),
         started.elapsed().as_secs_f64()
     );
-    let bar = run::progress_bar((episodes.len() * policies.len()) as u64);
+    let bar = geosem_bench::progress_bar((episodes.len() * policies.len()) as u64);
     let successes = AtomicUsize::new(0);
-    let options = run::RunOptions {
+    let options = geosem_bench::RunOptions {
         free_space: args.free_space,
         params: Some(params),
     };
-    let rows = run::run_suite_with(&episodes, &policies, jobs, &options, &|row| {
+    let rows = geosem_bench::run_suite_with(&episodes, &policies, jobs, &options, &|row| {
         if row.success {
             successes.fetch_add(1, Ordering::Relaxed);
         }
@@ -193,7 +193,8 @@ pub fn run(args: BenchArgs) -> Result<()> {
     );
     // The tables count an errored run as a failure; a script must still
     // see that something broke.
-    let errors: Vec<&run::EpisodeRow> = rows.iter().filter(|r| r.error.is_some()).collect();
+    let errors: Vec<&geosem_bench::EpisodeRow> =
+        rows.iter().filter(|r| r.error.is_some()).collect();
     if let Some(first) = errors.first() {
         anyhow::bail!(
             "{} of {} episode runs failed with an error (episodes.csv has each); the first: episode {} ({}, {}): {}",

@@ -6,7 +6,7 @@
 use super::watch::ServeArgs;
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use geosem_engine::knowledge::Knowledge;
+use geosem_engine::Knowledge;
 use geosem_engine::{Engine, QuerySet};
 use geosem_sim::{engine_config_for, run_episode, top_down_of, EpisodeOptions, StartPose, World};
 use geosem_web::report::{self, RobotResult, StartKey};
@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 #[derive(Args, Clone)]
-pub struct PlayArgs {
+pub(crate) struct PlayArgs {
     /// A world file, or the name of an embedded world
     #[arg(long, default_value = "paper-cup")]
     pub world: String,
@@ -105,7 +105,7 @@ fn robot_episode(
     Ok(run_episode(world, engine, &options, |_| {})?)
 }
 
-pub fn run(args: PlayArgs) -> Result<()> {
+pub(crate) fn run(args: PlayArgs) -> Result<()> {
     if let Some(results) = &args.report {
         return report(&args, results);
     }
@@ -138,7 +138,7 @@ pub fn run(args: PlayArgs) -> Result<()> {
             })
         })
     };
-    let on_game: geosem_web::server::OnGame = Arc::new(|g, saved| match saved {
+    let on_game: geosem_web::OnGame = Arc::new(|g, saved| match saved {
         Ok(()) => say!(
             "game:          {}: {} in {} actions, {:.1} s, SPL {:.3}",
             g.player,
@@ -172,7 +172,7 @@ pub fn run(args: PlayArgs) -> Result<()> {
 }
 
 fn report(args: &PlayArgs, results: &Path) -> Result<()> {
-    let games = geosem_web::results::load(results)?;
+    let games = geosem_web::load_results(results)?;
     let tables = report::tables(&games, |k: &StartKey| -> Result<RobotResult> {
         let world = world_at(&k.world_source, &k.world, Some(k.start))?;
         let r = robot_episode(

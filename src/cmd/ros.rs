@@ -13,7 +13,7 @@
 
 use anyhow::{bail, Context as _, Result};
 use clap::{Args as ClapArgs, Subcommand};
-use geosem_ros::{client, params, BridgeParams, GeosemNode, Network, NodeParams};
+use geosem_ros::{BridgeParams, GeosemNode, Network, NodeParams};
 use geosem_ros_sim::{brain, SimBridge, WebViewer};
 use std::ops::ControlFlow;
 use std::path::PathBuf;
@@ -21,7 +21,7 @@ use std::time::Duration;
 
 #[derive(ClapArgs)]
 #[command(args_conflicts_with_subcommands = true)]
-pub struct Args {
+pub(crate) struct Args {
     #[command(subcommand)]
     cmd: Option<RosCmd>,
     /// ROS 2 parameter file (section `geosem: ros__parameters:`)
@@ -67,12 +67,12 @@ enum RosCmd {
 
 fn load<T: serde::de::DeserializeOwned + Default>(file: &Option<PathBuf>, node: &str) -> Result<T> {
     Ok(match file {
-        Some(p) => params::load(p, node)?,
+        Some(p) => geosem_ros::load_params(p, node)?,
         None => T::default(),
     })
 }
 
-pub fn run(args: Args) -> Result<()> {
+pub(crate) fn run(args: Args) -> Result<()> {
     geosem_ros::process::init_logging();
     match args.cmd {
         None => {
@@ -122,12 +122,12 @@ pub fn run(args: Args) -> Result<()> {
             let p: NodeParams = load(&file, "geosem")?;
             // The node refuses an unknown class too, but only says so in
             // its log: say it here, with the nearest names.
-            geosem_engine::knowledge::Knowledge::embedded()?
+            geosem_engine::Knowledge::embedded()?
                 .check_class(&target)
                 .context("TARGET")?;
             let network = Network::from_env(p.loopback_only)?;
             let mut n = 0usize;
-            let out = client::find_object(
+            let out = geosem_ros::find_object(
                 network,
                 &p.action_name,
                 &target,

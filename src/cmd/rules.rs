@@ -6,19 +6,19 @@
 use anyhow::{bail, Result};
 use clap::{Args, Subcommand};
 use geosem_engine::fixtures::{fixture_files, render_report, run_file, FixtureContext};
-use geosem_engine::interpreted::InterpretedRules;
+use geosem_engine::InterpretedRules;
 use geosem_engine::QuerySet;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 #[derive(Subcommand)]
-pub enum RulesCmd {
+pub(crate) enum RulesCmd {
     /// Run the fixture cases: one line per case; expected and actual side by side on failure
     Test(TestArgs),
 }
 
 #[derive(Args)]
-pub struct TestArgs {
+pub(crate) struct TestArgs {
     /// A fixture file or a directory of them
     #[arg(default_value = "rules/tests")]
     pub dir: PathBuf,
@@ -42,7 +42,7 @@ pub struct TestArgs {
     pub interpret: bool,
 }
 
-pub fn run(cmd: RulesCmd) -> Result<()> {
+pub(crate) fn run(cmd: RulesCmd) -> Result<()> {
     match cmd {
         RulesCmd::Test(args) => {
             super::warn_embedded_changed(args.ontology.is_none(), args.queries.is_none(), true);
@@ -51,7 +51,7 @@ pub fn run(cmd: RulesCmd) -> Result<()> {
             let rules = interpreted_rules(args.interpret, args.queries.as_deref(), &config.params)?;
             let rule_names: Vec<String> = match &rules {
                 Some(r) => r.rules().to_vec(),
-                None => geosem_engine::policy::PolicyProgram::RULES
+                None => geosem_engine::PolicyProgram::RULES
                     .iter()
                     .map(|r| r.to_string())
                     .collect(),
@@ -106,11 +106,11 @@ fn interpreted_rules(
     queries_dir: Option<&Path>,
     params: &BTreeMap<String, f64>,
 ) -> Result<Option<InterpretedRules>> {
-    let stale = geosem_engine::policy::stale_rules();
+    let stale = geosem_engine::stale_rules();
     if !forced && stale.is_none() {
         return Ok(None);
     }
-    let path = geosem_engine::policy::rules_built_from();
+    let path = geosem_engine::rules_built_from();
     let shown = shown(path);
     if stale.is_some() {
         eprintln!(

@@ -36,11 +36,11 @@ use futures::{FutureExt, StreamExt};
 use geosem_engine::{Action, Outcome};
 use geosem_ros::dds::{self, dds_err, Network, RosError};
 use geosem_ros::image::from_rgb;
-use geosem_ros::motion::{Planar, TwistIntegrator};
 use geosem_ros::msg::{
     self, Header, Image, Odometry, StringMsg, TFMessage, TransformStamped, Twist,
 };
-use geosem_ros::params::BridgeParams;
+use geosem_ros::BridgeParams;
+use geosem_ros::{Planar, TwistIntegrator};
 use geosem_sim::{Actuation, Sim, Standing, World};
 use log::{info, warn};
 use ros2_client::{Context, Node, NodeName, NodeOptions, Publisher, Subscription};
@@ -49,7 +49,7 @@ use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 /// How far a command's source timestamp may be from our clock before the
 /// reception time is used instead, seconds.
-pub const MAX_CLOCK_SKEW_S: f64 = 1.0;
+pub(crate) const MAX_CLOCK_SKEW_S: f64 = 1.0;
 
 /// Seconds since the Unix epoch on this host's clock.
 fn unix_now() -> f64 {
@@ -109,12 +109,14 @@ struct Core {
 impl SimBridge {
     /// Load the embedded world `params.world` and join the DDS domain.
     pub fn new(params: BridgeParams, network: Network) -> Result<SimBridge, RosError> {
-        let mut world = World::embedded(&params.world)
-            .map_err(|e| RosError::Other(format!("world {}: {e}", params.world)))?;
+        let setup = |e: Box<dyn std::error::Error + Send + Sync>| RosError::Setup {
+            what: format!("world {}", params.world),
+            source: e,
+        };
+        let mut world = World::embedded(&params.world).map_err(|e| setup(e.into()))?;
         world.actuation = actuation(&params, world.actuation)?;
         let slip = world.actuation.map_or(0.0, |a| a.slip as f64);
-        let sim = Sim::new(&world, 0)
-            .map_err(|e| RosError::Other(format!("world {}: {e}", params.world)))?;
+        let sim = Sim::new(&world, 0).map_err(|e| setup(e.into()))?;
         if !(params.camera_rate_hz.is_finite() && params.camera_rate_hz > 0.0) {
             return Err(RosError::Other(format!(
                 "camera_rate_hz must be > 0 (got {})",
@@ -282,10 +284,10 @@ fn actuation(
     let mut a = if params.actuation.trim().is_empty() {
         world
     } else {
-        let spec: Actuation = params
-            .actuation
-            .parse()
-            .map_err(|e| RosError::Other(format!("actuation {:?}: {e}", params.actuation)))?;
+        let spec: Actuation = params.actuation.parse().map_err(|e| RosError::Setup {
+            what: format!("actuation {:?}", params.actuation),
+            source: Box::new(e),
+        })?;
         Some(spec)
     };
     if params.slip > 0.0 {
@@ -394,7 +396,7 @@ impl Core {
         });
         p.x += pending.0 * p.yaw.cos();
         p.y += pending.0 * p.yaw.sin();
-        p.yaw = geosem_ros::motion::wrap_angle(p.yaw + pending.1);
+        p.yaw = geosem_ros::wrap_angle(p.yaw + pending.1);
         p
     }
 

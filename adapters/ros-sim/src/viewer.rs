@@ -6,9 +6,9 @@
 
 use geosem_engine::RgbImage;
 use geosem_ros::brain::{Brain, BrainDecision};
-use geosem_ros::params::NodeParams;
+use geosem_ros::NodeParams;
 use geosem_ros::{GoalObserver, RosError};
-use geosem_web::view::{EpisodeEnd, EpisodeHeader, Hub, ViewStep};
+use geosem_web::{EpisodeEnd, EpisodeHeader, Hub, ViewStep};
 
 /// The viewer's hub and its server, alive as long as the node.
 pub struct WebViewer {
@@ -31,8 +31,13 @@ impl WebViewer {
         })?;
         let hub = Hub::new();
         let addr = std::net::SocketAddr::new(ip, params.serve_port);
-        let server = geosem_web::serve(addr, geosem_web::Mode::Watch(hub.clone()))
-            .map_err(|e| RosError::Other(e.to_string()))?;
+        let server =
+            geosem_web::serve(addr, geosem_web::Mode::Watch(hub.clone())).map_err(|e| {
+                RosError::Setup {
+                    what: "viewer".into(),
+                    source: Box::new(e),
+                }
+            })?;
         if !ip.is_loopback() {
             log::warn!("the viewer on {addr} is reachable from that network");
         }

@@ -7,7 +7,7 @@
 
 use geosem_engine::{Action, Outcome, RgbImage};
 use geosem_ros::brain::{Brain, BrainDecision, BrainError};
-use geosem_ros::client::find_object;
+use geosem_ros::find_object;
 use geosem_ros::netns::{isolate, Isolation};
 use geosem_ros::{
     BrainFactory, BridgeParams, GeosemNode, Network, NodeParams, ScriptedBrain, StatsSnapshot,
@@ -172,4 +172,22 @@ fn a_bad_actuation_spec_is_refused_with_its_key() {
     .expect("a bad spec was taken")
     .to_string();
     assert!(e.contains("stall") && e.contains("not a number"), "{e}");
+}
+
+#[test]
+fn an_unknown_world_is_a_setup_error_that_keeps_its_cause() {
+    let params = BridgeParams {
+        world: "no-such-world".into(),
+        ..BridgeParams::default()
+    };
+    // The world is loaded before the DDS domain is joined: no namespace needed.
+    let Err(err) = SimBridge::new(params, NET) else {
+        panic!("a bridge on a world that does not exist");
+    };
+    assert!(
+        err.to_string().starts_with("world no-such-world: "),
+        "{err}"
+    );
+    let cause = std::error::Error::source(&err).expect("the world's error is kept");
+    assert!(cause.to_string().contains("no-such-world"), "{cause}");
 }

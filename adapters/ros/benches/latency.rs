@@ -158,8 +158,10 @@ fn main() {
 /// lattice and camera.
 fn colour_key(world: geosem_sim::World) -> BrainFactory {
     Box::new(move |target: &str| {
-        let sim = geosem_sim::Sim::new(&world, 0)
-            .map_err(|e| geosem_ros::BrainError::Setup(e.to_string()))?;
+        let sim = geosem_sim::Sim::new(&world, 0).map_err(|e| geosem_ros::BrainError::Part {
+            what: "the simulator".into(),
+            source: Box::new(e),
+        })?;
         Ok(Box::new(EngineBrain::with_config(
             geosem_sim::engine_config_for(&world),
             target,
@@ -197,7 +199,7 @@ fn onnx() {
     );
     let frame = geosem_ros::image::from_rgb(&view, Header::now("camera"));
     let p = NodeParams {
-        detector: geosem_ros::params::DetectorKind::Onnx,
+        detector: geosem_ros::DetectorKind::Onnx,
         onnx_model: model.display().to_string(),
         ..NodeParams::default()
     };

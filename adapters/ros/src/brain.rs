@@ -67,6 +67,14 @@ pub enum BrainError {
     /// `params_file` (or the checkout's rules/params.yaml) could not be used.
     #[error("cannot set up the brain: params_file: {0}")]
     Params(#[from] geosem_engine::ParamsError),
+    /// A part the brain is built from (a world, a simulator) failed;
+    /// `what` names it.
+    #[error("cannot set up the brain: {what}: {source}")]
+    Part {
+        what: String,
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
     /// `free_space: appearance` or `onnx` with a camera the estimator refuses.
     #[error("cannot set up the brain: free_space: {kind}: the camera (camera_height_m, camera_pitch_deg, camera_hfov_deg): {source}")]
     Camera {
@@ -238,8 +246,8 @@ impl EngineBrain {
         free_space: Box<dyn geosem_engine::FreeSpaceEstimator>,
     ) -> Result<EngineBrain, BrainError> {
         // The engine's error shows a knowledge error as it is.
-        let knowledge = geosem_engine::knowledge::Knowledge::embedded()
-            .map_err(geosem_engine::EngineError::from)?;
+        let knowledge =
+            geosem_engine::Knowledge::embedded().map_err(geosem_engine::EngineError::from)?;
         let queries =
             geosem_engine::QuerySet::embedded().map_err(geosem_engine::EngineError::from)?;
         let engine = geosem_engine::Engine::new(config, knowledge, queries, target)?;
@@ -519,7 +527,7 @@ pub fn engine_config(
 
 /// The rules' parameters of every goal: `params_file`, else the checkout's
 /// rules/params.yaml, else the ones built in (the rule of `geosem run
-/// --params`, [`geosem_engine::params::resolve`]). Read once, at start-up,
+/// --params`, [`geosem_engine::resolve_params`]). Read once, at start-up,
 /// so a bad file stops the node before it takes a goal; the values that
 /// differ from the built-in ones are logged.
 pub fn rule_params(
@@ -527,7 +535,7 @@ pub fn rule_params(
 ) -> Result<geosem_engine::ParamFile, BrainError> {
     let explicit =
         (!params.params_file.is_empty()).then(|| std::path::Path::new(&params.params_file));
-    let (file, path) = geosem_engine::params::resolve(explicit)?;
+    let (file, path) = geosem_engine::resolve_params(explicit)?;
     if let (Some(path), Ok(built)) = (path, geosem_engine::ParamFile::embedded()) {
         let changed = file.differences(built);
         if !changed.is_empty() {
@@ -582,8 +590,8 @@ mod tests {
     use crate::params::{FreeSpaceKind, NodeParams};
 
     /// A brown floor below row `floor_from`, a beige wall above.
-    fn room(w: u32, h: u32, floor_from: u32) -> geosem_engine::RgbImage {
-        geosem_engine::RgbImage::from_fn(w, h, |_, v| {
+    fn room(w: u32, h: u32, floor_from: u32) -> RgbImage {
+        RgbImage::from_fn(w, h, |_, v| {
             if v >= floor_from {
                 image::Rgb([112, 96, 84])
             } else {
@@ -638,7 +646,7 @@ mod tests {
             "/../../onnx/tests/fixtures/seg_labels_tiny.onnx"
         )
         .into();
-        let img = geosem_engine::RgbImage::from_fn(320, 240, |_, v| {
+        let img = RgbImage::from_fn(320, 240, |_, v| {
             image::Rgb(if v >= 150 {
                 [150, 100, 60]
             } else {

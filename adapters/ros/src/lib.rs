@@ -4,7 +4,7 @@
 //! - [`node::GeosemNode`]: camera (`sensor_msgs/Image`) in, `cmd_vel`
 //!   (`geometry_msgs/Twist`) out, a `find_object` action server, the GeoSem
 //!   map as `visualization_msgs/MarkerArray` and a JSON status topic.
-//! - [`client`]: a `find_object` goal client.
+//! - `client.rs`: a `find_object` goal client.
 //! - `onnx` (Cargo feature `onnx`): the YOLOX / YOLOv8 detector on real
 //!   cameras (`detector: onnx`).
 //! - [`observer::GoalObserver`]: what watches the goals from outside ROS
@@ -19,28 +19,33 @@
 //! the `geosem` binary wires them in.
 
 pub mod brain;
-pub mod client;
+mod client;
 pub mod dds;
 pub mod image;
-pub mod markers;
-pub mod motion;
+mod markers;
+mod motion;
 pub mod msg;
 pub mod netns;
-pub mod node;
-pub mod observer;
+mod node;
+mod observer;
 /// The ONNX detector (`detector: onnx`), with the Cargo feature `onnx`.
 #[cfg(feature = "onnx")]
-pub mod onnx;
-pub mod params;
-pub mod stats;
+mod onnx;
+mod params;
+mod stats;
 
 pub use brain::{
     Brain, BrainDecision, BrainError, BrainFactory, FreeSpaceFactory, MapView, ScriptedBrain,
 };
+pub use client::{find_object, FindOutcome};
 pub use dds::{Network, RosError};
+pub use motion::{wrap_angle, MotionError, Planar, TwistIntegrator};
 pub use node::GeosemNode;
 pub use observer::GoalObserver;
-pub use params::{BridgeParams, NodeParams};
+pub use params::{
+    load as load_params, parse as parse_params, BridgeParams, DetectorKind, FreeSpaceKind,
+    NodeParams, ParamError, Reliability,
+};
 pub use stats::{NodeStats, StatsSnapshot};
 
 /// Process plumbing for the `geosem ros` commands.

@@ -41,8 +41,8 @@ use crate::params::{NodeParams, Reliability};
 use crate::stats::{NodeStats, StatsSnapshot};
 use futures::stream::{FuturesUnordered, StreamExt};
 use futures::FutureExt;
-use geosem_engine::stream::{FrameFilter, Offered};
 use geosem_engine::{Action, Outcome, RgbImage, StopReason};
+use geosem_engine::{FrameFilter, Offered};
 use log::{debug, error, info, warn};
 use ros2_client::action::{
     ActionServerQosPolicies, AsyncActionServer, ExecutingGoalHandle, GoalEndStatus,
@@ -257,7 +257,7 @@ impl GeosemNode {
         } = self;
         // The classes a goal may name: the brains reason with the embedded
         // knowledge, so a class it lacks is refused before anything moves.
-        let known = geosem_engine::knowledge::Knowledge::embedded()
+        let known = geosem_engine::Knowledge::embedded()
             .and_then(|k| k.object_classes())
             .map_err(|e| RosError::Knowledge(Box::new(e)))?;
         if let Some(why) = (!params.target.is_empty())
@@ -531,7 +531,7 @@ async fn outcome_loop(sub: &Subscription<StringMsg>, shared: &Shared) {
 /// another goal is `running`, the class is empty, or `known` (the object
 /// classes of the knowledge) lacks it; then the reason names the nearest
 /// known classes ("did you mean Cup?").
-pub fn goal_refusal(
+pub(crate) fn goal_refusal(
     target: &str,
     running: bool,
     known: &std::collections::HashSet<String>,
@@ -543,7 +543,7 @@ pub fn goal_refusal(
     if target.is_empty() {
         return Some("empty target_class".into());
     }
-    geosem_engine::knowledge::classes::check_in(target, known, "object class")
+    geosem_knowledge::classes::check_in(target, known, "object class")
         .err()
         .map(|e| e.to_string())
 }
@@ -779,14 +779,14 @@ impl Control {
     /// naming the topic and the QoS the node subscribes with.
     fn camera_silent(&mut self, silent: Duration) {
         let qos = match self.params.image_reliability {
-            crate::params::Reliability::Reliable => "reliable, keep last 1",
-            crate::params::Reliability::BestEffort => "best effort, keep last 1",
+            Reliability::Reliable => "reliable, keep last 1",
+            Reliability::BestEffort => "best effort, keep last 1",
         };
         let hint = match self.params.image_reliability {
-            crate::params::Reliability::Reliable => {
+            Reliability::Reliable => {
                 "; a camera publishing with SensorDataQoS (best effort) does not match: set image_reliability: best_effort"
             }
-            crate::params::Reliability::BestEffort => "",
+            Reliability::BestEffort => "",
         };
         let w = format!(
             "no camera frame for {:.1} s on {} (sensor_msgs/Image, subscribed {qos}){hint}",
@@ -1284,7 +1284,7 @@ mod tests {
 
     #[test]
     fn a_goal_for_an_unknown_class_is_rejected_with_the_nearest_names() {
-        let known = geosem_engine::knowledge::Knowledge::embedded()
+        let known = geosem_engine::Knowledge::embedded()
             .and_then(|k| k.object_classes())
             .unwrap();
         assert_eq!(goal_refusal("Cup", false, &known), None);

@@ -5,7 +5,7 @@
 //! `geosem run --params` without the flag.
 
 use geosem_ros::brain::{self, EngineBrain, UnknownFreeSpace};
-use geosem_ros::params::{self, DetectorKind, NodeParams};
+use geosem_ros::{load_params, DetectorKind, NodeParams};
 use std::path::{Path, PathBuf};
 
 const BUILT_IN: &str = include_str!("../../../rules/params.yaml");
@@ -29,7 +29,7 @@ fn node_params(dir: &tempfile::TempDir, file: &Path) -> NodeParams {
         ),
     )
     .unwrap();
-    params::load(&ros, "geosem").unwrap()
+    load_params(&ros, "geosem").unwrap()
 }
 
 /// A goal's brain on `config`, as the factories make one.
@@ -72,7 +72,7 @@ fn an_empty_params_file_is_the_checkouts_or_the_built_in_one() {
     let p = NodeParams::default();
     assert!(p.params_file.is_empty());
     let config = brain::engine_config(&p).unwrap();
-    let (file, _) = geosem_engine::params::resolve(None).unwrap();
+    let (file, _) = geosem_engine::resolve_params(None).unwrap();
     assert_eq!(config.params, file.values());
     assert_eq!(
         config.params["found_confidence"],

@@ -7,15 +7,15 @@ use crate::text;
 use geosem_engine::{Detection, RgbImage};
 
 /// Box colour of the target class.
-pub const TARGET_BOX: [u8; 3] = [255, 220, 0];
+pub(crate) const TARGET_BOX: [u8; 3] = [255, 220, 0];
 /// Box colour of every other class.
-pub const OTHER_BOX: [u8; 3] = [255, 255, 255];
+pub(crate) const OTHER_BOX: [u8; 3] = [255, 255, 255];
 
 /// What to draw over one frame.
 #[derive(Debug, Clone, Default)]
 pub struct Annotation<'a> {
     pub detections: &'a [Detection],
-    /// Detections of this class (exact name) get [`TARGET_BOX`].
+    /// Detections of this class (exact name) get `TARGET_BOX`.
     pub target: Option<&'a str>,
     /// A line of text under the frame.
     pub caption: Option<String>,
