@@ -47,23 +47,14 @@ impl Compiled {
             let _ = writeln!(g, "        {name:?},");
         }
         g.push_str("    ];\n\n");
-        g.push_str("    /// The tuples of a relation, each column formatted as text.\n");
-        g.push_str(
-            "    pub fn rows(&self, name: &str) -> Option<Vec<Vec<String>>> {\n        match name {\n",
+        self.tuples_accessor(
+            &mut g,
+            "    /// The tuples of a relation, each column formatted as text.\n",
+            "rows",
+            "String",
+            "FactFmt::fact_fmt",
         );
-        for r in &self.relations {
-            let cols: Vec<String> = (0..r.columns.len())
-                .map(|i| format!("FactFmt::fact_fmt(&t.{i})"))
-                .collect();
-            let _ = writeln!(
-                g,
-                "            {:?} => Some(self.{}.iter().map(|t| vec![{}]).collect()),",
-                r.name,
-                r.name,
-                cols.join(", ")
-            );
-        }
-        g.push_str("            _ => None,\n        }\n    }\n\n");
+        g.push('\n');
         g.push_str("    /// Add rows (from a SPARQL query or a fixture) to a relation.\n");
         g.push_str("    pub fn push_rows(&mut self, name: &str, rows: &[Vec<geosem_knowledge::Value>]) -> Result<(), RowError> {\n        match name {\n");
         for r in &self.relations {
@@ -95,11 +86,29 @@ impl Compiled {
             );
         }
         g.push_str("            _ => false,\n        }\n    }\n\n");
-        g.push_str("    /// The tuples of a relation as the interpreter's values\n    /// (geosem_dl::interp), in the order the program holds them.\n");
-        g.push_str("    pub fn values(&self, name: &str) -> Option<Vec<Vec<geosem_dl::interp::Value>>> {\n        match name {\n");
+        self.tuples_accessor(
+            &mut g,
+            "    /// The tuples of a relation as the interpreter's values\n    /// (geosem_dl::interp), in the order the program holds them.\n",
+            "values",
+            "geosem_dl::interp::Value",
+            "ToDl::to_dl",
+        );
+        g.push_str("}\n");
+        g
+    }
+
+    /// `pub fn {name}(&self, relation) -> Option<Vec<Vec<{ty}>>>`: each
+    /// relation's tuples in the order the program holds them, every column
+    /// through `conv`.
+    fn tuples_accessor(&self, g: &mut String, doc: &str, name: &str, ty: &str, conv: &str) {
+        g.push_str(doc);
+        let _ = writeln!(
+            g,
+            "    pub fn {name}(&self, name: &str) -> Option<Vec<Vec<{ty}>>> {{\n        match name {{"
+        );
         for r in &self.relations {
             let cols: Vec<String> = (0..r.columns.len())
-                .map(|i| format!("ToDl::to_dl(&t.{i})"))
+                .map(|i| format!("{conv}(&t.{i})"))
                 .collect();
             let _ = writeln!(
                 g,
@@ -109,7 +118,6 @@ impl Compiled {
                 cols.join(", ")
             );
         }
-        g.push_str("            _ => None,\n        }\n    }\n}\n");
-        g
+        g.push_str("            _ => None,\n        }\n    }\n");
     }
 }
