@@ -2,20 +2,10 @@
 //! time, with no build, and a bad file is refused with its line.
 
 use std::path::PathBuf;
-use std::process::Command;
 
-fn geosem(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_geosem"))
-        .args(args)
-        .output()
-        .expect("runs");
-    let (stdout, stderr) = (
-        String::from_utf8_lossy(&out.stdout).to_string(),
-        String::from_utf8_lossy(&out.stderr).to_string(),
-    );
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    (out.status.code().unwrap_or(-1), stdout, stderr)
-}
+#[path = "support/cli.rs"]
+mod cli;
+use cli::geosem;
 
 /// rules/params.yaml with its first `value: from` replaced, in a temporary file.
 fn edited(dir: &tempfile::TempDir, from: &str, to: &str) -> PathBuf {

@@ -2,20 +2,9 @@
 //! gives the report the compiled rules give (an edited file is interpreted
 //! without the flag; engine/tests/interpreted.rs tests that on edited text).
 
-use std::process::Command;
-
-fn geosem(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_geosem"))
-        .args(args)
-        .output()
-        .expect("runs");
-    let (stdout, stderr) = (
-        String::from_utf8_lossy(&out.stdout).to_string(),
-        String::from_utf8_lossy(&out.stderr).to_string(),
-    );
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    (out.status.code().unwrap_or(-1), stdout, stderr)
-}
+#[path = "support/cli.rs"]
+mod cli;
+use cli::geosem;
 
 /// The report without the times of the cases.
 fn untimed(report: &str) -> String {

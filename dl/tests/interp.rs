@@ -3,40 +3,11 @@
 //! the two against each other on the real rules).
 
 use geosem_dl::interp::{InputError, Program, Value};
-use geosem_dl::{interpret, Contract, Type};
+use geosem_dl::interpret;
 
-/// The engine of dl/tests/compile.rs: it fills `det` and `param`, a query
-/// fills `rel`, and it reads `candidate`.
-fn contract() -> Contract {
-    use Type::*;
-    let names = |n: &[&str]| n.iter().map(|s| s.to_string()).collect();
-    Contract {
-        actions: names(&["forward", "rotate_left"]),
-        outcomes: names(&["moved", "blocked"]),
-        plans: names(&["bypass"]),
-        continue_prefix: String::new(),
-        areas: names(&["left", "middle"]),
-        params: names(&["turn", "found"]),
-        fills: vec![
-            ("det".into(), vec![Number, Symbol, Float, Area, Float]),
-            ("param".into(), vec![Symbol, Float]),
-        ],
-        queries: names(&["rel"]),
-        reads: vec![("candidate".into(), vec![Number, Action, Rule, Float, Text])],
-    }
-}
-
-const HEAD: &str = "\
-.decl det(id: number, class: symbol, confidence: float, area: area, x: float)
-.input det
-.decl param(name: symbol, value: float)
-.input param
-.decl rel(class: symbol, p: float)
-.input rel
-.decl candidate(priority: number, action: action, rule: rule, score: float, because: text)
-.output candidate
-candidate(5, \"forward\", \"base\", 0, \"x\") :- det(_, _, _, _, _).
-";
+#[path = "support/engine.rs"]
+mod engine;
+use engine::{contract, HEAD};
 
 fn program(rules: &str) -> Program {
     interpret("p.dl", &format!("{HEAD}{rules}"), &contract()).unwrap_or_else(|e| panic!("{e}"))
